@@ -1,0 +1,64 @@
+cmake_minimum_required(VERSION 3.16)
+# The one source of the version: passed to the code and the Python module as CCPLAN_VERSION.
+project(ccplan VERSION 0.1.0 DESCRIPTION "C-space planning for cable-driven continuum manipulators"
+        LANGUAGES CXX)
+
+set(CCPLAN_TOP_LEVEL OFF)
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(CCPLAN_TOP_LEVEL ON)
+endif()
+
+option(CCPLAN_BUILD_TESTS "Build the GoogleTest suite" ${CCPLAN_TOP_LEVEL})
+option(CCPLAN_BUILD_BENCHMARKS "Build the Google Benchmark executables" ${CCPLAN_TOP_LEVEL})
+option(CCPLAN_BUILD_CLI "Build the ccplan command-line tool" ${CCPLAN_TOP_LEVEL})
+option(CCPLAN_BUILD_EXAMPLES "Build the numbered C++ examples" ${CCPLAN_TOP_LEVEL})
+option(CCPLAN_BUILD_PYTHON "Build the pybind11 module" OFF)
+option(CCPLAN_BUILD_FUZZERS "Build the libFuzzer scene-parser target (needs clang)" OFF)
+option(CCPLAN_INSTALL "Generate the install target" ${CCPLAN_TOP_LEVEL})
+
+list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
+include(CompilerSettings)
+include(Dependencies)
+
+file(GLOB CCPLAN_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/src/*.cpp")
+add_library(ccplan ${CCPLAN_SOURCES})
+add_library(ccplan::ccplan ALIAS ccplan)
+set_target_properties(ccplan PROPERTIES POSITION_INDEPENDENT_CODE ON
+                                        VERSION ${PROJECT_VERSION} EXPORT_NAME ccplan)
+target_compile_features(ccplan PUBLIC cxx_std_17)
+target_include_directories(ccplan PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_definitions(ccplan PUBLIC CCPLAN_VERSION="${PROJECT_VERSION}")
+target_link_libraries(ccplan
+  PUBLIC Eigen3::Eigen ompl::ompl fcl assimp::assimp
+  PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:ccplan_warnings>)
+
+if(CCPLAN_BUILD_CLI)
+  file(GLOB CCPLAN_CLI_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/src/cli/*.cpp")
+  add_executable(ccplan_cli ${CCPLAN_CLI_SOURCES})
+  set_target_properties(ccplan_cli PROPERTIES OUTPUT_NAME ccplan)
+  target_link_libraries(ccplan_cli PRIVATE ccplan CLI11::CLI11 nlohmann_json::nlohmann_json ccplan_warnings)
+endif()
+
+if(CCPLAN_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(CCPLAN_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+if(CCPLAN_BUILD_EXAMPLES AND EXISTS "${PROJECT_SOURCE_DIR}/examples/CMakeLists.txt")
+  add_subdirectory(examples)
+endif()
+if(CCPLAN_BUILD_PYTHON)
+  add_subdirectory(bindings)
+endif()
+if(CCPLAN_BUILD_FUZZERS AND EXISTS "${PROJECT_SOURCE_DIR}/tests/fuzz/CMakeLists.txt")
+  add_subdirectory(tests/fuzz)
+endif()
+if(CCPLAN_INSTALL)
+  include(Install)
+endif()
+
+include(Summary)

@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# Command 1 of the README: install every dependency, build (Release), and run the main job.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/install-deps.sh
+BUILD_DIR="${BUILD_DIR:-build}"
+cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+  -DCCPLAN_BUILD_TESTS=OFF -DCCPLAN_BUILD_BENCHMARKS=OFF -DCCPLAN_BUILD_EXAMPLES=OFF
+cmake --build "$BUILD_DIR" -j "${JOBS:-2}" --target ccplan_cli
+# The main job: the paper's Example 1 start configuration.
+"$BUILD_DIR/ccplan" fk 1.5707963267948966,2.356194490192345,1.10,3.9269908169872414

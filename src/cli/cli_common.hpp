@@ -1,0 +1,67 @@
+#pragma once
+// Shared parts of the ccplan command line: argument parsing with one-line errors, exit codes.
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+namespace ccplan::cli {
+
+/// Exit codes of every command (README, "Command line").
+enum ExitCode : int { kSuccess = 0, kNoSolution = 1, kBadInput = 2 };
+
+/// Bad input: main() prints "ccplan: <what>" on one line and exits with kBadInput.
+struct InputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// Parses "a,b,c" into exactly `count` finite numbers (count 0: any number >= 1).
+inline Eigen::VectorXd parseList(const std::string& text, std::size_t count, const std::string& what) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const auto b = item.find_first_not_of(" \t"), e = item.find_last_not_of(" \t");
+    const std::string t = b == std::string::npos ? std::string() : item.substr(b, e - b + 1);
+    char* end = nullptr;
+    const double x = std::strtod(t.c_str(), &end);
+    if (t.empty() || end != t.c_str() + t.size())
+      throw InputError(what + ": '" + t + "' is not a number");
+    if (!std::isfinite(x)) throw InputError(what + ": '" + t + "' is not a finite number");
+    v.push_back(x);
+  }
+  if (!text.empty() && text.back() == ',') throw InputError(what + ": trailing comma");
+  if (count != 0 && v.size() != count)
+    throw InputError(what + ": expected " + std::to_string(count) + " comma-separated numbers, got " +
+                     std::to_string(v.size()));
+  if (v.empty()) throw InputError(what + ": no numbers given");
+  return Eigen::Map<Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
+inline nlohmann::json toJson(const Eigen::Ref<const Eigen::VectorXd>& v) {
+  nlohmann::json a = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v[i]);
+  return a;
+}
+
+inline std::string fmtVec(const Eigen::Ref<const Eigen::VectorXd>& v, int precision = 4) {
+  std::ostringstream os;
+  os.setf(std::ios::fixed);
+  os.precision(precision);
+  os << "(";
+  for (Eigen::Index i = 0; i < v.size(); ++i) os << (i ? ", " : "") << v[i];
+  os << ")";
+  return os.str();
+}
+
+/// Each command module adds its subcommands; the callback it sets stores the exit code.
+void addKinematicsCommands(CLI::App& app, int& exitCode);
+
+}  // namespace ccplan::cli

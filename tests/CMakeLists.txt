@@ -1,0 +1,18 @@
+# One GoogleTest executable per tests/test_*.cpp; every TEST becomes a CTest case.
+file(GLOB CCPLAN_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp")
+foreach(src ${CCPLAN_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE ccplan GTest::gtest GTest::gtest_main ccplan_warnings
+                                        nlohmann_json::nlohmann_json)
+  target_compile_definitions(${name} PRIVATE
+    CCPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CCPLAN_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cpp)
+endforeach()
+
+if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.cmake")
+  include("${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.cmake")
+endif()
+if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/package_tests.cmake")
+  include("${CMAKE_CURRENT_SOURCE_DIR}/package_tests.cmake")
+endif()

@@ -1,0 +1,342 @@
+// FK2, IK1/FK1, Jacobians and IK2 against the paper's numbers, finite differences and an
+// independent high-precision series (METHOD.md, "Spaces and maps").
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "ccplan/cables.hpp"
+#include "ccplan/ik.hpp"
+#include "ccplan/kinematics.hpp"
+#include "test_util.hpp"
+
+using namespace ccplan;
+
+namespace {
+
+Eigen::VectorXd vec(std::initializer_list<double> v) {
+  Eigen::VectorXd q(static_cast<Eigen::Index>(v.size()));
+  Eigen::Index i = 0;
+  for (double x : v) q[i++] = x;
+  return q;
+}
+
+Eigen::VectorXd randomConfig(const Robot& robot, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Eigen::VectorXd q(static_cast<Eigen::Index>(robot.dof()));
+  for (std::size_t i = 0; i < robot.numSegments(); ++i) {
+    q[2 * i] = robot.segment(i).thetaMax * u(rng);
+    q[2 * i + 1] = kTwoPi * u(rng);
+  }
+  return q;
+}
+
+Robot threeSegmentRobot() {
+  const double d = kPi / 180.0;
+  return Robot({Segment{120, 10, 7.25, {0, 120 * d, 240 * d}},
+                Segment{100, 8, 7.0, {40 * d, 160 * d, 280 * d}},
+                Segment{80, 6, 6.5, {80 * d, 200 * d, 320 * d, 20 * d}}});
+}
+
+Robot oneSegmentRobot() { return Robot({Segment{150, 20, 7.25, {0.0, 2.0944, 4.18879}}}); }
+
+}  // namespace
+
+TEST(Kinematics, Example1StartMatchesMethodPose) {
+  const Robot robot = Robot::prototype();
+  const Pose6 p = poseVector(toolPose(robot, vec({kPi / 2, 3 * kPi / 4, 1.10, 5 * kPi / 4})));
+  const double expected[6] = {-195.35, 109.28, 110.14, 1.885, -0.785, -1.571};
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(p[i], expected[i], 0.05) << "axis " << i;
+  for (int i = 3; i < 6; ++i) EXPECT_NEAR(p[i], expected[i], 1e-3) << "angle " << i;
+}
+
+TEST(Kinematics, RoundedExample1MatchesPaperPrint) {
+  const Robot robot = Robot::prototype();
+  const Pose6 p = poseVector(toolPose(robot, vec({1.57, 2.36, 1.10, 3.93})));
+  const double paper[6] = {-195.35, 109.31, 110.14, 1.89, -0.78, -1.57};
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(p[i], paper[i], 1.5) << "axis " << i;
+  for (int i = 3; i < 6; ++i) EXPECT_NEAR(p[i], paper[i], 0.02) << "angle " << i;
+  // The goal is the mirror image y -> -y (phi -> 2 pi - phi).
+  const Pose6 g = poseVector(toolPose(robot, vec({1.57, 3.93, 1.10, 2.36})));
+  EXPECT_NEAR(g[0], -195.35, 1.5);
+  EXPECT_NEAR(g[1], -109.31, 1.5);
+  EXPECT_NEAR(g[2], 110.14, 1.5);
+}
+
+TEST(Kinematics, StraightRobotIsALine) {
+  const Robot robot = Robot::prototype();
+  const Eigen::Isometry3d T = toolPose(robot, vec({0, 1.0, 0, 2.0}));
+  EXPECT_NEAR((T.translation() - Eigen::Vector3d(0, 0, 304)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((T.linear() - Eigen::Matrix3d::Identity()).norm(), 0.0, 1e-12);
+}
+
+// Independent reference for one arc: the Taylor series of (1-cos t)/t and sin t/t summed in
+// long double until the terms vanish.
+static void seriesArc(long double t, long double& f, long double& g) {
+  long double term = t / 2.0L;  // t^(2k+1) / (2k+2)!
+  f = 0.0L;
+  for (int k = 0; k < 30; ++k) {
+    f += term;
+    term *= -t * t / ((2.0L * k + 3.0L) * (2.0L * k + 4.0L));
+  }
+  term = 1.0L;
+  g = 0.0L;
+  for (int k = 0; k < 30; ++k) {
+    g += term;
+    term *= -t * t / ((2.0L * k + 2.0L) * (2.0L * k + 3.0L));
+  }
+}
+
+TEST(Kinematics, ExactNearStraight) {
+  const double l = 173.0;
+  const Eigen::Isometry3d straight = arcTransform(0.0, 0.7, l);
+  EXPECT_NEAR((straight.translation() - Eigen::Vector3d(0, 0, l)).norm(), 0.0, 0.0);
+  for (double t : {1e-12, 1e-9, 1e-6, 1e-4, 5e-3, 1e-2, 2e-2, 0.3}) {
+    for (double phi : {0.0, 0.7, 4.0}) {
+      const Eigen::Isometry3d T = arcTransform(t, phi, l);
+      long double f, g;
+      seriesArc(t, f, g);
+      const Eigen::Vector3d ref(static_cast<double>(l * f * std::cos(static_cast<long double>(phi))),
+                                static_cast<double>(l * f * std::sin(static_cast<long double>(phi))),
+                                static_cast<double>(l * g));
+      // Relative accuracy of the bend offset (x, y), not only of the total position.
+      const double lateral = std::hypot(ref.x(), ref.y());
+      EXPECT_NEAR(std::hypot(T.translation().x(), T.translation().y()), lateral, 1e-14 * lateral + 1e-300)
+          << "theta " << t;
+      EXPECT_NEAR((T.translation() - ref).norm(), 0.0, 1e-12) << "theta " << t;
+      // Continuity with the straight case: the tip moves by at most l * t / 2 + O(t^2).
+      EXPECT_LE((T.translation() - straight.translation()).norm(), l * t * 0.5 + 1e-12);
+      EXPECT_TRUE(T.linear().isUnitary(1e-12));
+    }
+  }
+}
+
+TEST(Kinematics, BackbonePointsAgreeWithFrames) {
+  const Robot robot = Robot::prototype();
+  const Eigen::VectorXd q = vec({1.2, 0.4, 0.8, 3.0});
+  const auto frames = segmentFrames(robot, q);
+  ASSERT_EQ(frames.size(), 4u);
+  const BackbonePoint a = backbonePoint(robot, q, 173.0);
+  EXPECT_NEAR((a.position - frames[0].translation()).norm(), 0.0, 1e-9);
+  EXPECT_NEAR((a.tangent - frames[0].linear().col(2)).norm(), 0.0, 1e-9);
+  const BackbonePoint tip = backbonePoint(robot, q, robot.totalLength());
+  EXPECT_NEAR((tip.position - toolPose(robot, q).translation()).norm(), 0.0, 1e-9);
+  // Points one mm apart along the arc are (slightly less than) one mm apart in space, and the
+  // tangent is the derivative of the position.
+  for (double s = 0.5; s < robot.totalLength() - 1.0; s += 7.3) {
+    const BackbonePoint p0 = backbonePoint(robot, q, s), p1 = backbonePoint(robot, q, s + 1e-4);
+    EXPECT_NEAR(((p1.position - p0.position) / 1e-4 - p0.tangent).norm(), 0.0, 1e-3) << s;
+  }
+  EXPECT_THROW(backbonePoint(robot, q, -1.0), std::invalid_argument);
+  EXPECT_THROW(backbonePoint(robot, q, 400.0), std::invalid_argument);
+}
+
+TEST(Kinematics, BackboneGridMatchesGeneralPoints) {
+  for (const Robot& robot : {Robot::prototype(), oneSegmentRobot(), threeSegmentRobot()}) {
+    const BackboneGrid grid(robot, 10.0);
+    EXPECT_LE(grid.spacing(), 10.0);
+    Eigen::Matrix3Xd pts(3, static_cast<Eigen::Index>(grid.numPoints()));
+    std::mt19937 rng(7);
+    for (int n = 0; n < 200; ++n) {
+      Eigen::VectorXd q = randomConfig(robot, rng);
+      if (n == 0) q.setZero();
+      if (n == 1) q[0] = 1e-10;
+      grid.compute(q, pts);
+      for (std::size_t k = 0; k < grid.numPoints(); ++k) {
+        const BackbonePoint b = backbonePoint(robot, q, grid.arcLengths()[k]);
+        ASSERT_NEAR((pts.col(static_cast<Eigen::Index>(k)) - b.position).norm(), 0.0, 1e-9)
+            << "point " << k << " config " << n;
+      }
+      ASSERT_NEAR((pts.rightCols<1>() - toolPose(robot, q).translation()).norm(), 0.0, 1e-9);
+    }
+  }
+}
+
+TEST(Kinematics, ToolJacobianMatchesFiniteDifferences) {
+  for (const Robot& robot : {Robot::prototype(), oneSegmentRobot(), threeSegmentRobot()}) {
+    std::mt19937 rng(11);
+    for (int n = 0; n < 100; ++n) {
+      Eigen::VectorXd q = randomConfig(robot, rng);
+      for (Eigen::Index i = 0; i < q.size(); i += 2) q[i] = std::max(q[i], 1e-3);
+      for (Eigen::Index i = 0; i < q.size(); i += 2) q[i] = std::min(q[i], robot.segment(0).thetaMax - 1e-3);
+      if (n == 0) q[0] = 2e-3;  // through the series branch
+      const auto J = toolJacobian(robot, q);
+      const double h = 1e-6;
+      for (Eigen::Index j = 0; j < q.size(); ++j) {
+        Eigen::VectorXd qp = q, qm = q;
+        qp[j] += h;
+        qm[j] -= h;
+        const Eigen::Isometry3d Tp = toolPose(robot, qp), Tm = toolPose(robot, qm);
+        const Eigen::Vector3d v = (Tp.translation() - Tm.translation()) / (2 * h);
+        const Eigen::AngleAxisd d(Tp.linear() * Tm.linear().transpose());
+        const Eigen::Vector3d w = d.axis() * d.angle() / (2 * h);
+        EXPECT_NEAR((J.block<3, 1>(0, j) - v).norm(), 0.0, 1e-5 * (1.0 + v.norm())) << "joint " << j;
+        EXPECT_NEAR((J.block<3, 1>(3, j) - w).norm(), 0.0, 1e-6) << "joint " << j;
+      }
+    }
+  }
+}
+
+TEST(Cables, SignAndCoupling) {
+  const Robot robot = Robot::prototype();
+  // Bending segment 1 towards hole 1 (phi = 0) shortens cable 1 by r theta.
+  const Eigen::VectorXd dl = cableChanges(robot, vec({0.5, 0.0, 0.0, 0.0}));
+  EXPECT_NEAR(dl[0], -7.25 * 0.5, 1e-12);
+  EXPECT_NEAR(dl[0] + dl[1] + dl[2], 0.0, 1e-12);  // a segment's own changes sum to 0
+  // Segment 2's cables pass through segment 1 and change with it (proximal coupling).
+  EXPECT_NEAR(dl[3], -7.25 * 0.5 * std::cos(kPi / 3), 1e-12);
+  const Eigen::VectorXd dl2 = cableChanges(robot, vec({0.0, 0.0, 0.8, kPi}));
+  EXPECT_NEAR(dl2[0], 0.0, 1e-12);
+  EXPECT_NEAR(dl2[4], -7.25 * 0.8, 1e-12);  // hole at 180 deg, bend towards it
+}
+
+TEST(Cables, RoundTripOnRandomConfigurations) {
+  const int count = test::randomCount(10000);
+  for (const Robot& robot : {Robot::prototype(), oneSegmentRobot(), threeSegmentRobot()}) {
+    std::mt19937 rng(2025);
+    for (int n = 0; n < count; ++n) {
+      const Eigen::VectorXd q = randomConfig(robot, rng);
+      const CableSolution s = configFromCables(robot, cableChanges(robot, q));
+      ASSERT_LT(s.residualMm, 1e-9);
+      ASSERT_TRUE(s.withinLimits);
+      for (std::size_t i = 0; i < robot.numSegments(); ++i) {
+        ASSERT_NEAR(s.q[2 * i], q[2 * i], 1e-9) << n;
+        // phi is only defined where the segment bends.
+        if (q[2 * i] > 1e-6) {
+          ASSERT_NEAR(angleDiff(s.q[2 * i + 1], q[2 * i + 1]), 0.0, 1e-9 / q[2 * i]) << n;
+        }
+      }
+    }
+  }
+}
+
+TEST(Cables, InconsistentDataIsLeastSquares) {
+  const Robot robot = Robot::prototype();
+  const Eigen::VectorXd q = vec({0.9, 1.0, 0.5, 4.0});
+  Eigen::VectorXd dl = cableChanges(robot, q);
+  dl.array() += 0.3;  // a common offset (pretension) is outside the model
+  const CableSolution s = configFromCables(robot, dl);
+  EXPECT_NEAR(s.residualMm, 0.3 * std::sqrt(6.0), 1e-9);  // orthogonal to the model's range
+  EXPECT_NEAR(s.q[0], 0.9, 1e-9);
+  EXPECT_THROW(configFromCables(robot, vec({1, 2, 3})), std::invalid_argument);
+  EXPECT_THROW(configFromCables(robot, vec({1, 2, 3, NAN, 0, 0})), std::invalid_argument);
+  const CableSolution big = configFromCables(robot, cableChanges(robot, q) * 5.0);
+  EXPECT_FALSE(big.withinLimits);
+}
+
+TEST(Cables, JacobianMatchesFiniteDifferences) {
+  const Robot robot = threeSegmentRobot();
+  std::mt19937 rng(5);
+  for (int n = 0; n < 50; ++n) {
+    const Eigen::VectorXd q = randomConfig(robot, rng);
+    const Eigen::MatrixXd J = cableJacobian(robot, q);
+    for (Eigen::Index j = 0; j < q.size(); ++j) {
+      Eigen::VectorXd qp = q, qm = q;
+      qp[j] += 1e-6;
+      qm[j] -= 1e-6;
+      if (j % 2 == 0 && qm[j] < 0) continue;
+      const Eigen::VectorXd fd = (cableChanges(robot, qp) - cableChanges(robot, qm)) / 2e-6;
+      EXPECT_NEAR((J.col(j) - fd).norm(), 0.0, 1e-6);
+    }
+  }
+}
+
+TEST(Ik, Example1GoalAndMirror) {
+  const Robot robot = Robot::prototype();
+  const Eigen::VectorXd goal = vec({1.57, 3.93, 1.10, 2.36});
+  const Eigen::Vector3d x = toolPose(robot, goal).translation();
+  IkTarget target;
+  target.position = x;
+  const IkResult r = solveIk(robot, target);
+  ASSERT_TRUE(r.found) << r.message;
+  for (const IkSolution& s : r.solutions)
+    EXPECT_LT((toolPose(robot, s.q).translation() - x).norm(), 0.01);
+  IkTarget mirrored = target;
+  mirrored.position.y() = -x.y();
+  const IkResult m = solveIk(robot, mirrored);
+  ASSERT_TRUE(m.found);
+  // Every branch has its mirror image (phi -> 2 pi - phi) among the mirrored target's.
+  for (const IkSolution& s : r.solutions) {
+    Eigen::VectorXd mq = s.q;
+    mq[1] = wrapAngle(-mq[1]);
+    mq[3] = wrapAngle(-mq[3]);
+    double best = 1e9;
+    for (const IkSolution& t : m.solutions) {
+      double d = 0;
+      for (int i = 0; i < 4; i += 2)
+        d += std::abs(t.q[i] - mq[i]) + mq[i] * std::abs(angleDiff(t.q[i + 1], mq[i + 1]));
+      best = std::min(best, d);
+    }
+    EXPECT_LT(best, 1e-3);
+  }
+}
+
+TEST(Ik, PositionAndAxisRecoversTheConfiguration) {
+  const Robot robot = Robot::prototype();
+  for (const Eigen::VectorXd& q : {vec({1.57, 3.93, 1.10, 2.36}), vec({1.57, 2.36, 1.10, 3.93}),
+                                   vec({0.6, 1.0, 0.9, 5.0})}) {
+    const Eigen::Isometry3d T = toolPose(robot, q);
+    IkTarget target;
+    target.position = T.translation();
+    target.axis = T.linear().col(2);
+    const IkResult r = solveIk(robot, target);
+    ASSERT_TRUE(r.found) << r.message;
+    bool hit = false;
+    for (const IkSolution& s : r.solutions) {
+      EXPECT_LT(s.positionErrorMm, 0.01);
+      EXPECT_LT(s.axisErrorRad, 1e-5);
+      if ((s.q.head<1>() - q.head<1>()).norm() < 1e-4 && std::abs(s.q[2] - q[2]) < 1e-4 &&
+          std::abs(angleDiff(s.q[1], q[1])) < 1e-4 && std::abs(angleDiff(s.q[3], q[3])) < 1e-4)
+        hit = true;
+    }
+    EXPECT_TRUE(hit);
+  }
+}
+
+TEST(Ik, UnreachableTargetReportsBestResidual) {
+  const Robot robot = Robot::prototype();
+  IkTarget target;
+  target.position = Eigen::Vector3d(0, 0, 400);  // beyond the 304 mm straight reach
+  const IkResult r = solveIk(robot, target);
+  EXPECT_FALSE(r.found);
+  EXPECT_NEAR(r.bestResidual, 96.0, 0.5);
+  EXPECT_FALSE(r.message.empty());
+  target.position = Eigen::Vector3d(NAN, 0, 0);
+  EXPECT_THROW(solveIk(robot, target), std::invalid_argument);
+  target.position = Eigen::Vector3d(0, 0, 300);
+  target.axis = Eigen::Vector3d::Zero();
+  EXPECT_THROW(solveIk(robot, target), std::invalid_argument);
+}
+
+TEST(Ik, OtherSegmentCounts) {
+  for (const Robot& robot : {oneSegmentRobot(), threeSegmentRobot()}) {
+    std::mt19937 rng(3);
+    const Eigen::VectorXd q = randomConfig(robot, rng);
+    IkTarget target;
+    target.position = toolPose(robot, q).translation();
+    const IkResult r = solveIk(robot, target);
+    ASSERT_TRUE(r.found) << r.message;
+    EXPECT_LT(r.solutions.front().positionErrorMm, 0.01);
+  }
+}
+
+TEST(Robot, RejectsBadModels) {
+  EXPECT_THROW(Robot({}), std::invalid_argument);
+  EXPECT_THROW(Robot({Segment{-1, 0, 7, {0, 2, 4}}}), std::invalid_argument);
+  EXPECT_THROW(Robot({Segment{100, -1, 7, {0, 2, 4}}}), std::invalid_argument);
+  EXPECT_THROW(Robot({Segment{100, 0, 7, {0, 2}}}), std::invalid_argument);
+  EXPECT_THROW(Robot({Segment{100, 0, 7, {0, 2, 2}}}), std::invalid_argument);
+  EXPECT_THROW(Robot({Segment{100, 0, 7, {0, 2, 4}}, Segment{100, 0, 7, {0, 1, 3}}}), std::invalid_argument);
+  EXPECT_THROW(Robot({Segment{NAN, 0, 7, {0, 2, 4}}}), std::invalid_argument);
+  try {
+    Robot({Segment{100, 0, 7, {0, 2, 4}}, Segment{0, 0, 7, {1, 3, 5}}});
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("segment 2"), std::string::npos) << e.what();
+  }
+  const Robot robot = Robot::prototype();
+  EXPECT_THROW(toolPose(robot, vec({1, 2, 3})), std::invalid_argument);
+  EXPECT_THROW(toolPose(robot, vec({NAN, 0, 0, 0})), std::invalid_argument);
+  EXPECT_THROW(toolPose(robot, vec({3.0, 0, 0, 0})), std::invalid_argument);
+  EXPECT_THROW(toolPose(robot, vec({-0.1, 0, 0, 0})), std::invalid_argument);
+}
