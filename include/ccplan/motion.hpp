@@ -1,0 +1,141 @@
+#pragma once
+/** \file motion.hpp
+ *  \brief Straight C-space motions (METHOD.md: linear in theta, shorter arc in phi) and the
+ *  certified motion check: an accepted motion is collision-free for the continuous body,
+ *  not only at samples.
+ *
+ *  The bound. Along q(t) = q_a + t dq every backbone point moves at speed at most
+ *  sum_j L_j |dq_j| (triangle inequality over the joints), where for segment i with bend
+ *  length l_i and distal length D_i (arc length from the end of bend i to the tool):
+ *  - theta_i: a point at arc u of the bend moves at |d p / d theta| <= u^2 / (2 l_i) <= l_i / 2
+ *    (p(u) = int_0^u (sin kv, cos kv) dv, so |dp/dk| <= u^2/2, and k = theta / l); the frame at
+ *    the bend's end turns at unit rate about an axis through that end, so distal points add at
+ *    most their distance from it, <= D_i:   L_theta_i = l_i / 2 + D_i.
+ *  - phi_i: R = Rz(phi) Ry(theta) Rz(-phi) turns the bend about the segment's z axis (speed =
+ *    distance from that axis <= l_i f(theta_i), f(t) = (1 - cos t)/t) and the end frame at
+ *    angular rate |z - R z| = 2 sin(theta_i / 2):   L_phi_i = l_i f*(theta_i) + 2 sin(theta_i/2) D_i,
+ *    with theta_i the larger of its two end values (theta is linear along the motion, and
+ *    f*(t) = max f on [0, t], 2 sin(t/2) are non-decreasing).
+ *  Rigid motions of the proximal segments preserve speeds, so the bounds need no proximal
+ *  joints. tests/test_motion.cpp checks the bound against dense finite differences.
+ *
+ *  The check. clearance() is 1-Lipschitz in the sphere centres (checker.hpp), so from a
+ *  configuration with clearance c every configuration within c / (sum_j L_j |dq_j|) of it
+ *  along the motion is free. The check steps by that much and calls clearance below a floor
+ *  (default 0.1 mm) a collision, so it ends after at most (bound / floor) evaluations. */
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+
+#include <Eigen/Core>
+
+#include "ccplan/checker.hpp"
+
+namespace ccplan {
+
+/** \brief The difference b - a of two configurations along the straight C-space motion:
+ *  theta linear, phi along the shorter arc. Into a caller buffer. */
+inline void motionDelta(const Eigen::Ref<const Eigen::VectorXd>& a, const Eigen::Ref<const Eigen::VectorXd>& b,
+                        Eigen::Ref<Eigen::VectorXd> out) {
+  for (Eigen::Index i = 0; i + 1 < a.size(); i += 2) {
+    out[i] = b[i] - a[i];
+    out[i + 1] = angleDiff(a[i + 1], b[i + 1]);
+  }
+}
+
+/** \brief The configuration a fraction t along the motion a -> b (phi wrapped to [0, 2 pi)). */
+inline Eigen::VectorXd interpolateMotion(const Eigen::Ref<const Eigen::VectorXd>& a,
+                                         const Eigen::Ref<const Eigen::VectorXd>& b, double t) {
+  Eigen::VectorXd d(a.size());
+  motionDelta(a, b, d);
+  Eigen::VectorXd q = a + t * d;
+  for (Eigen::Index i = 1; i < q.size(); i += 2) q[i] = wrapAngle(q[i]);
+  return q;
+}
+
+/** \brief C-space distance used by the planners: Euclidean, phi differences along the
+ *  shorter arc. */
+inline double configDistance(const Eigen::Ref<const Eigen::VectorXd>& a, const Eigen::Ref<const Eigen::VectorXd>& b) {
+  double s = 0.0;
+  for (Eigen::Index i = 0; i + 1 < a.size(); i += 2) {
+    const double dt = b[i] - a[i], dp = angleDiff(a[i + 1], b[i + 1]);
+    s += dt * dt + dp * dp;
+  }
+  return std::sqrt(s);
+}
+
+namespace detail {
+/** max of (1 - cos t)/t on [0, t]: f rises to 0.7246 at t = 2.3311 and falls after. */
+inline double radialFactor(double t) {
+  const double tc = std::min(std::abs(t), 2.3311223704144226);
+  return tc < 1e-12 ? 0.5 * tc : (1.0 - std::cos(tc)) / tc;
+}
+}  // namespace detail
+
+/** \brief Speed bound (mm per unit t) of every backbone point along q(t) = a + t dq, t in
+ *  [0, 1], where dq is the motionDelta. See the file comment for the derivation. */
+inline double pointSpeedBound(const Robot& robot, const Eigen::Ref<const Eigen::VectorXd>& a,
+                              const Eigen::Ref<const Eigen::VectorXd>& dq) {
+  double distal = robot.totalLength();
+  double speed = 0.0;
+  for (std::size_t i = 0; i < robot.numSegments(); ++i) {
+    const Segment& s = robot.segment(i);
+    distal -= s.bendingLength;  // now: arc length from the end of bend i to the tool
+    const double thetaMax = std::max(std::abs(a[2 * i]), std::abs(a[2 * i] + dq[2 * i]));
+    const double lTheta = 0.5 * s.bendingLength + distal;
+    const double lPhi = s.bendingLength * detail::radialFactor(thetaMax) +
+                        2.0 * std::sin(0.5 * std::min(thetaMax, kPi)) * distal;
+    speed += lTheta * std::abs(dq[2 * i]) + lPhi * std::abs(dq[2 * i + 1]);
+    distal -= s.rigidLength;
+  }
+  return speed;
+}
+
+/** \brief Outcome of a certified motion check. */
+struct MotionCheck {
+  bool valid = false;
+  double lastValidFraction = 0.0;  ///< every t in [0, this] is certified free (clearance >= floor)
+  std::size_t evaluations = 0;     ///< clearance evaluations spent
+};
+
+/** \brief Certified check of the straight motion a -> b (see the file comment). a and b must
+ *  be within the joint limits (theta between them then is too). No heap allocation for
+ *  robots of up to 8 segments. */
+inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref<const Eigen::VectorXd>& a,
+                                        const Eigen::Ref<const Eigen::VectorXd>& b, double floor = 0.1) {
+  using Buffer = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 16, 1>;
+  MotionCheck out;
+  Buffer dq(a.size()), q(a.size());
+  motionDelta(a, b, dq);
+  const double speed = pointSpeedBound(checker.robot(), a, dq);
+  double t = 0.0;
+  for (;;) {
+    q = a + t * dq;
+    const double c = checker.clearance(q);
+    ++out.evaluations;
+    if (!(c >= floor)) return out;  // also NaN
+    // Everything up to t + (c - floor) / speed keeps clearance >= floor.
+    if (speed <= 0.0) {
+      out.valid = true;
+      out.lastValidFraction = 1.0;
+      return out;
+    }
+    const double safe = t + (c - floor) / speed;
+    out.lastValidFraction = std::min(1.0, safe);
+    if (t >= 1.0) {
+      out.valid = true;
+      return out;
+    }
+    // Step to where the clearance may have fallen to 0; evaluate there (or at the end).
+    t = std::min(1.0, t + c / speed);
+    if (safe >= 1.0) {
+      // The rest is certified with clearance >= floor already.
+      out.valid = true;
+      out.lastValidFraction = 1.0;
+      return out;
+    }
+  }
+}
+
+}  // namespace ccplan

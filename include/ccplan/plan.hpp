@@ -1,0 +1,95 @@
+#pragma once
+/** \file plan.hpp
+ *  \brief The planning facade: one call from a problem (robot, scene or checker, start,
+ *  goal as q or as a tool position) to a result (status + message, path, metrics), with
+ *  IRRT-Connect, OMPL's stock RRTConnect, or any OMPL geometric planner by name. */
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "ccplan/checker.hpp"
+#include "ccplan/irrt_connect.hpp"
+#include "ccplan/scene.hpp"
+
+namespace ccplan {
+
+/** \brief Why a plan ended. */
+enum class PlanStatus {
+  Solved,             ///< a collision-free path was found
+  InvalidStart,       ///< the start is in collision (message names the sphere and its clearance)
+  InvalidGoal,        ///< the goal (or every IK branch of the goal position) is in collision
+  OutOfBounds,        ///< start or goal outside the joint limits
+  UnreachableTarget,  ///< IK2 found no configuration reaching the goal position
+  Timeout,            ///< no path within the time limit
+  InvalidInput,       ///< malformed input: NaN, wrong size, unknown planner or checker, bad option
+};
+
+/** \brief "solved", "invalid_start", ... (the CLI's and Python's status strings). */
+std::string toString(PlanStatus status);
+
+/** \brief What to plan. Leave checker empty to build one from scene + checkerName. */
+struct PlanProblem {
+  Robot robot = Robot::prototype();
+  Scene scene = Scene::defaultScene();
+  std::string checkerName = "annulus";        ///< "annulus" or "fcl"
+  CheckerPtr checker;                         ///< overrides scene + checkerName when set
+  Eigen::VectorXd start;                      ///< q_init
+  std::optional<Eigen::VectorXd> goal;        ///< q_goal, or:
+  std::optional<Eigen::Vector3d> goalPosition;  ///< tool position, mm (solved by IK2, every branch tried)
+};
+
+/** \brief How to plan (plain struct, defaulted). */
+struct PlanOptions {
+  std::string planner = "irrt";   ///< "irrt", "rrtconnect", or an OMPL geometric planner name (e.g. "RRT", "PRM", "BITstar")
+  std::uint32_t seed = 0;         ///< same seed, same path (also across threads)
+  double timeLimit = 1.0;         ///< s
+  bool prune = true;              ///< IRRT-Connect's change 4 (ignored by other planners)
+  bool simplify = false;          ///< OMPL's PathSimplifier afterwards (any planner)
+  IRRTSettings irrt;              ///< IRRT-Connect's settings (prune above overrides irrt.prune)
+  double range = 0.0;             ///< step of rrtconnect and other planners with "range"; 0 = irrt.delta
+  double sphereSpacing = 10.0;    ///< mm, body model (when the checker is built here)
+  double bodyMargin = 0.0;        ///< mm, added to the sphere radius
+  double clearanceFloor = 0.1;    ///< mm, certified motion check: less counts as collision
+};
+
+/** \brief Counted for every run, whatever the planner (without editing OMPL). */
+struct PlanMetrics {
+  std::uint64_t iterations = 0;       ///< uniform samples drawn
+  std::uint64_t treeNodes = 0;        ///< vertices of the planner's graph (both trees)
+  std::uint64_t leafNodes = 0;        ///< of those, vertices without children (the paper's "leaf nodes")
+  std::uint64_t pathNodesRaw = 0;     ///< waypoints before pruning / simplification
+  std::uint64_t pathNodes = 0;        ///< waypoints returned
+  std::uint64_t validityChecks = 0;   ///< state validity checks
+  std::uint64_t motionChecks = 0;     ///< certified motion checks
+  std::uint64_t clearanceEvaluations = 0;  ///< clearance() calls inside motion checks
+  double planTimeS = 0.0;             ///< wall time of the planner's solve (+ pruning/simplification)
+  double pathLength = 0.0;            ///< C-space length of the returned path, rad
+  double stepEps = 0.0;               ///< IRRT: the step the prior chose
+};
+
+/** \brief The outcome. path is empty unless solved. */
+struct PlanResult {
+  PlanStatus status = PlanStatus::InvalidInput;
+  std::string message;
+  std::string planner;
+  std::uint32_t seed = 0;
+  std::vector<Eigen::VectorXd> path;     ///< returned waypoints (first = start, last = a goal)
+  std::vector<Eigen::VectorXd> rawPath;  ///< before pruning / simplification
+  Eigen::VectorXd goal;                  ///< the goal configuration used (the IK branch reached)
+  PlanMetrics metrics;
+  bool solved() const { return status == PlanStatus::Solved; }
+};
+
+/** \brief Builds the checker a problem describes (its own or from scene + name). Throws
+ *  std::invalid_argument for an unknown checker name. */
+CheckerPtr problemChecker(const PlanProblem& problem, const PlanOptions& options = {});
+
+/** \brief Plans. Never throws for bad input: that is a status with a message. Thread-safe:
+ *  concurrent calls share nothing mutable (OMPL's log level is set once, to warnings). */
+PlanResult plan(const PlanProblem& problem, const PlanOptions& options = {});
+
+}  // namespace ccplan

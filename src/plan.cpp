@@ -1,0 +1,372 @@
+#include "ccplan/plan.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <sstream>
+
+#include <ompl/base/PlannerData.h>
+#include <ompl/base/ProblemDefinition.h>
+#include <ompl/base/goals/GoalState.h>
+#include <ompl/base/goals/GoalStates.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/PathSimplifier.h>
+#include <ompl/geometric/planners/est/BiEST.h>
+#include <ompl/geometric/planners/est/EST.h>
+#include <ompl/geometric/planners/fmt/BFMT.h>
+#include <ompl/geometric/planners/fmt/FMT.h>
+#include <ompl/geometric/planners/informedtrees/BITstar.h>
+#include <ompl/geometric/planners/kpiece/BKPIECE1.h>
+#include <ompl/geometric/planners/kpiece/KPIECE1.h>
+#include <ompl/geometric/planners/kpiece/LBKPIECE1.h>
+#include <ompl/geometric/planners/prm/LazyPRM.h>
+#include <ompl/geometric/planners/prm/PRM.h>
+#include <ompl/geometric/planners/prm/PRMstar.h>
+#include <ompl/geometric/planners/rrt/BiTRRT.h>
+#include <ompl/geometric/planners/rrt/LazyRRT.h>
+#include <ompl/geometric/planners/rrt/RRT.h>
+#include <ompl/geometric/planners/rrt/RRTConnect.h>
+#include <ompl/geometric/planners/rrt/RRTstar.h>
+#include <ompl/geometric/planners/rrt/TRRT.h>
+#include <ompl/geometric/planners/sbl/SBL.h>
+#include <ompl/geometric/planners/stride/STRIDE.h>
+#include <ompl/util/Console.h>
+
+#include "ccplan/annulus.hpp"
+#include "ccplan/ik.hpp"
+#include "ccplan/ompl_adapters.hpp"
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+namespace ccplan {
+
+std::string toString(PlanStatus s) {
+  switch (s) {
+    case PlanStatus::Solved: return "solved";
+    case PlanStatus::InvalidStart: return "invalid_start";
+    case PlanStatus::InvalidGoal: return "invalid_goal";
+    case PlanStatus::OutOfBounds: return "out_of_bounds";
+    case PlanStatus::UnreachableTarget: return "unreachable_target";
+    case PlanStatus::Timeout: return "timeout";
+    case PlanStatus::InvalidInput: return "invalid_input";
+  }
+  return "invalid_input";
+}
+
+namespace {
+
+using PlannerFactory = std::function<ob::PlannerPtr(const ob::SpaceInformationPtr&)>;
+
+/** OMPL geometric planners by name (OMPL itself has no such registry outside OMPL.app). */
+const std::map<std::string, PlannerFactory>& plannerRegistry() {
+  static const std::map<std::string, PlannerFactory> r = {
+      {"RRT", [](auto si) { return std::make_shared<og::RRT>(si); }},
+      {"RRTConnect", [](auto si) { return std::make_shared<og::RRTConnect>(si); }},
+      {"RRTstar", [](auto si) { return std::make_shared<og::RRTstar>(si); }},
+      {"BiTRRT", [](auto si) { return std::make_shared<og::BiTRRT>(si); }},
+      {"TRRT", [](auto si) { return std::make_shared<og::TRRT>(si); }},
+      {"LazyRRT", [](auto si) { return std::make_shared<og::LazyRRT>(si); }},
+      {"PRM", [](auto si) { return std::make_shared<og::PRM>(si); }},
+      {"PRMstar", [](auto si) { return std::make_shared<og::PRMstar>(si); }},
+      {"LazyPRM", [](auto si) { return std::make_shared<og::LazyPRM>(si); }},
+      {"EST", [](auto si) { return std::make_shared<og::EST>(si); }},
+      {"BiEST", [](auto si) { return std::make_shared<og::BiEST>(si); }},
+      {"SBL", [](auto si) { return std::make_shared<og::SBL>(si); }},
+      {"KPIECE1", [](auto si) { return std::make_shared<og::KPIECE1>(si); }},
+      {"BKPIECE1", [](auto si) { return std::make_shared<og::BKPIECE1>(si); }},
+      {"LBKPIECE1", [](auto si) { return std::make_shared<og::LBKPIECE1>(si); }},
+      {"STRIDE", [](auto si) { return std::make_shared<og::STRIDE>(si); }},
+      {"FMT", [](auto si) { return std::make_shared<og::FMT>(si); }},
+      {"BFMT", [](auto si) { return std::make_shared<og::BFMT>(si); }},
+      {"BITstar", [](auto si) { return std::make_shared<og::BITstar>(si); }},
+  };
+  return r;
+}
+
+std::string plannerNames() {
+  std::string s = "irrt, rrtconnect";
+  for (const auto& kv : plannerRegistry()) s += ", " + kv.first;
+  return s;
+}
+
+std::string fmt(double v, int precision = 3) {
+  std::ostringstream os;
+  os.setf(std::ios::fixed);
+  os.precision(precision);
+  os << v;
+  return os.str();
+}
+
+/** "sphere 17 (arc 170.0 mm) is 3.2 mm inside the danger zone of the conductor". */
+std::string describeContact(const Contact& c) {
+  if (c.sphere < 0) return "no contact";
+  std::string s = "sphere " + std::to_string(c.sphere) + " (arc " + fmt(c.arcLength, 1) + " mm) ";
+  if (c.clearance < 0.0)
+    s += "is " + fmt(-c.clearance, 2) + " mm inside the danger zone of the " + c.obstacle;
+  else
+    s += "is closest to the " + c.obstacle;
+  return s + " (clearance " + fmt(c.clearance, 2) + " mm)";
+}
+
+/** Checks a configuration given by the user: size and finiteness (InvalidInput), limits
+ *  (OutOfBounds). Returns false with the status set when it fails. */
+bool checkInput(const Robot& robot, const Eigen::VectorXd& q, const std::string& what, PlanResult& r) {
+  if (static_cast<std::size_t>(q.size()) != robot.dof()) {
+    r.status = PlanStatus::InvalidInput;
+    r.message = what + " has " + std::to_string(q.size()) + " values, expected " + std::to_string(robot.dof());
+    return false;
+  }
+  if (!q.allFinite()) {
+    r.status = PlanStatus::InvalidInput;
+    r.message = what + " is not finite";
+    return false;
+  }
+  try {
+    robot.checkConfig(q);
+  } catch (const std::invalid_argument& e) {
+    r.status = PlanStatus::OutOfBounds;
+    r.message = what + ": " + e.what();
+    return false;
+  }
+  return true;
+}
+
+void setOmplLogLevel() {
+  static std::once_flag once;
+  std::call_once(once, [] { ompl::msg::setLogLevel(ompl::msg::LOG_WARN); });
+}
+
+}  // namespace
+
+CheckerPtr problemChecker(const PlanProblem& problem, const PlanOptions& options) {
+  if (problem.checker) return problem.checker;
+  const BodyModel body(problem.robot, options.sphereSpacing, options.bodyMargin);
+  if (problem.checkerName == "annulus") {
+    if (!problem.scene.cavity) throw std::invalid_argument("the annulus checker needs a scene with a cavity");
+    return std::make_shared<AnnulusChecker>(body, *problem.scene.cavity);
+  }
+  throw std::invalid_argument("unknown checker '" + problem.checkerName + "' (known: annulus)");
+}
+
+PlanResult plan(const PlanProblem& problem, const PlanOptions& options) {
+  setOmplLogLevel();
+  PlanResult r;
+  r.seed = options.seed;
+  r.planner = options.planner;
+  const Robot& robot = problem.robot;
+
+  // Options.
+  const bool isIrrt = options.planner == "irrt" || options.planner == "IRRTConnect";
+  const bool isRrtc = options.planner == "rrtconnect";
+  if (!isIrrt && !isRrtc && !plannerRegistry().count(options.planner)) {
+    r.message = "unknown planner '" + options.planner + "' (known: " + plannerNames() + ")";
+    return r;
+  }
+  if (!(options.timeLimit > 0.0) || !std::isfinite(options.timeLimit)) {
+    r.message = "time limit must be a positive number of seconds";
+    return r;
+  }
+  if (!(options.clearanceFloor > 0.0) || !std::isfinite(options.clearanceFloor)) {
+    r.message = "clearance floor must be > 0";
+    return r;
+  }
+  if (!(options.range >= 0.0) || !std::isfinite(options.range)) {
+    r.message = "range must be >= 0";
+    return r;
+  }
+
+  CheckerPtr checker;
+  try {
+    checker = problemChecker(problem, options);
+  } catch (const std::exception& e) {
+    r.message = e.what();
+    return r;
+  }
+  if (checker->robot().dof() != robot.dof()) {
+    r.message = "the checker's robot has " + std::to_string(checker->robot().dof()) + " joints, the problem's " +
+                std::to_string(robot.dof());
+    return r;
+  }
+
+  // Start.
+  if (!checkInput(robot, problem.start, "start", r)) return r;
+  if (!checker->isValid(problem.start)) {
+    r.status = PlanStatus::InvalidStart;
+    r.message = "start is in collision: " + describeContact(checker->closest(problem.start));
+    return r;
+  }
+
+  // Goal: a configuration, or every valid IK branch of a tool position.
+  std::vector<Eigen::VectorXd> goals;
+  if (problem.goal && problem.goalPosition) {
+    r.message = "give the goal as a configuration or as a tool position, not both";
+    return r;
+  }
+  if (problem.goal) {
+    if (!checkInput(robot, *problem.goal, "goal", r)) return r;
+    if (!checker->isValid(*problem.goal)) {
+      r.status = PlanStatus::InvalidGoal;
+      r.message = "goal is in collision: " + describeContact(checker->closest(*problem.goal));
+      return r;
+    }
+    goals.push_back(*problem.goal);
+  } else if (problem.goalPosition) {
+    if (!problem.goalPosition->allFinite()) {
+      r.message = "goal position is not finite";
+      return r;
+    }
+    IkTarget target;
+    target.position = *problem.goalPosition;
+    const IkResult ik = solveIk(robot, target);
+    if (!ik.found) {
+      r.status = PlanStatus::UnreachableTarget;
+      r.message = "goal position is unreachable: " + ik.message;
+      return r;
+    }
+    std::string why;
+    for (const IkSolution& s : ik.solutions) {
+      if (checker->isValid(s.q))
+        goals.push_back(s.q);
+      else if (why.empty())
+        why = describeContact(checker->closest(s.q));
+    }
+    if (goals.empty()) {
+      r.status = PlanStatus::InvalidGoal;
+      r.message = "every IK branch of the goal position (" + std::to_string(ik.solutions.size()) +
+                  ") is in collision; the best: " + why;
+      return r;
+    }
+  } else {
+    r.message = "no goal given";
+    return r;
+  }
+
+  // OMPL set-up: our space, validity, certified motions, a counting seeded sampler.
+  auto counters = std::make_shared<RunCounters>();
+  auto space = std::make_shared<ConfigSpace>(robot);
+  const std::uint32_t seed = options.seed;
+  space->setStateSamplerAllocator([counters, seed](const ob::StateSpace* s) -> ob::StateSamplerPtr {
+    return std::make_shared<CountingSampler>(s, counters, seed);
+  });
+  auto si = std::make_shared<ob::SpaceInformation>(space);
+  si->setStateValidityChecker(std::make_shared<CheckerValidity>(si, checker, counters));
+  si->setMotionValidator(std::make_shared<CertifiedMotionValidator>(si, checker, options.clearanceFloor, counters));
+  si->setup();
+
+  auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+  {
+    ob::ScopedState<> s(space);
+    space->fromEigen(problem.start, s.get());
+    pdef->addStartState(s);
+  }
+  if (goals.size() == 1) {
+    ob::ScopedState<> g(space);
+    space->fromEigen(goals.front(), g.get());
+    pdef->setGoalState(g, 1e-9);
+  } else {
+    auto gs = std::make_shared<ob::GoalStates>(si);
+    for (const Eigen::VectorXd& q : goals) {
+      ob::ScopedState<> g(space);
+      space->fromEigen(q, g.get());
+      gs->addState(g);
+    }
+    gs->setThreshold(1e-9);
+    pdef->setGoal(gs);
+  }
+
+  const double range = options.range > 0.0 ? options.range : options.irrt.delta;
+  ob::PlannerPtr planner;
+  std::shared_ptr<IRRTConnect> irrt;
+  try {
+    if (isIrrt) {
+      IRRTSettings settings = options.irrt;
+      settings.prune = options.prune;
+      irrt = std::make_shared<IRRTConnect>(si, settings);
+      irrt->setSeed(seed);
+      planner = irrt;
+      r.planner = "irrt";
+    } else if (isRrtc) {
+      planner = std::make_shared<og::RRTConnect>(si);
+      r.planner = "rrtconnect";
+    } else {
+      planner = plannerRegistry().at(options.planner)(si);
+    }
+    if (planner->params().hasParam("range")) planner->params().setParam("range", std::to_string(range));
+    planner->setProblemDefinition(pdef);
+    planner->setup();
+  } catch (const std::exception& e) {
+    r.message = std::string("planner set-up failed: ") + e.what();
+    return r;
+  }
+
+  // Solve (+ pruning inside IRRT-Connect, + optional simplification), timed together.
+  const auto t0 = std::chrono::steady_clock::now();
+  const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(options.timeLimit));
+  std::shared_ptr<og::PathGeometric> path;
+  if (status == ob::PlannerStatus::EXACT_SOLUTION) {
+    path = std::static_pointer_cast<og::PathGeometric>(pdef->getSolutionPath());
+  }
+  auto toEigen = [&](const og::PathGeometric& p) {
+    std::vector<Eigen::VectorXd> out;
+    for (std::size_t i = 0; i < p.getStateCount(); ++i) out.emplace_back(space->view(p.getState(i)));
+    return out;
+  };
+  std::vector<Eigen::VectorXd> rawPath;
+  if (path) {
+    if (irrt) {
+      rawPath = irrt->rawPath();
+    } else {
+      rawPath = toEigen(*path);
+    }
+    if (options.simplify) {
+      og::PathSimplifier simplifier(si);
+      simplifier.simplifyMax(*path);
+    }
+  }
+  const auto t1 = std::chrono::steady_clock::now();
+
+  // Metrics, for every planner.
+  PlanMetrics& m = r.metrics;
+  m.planTimeS = std::chrono::duration<double>(t1 - t0).count();
+  m.iterations = counters->samples;
+  m.validityChecks = counters->validityChecks;
+  m.motionChecks = counters->motionChecks;
+  m.clearanceEvaluations = counters->clearanceEvaluations;
+  {
+    ob::PlannerData data(si);
+    planner->getPlannerData(data);
+    m.treeNodes = data.numVertices();
+    std::vector<unsigned> degree(data.numVertices(), 0);
+    std::vector<unsigned> edges;
+    for (unsigned v = 0; v < data.numVertices(); ++v) {
+      data.getEdges(v, edges);
+      for (unsigned e : edges) {
+        ++degree[v];
+        if (e < degree.size()) ++degree[e];
+      }
+    }
+    m.leafNodes = static_cast<std::uint64_t>(std::count_if(degree.begin(), degree.end(), [](unsigned d) { return d <= 1; }));
+  }
+  if (irrt) m.stepEps = irrt->stats().eps;
+
+  if (!path) {
+    r.status = PlanStatus::Timeout;
+    r.message = "no path within " + fmt(options.timeLimit, 3) + " s (" + std::to_string(m.iterations) +
+                " iterations, " + std::to_string(m.treeNodes) + " tree nodes)";
+    return r;
+  }
+  r.path = toEigen(*path);
+  r.rawPath = rawPath;
+  m.pathNodesRaw = rawPath.size();
+  m.pathNodes = r.path.size();
+  for (std::size_t i = 1; i < r.path.size(); ++i) m.pathLength += configDistance(r.path[i - 1], r.path[i]);
+  r.goal = r.path.back();
+  r.status = PlanStatus::Solved;
+  r.message = "solved in " + fmt(m.planTimeS * 1e3, 3) + " ms: " + std::to_string(m.pathNodes) + " waypoints";
+  return r;
+}
+
+}  // namespace ccplan
