@@ -1,0 +1,168 @@
+// The certified motion check (motion.hpp) and the OMPL adapters: the speed bound against
+// dense finite differences, accepted motions re-checked densely, the paper's examples.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include <ompl/base/SpaceInformation.h>
+
+#include "ccplan/ompl_adapters.hpp"
+#include "scenarios.hpp"
+#include "test_util.hpp"
+
+using namespace ccplan;
+
+namespace {
+
+Eigen::VectorXd randomConfig(const Robot& robot, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Eigen::VectorXd q(static_cast<Eigen::Index>(robot.dof()));
+  for (std::size_t i = 0; i < robot.numSegments(); ++i) {
+    q[2 * i] = robot.segment(i).thetaMin + (robot.segment(i).thetaMax - robot.segment(i).thetaMin) * u(rng);
+    q[2 * i + 1] = kTwoPi * u(rng);
+  }
+  return q;
+}
+
+Eigen::VectorXd randomNear(const Robot& robot, const Eigen::VectorXd& q, double radius, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-radius, radius);
+  Eigen::VectorXd out = q;
+  for (std::size_t i = 0; i < robot.numSegments(); ++i) {
+    out[2 * i] = std::clamp(q[2 * i] + u(rng), robot.segment(i).thetaMin, robot.segment(i).thetaMax);
+    out[2 * i + 1] = wrapAngle(q[2 * i + 1] + u(rng));
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(MotionBound, HoldsAgainstDenseFiniteDifferences) {
+  const double d = kPi / 180.0;
+  const Robot three({Segment{120, 10, 7.25, {0, 120 * d, 240 * d}}, Segment{100, 8, 7.0, {40 * d, 160 * d, 280 * d}},
+                     Segment{80, 6, 6.5, {80 * d, 200 * d, 320 * d}}});
+  for (const Robot& robot : {Robot::prototype(), three}) {
+    const BackboneGrid grid(robot, 1.0);  // every mm of the backbone
+    Eigen::Matrix3Xd p0(3, static_cast<Eigen::Index>(grid.numPoints())), p1 = p0;
+    std::mt19937 rng(42);
+    double worstRatio = 0.0;
+    const int count = test::randomCount(300);
+    for (int n = 0; n < count; ++n) {
+      const Eigen::VectorXd a = randomConfig(robot, rng);
+      const Eigen::VectorXd b = n % 3 == 0 ? randomConfig(robot, rng) : randomNear(robot, a, 0.3, rng);
+      Eigen::VectorXd dq(a.size());
+      motionDelta(a, b, dq);
+      const double bound = pointSpeedBound(robot, a, dq);
+      const int steps = 200;
+      for (int k = 0; k < steps; ++k) {
+        const double t = static_cast<double>(k) / steps, h = 1.0 / steps;
+        grid.compute(a + t * dq, p0);
+        grid.compute(a + (t + h) * dq, p1);
+        const double moved = (p1 - p0).colwise().norm().maxCoeff();
+        ASSERT_LE(moved, bound * h * (1.0 + 1e-9) + 1e-12) << "config " << n << " t " << t;
+        if (bound > 0) worstRatio = std::max(worstRatio, moved / (bound * h));
+      }
+    }
+    // The bound is not vacuous: somewhere the real motion comes within a factor 3 of it.
+    EXPECT_GT(worstRatio, 0.33);
+  }
+}
+
+TEST(CertifiedMotion, PaperExamples) {
+  const auto checker = test::defaultAnnulus();
+  EXPECT_TRUE(checker->isValid(test::example1Start()));
+  EXPECT_TRUE(checker->isValid(test::example1Goal()));
+  const MotionCheck m1 = certifiedMotionCheck(*checker, test::example1Start(), test::example1Goal());
+  EXPECT_FALSE(m1.valid);  // the straight segment passes through the conductor
+  EXPECT_GT(test::denseFirstCollision(*checker, test::example1Start(), test::example1Goal()), 0.0);
+  // Everything up to the reported fraction is free.
+  EXPECT_LT(test::denseFirstCollision(*checker, test::example1Start(),
+                                      interpolateMotion(test::example1Start(), test::example1Goal(), m1.lastValidFraction)),
+            0.0);
+  const MotionCheck m2 = certifiedMotionCheck(*checker, test::example2Start(), test::example2Goal());
+  EXPECT_TRUE(m2.valid);
+  EXPECT_DOUBLE_EQ(m2.lastValidFraction, 1.0);
+  EXPECT_LT(test::denseFirstCollision(*checker, test::example2Start(), test::example2Goal()), 0.0);
+}
+
+TEST(CertifiedMotion, AcceptedMotionsAreDenselyFree) {
+  const auto checker = test::defaultAnnulus();
+  const Robot& robot = checker->robot();
+  std::mt19937 rng(7);
+  const int wanted = test::randomCount(1000);
+  int accepted = 0, rejected = 0, tries = 0;
+  while (accepted < wanted && tries < 200 * wanted) {
+    ++tries;
+    const Eigen::VectorXd a = randomConfig(robot, rng);
+    if (!checker->isValid(a)) continue;
+    const Eigen::VectorXd b = randomNear(robot, a, 0.4, rng);
+    if (!checker->isValid(b)) continue;
+    const MotionCheck m = certifiedMotionCheck(*checker, a, b);
+    if (!m.valid) {
+      ++rejected;
+      // The part before lastValidFraction is free as promised.
+      if (m.lastValidFraction > 0.0) {
+        ASSERT_LT(test::denseFirstCollision(*checker, a, interpolateMotion(a, b, m.lastValidFraction)), 0.0);
+      }
+      continue;
+    }
+    ++accepted;
+    ASSERT_LT(test::denseFirstCollision(*checker, a, b), 0.0) << "accepted motion " << accepted << " collides";
+  }
+  EXPECT_EQ(accepted, wanted);
+  EXPECT_GT(rejected, 0);  // the sample did contain motions near obstacles
+}
+
+TEST(CertifiedMotion, OmplValidatorOverloadsAndCounts) {
+  const auto checker = test::defaultAnnulus();
+  auto space = std::make_shared<ConfigSpace>(checker->robot());
+  auto si = std::make_shared<ompl::base::SpaceInformation>(space);
+  auto counters = std::make_shared<RunCounters>();
+  si->setStateValidityChecker(std::make_shared<CheckerValidity>(si, checker, counters));
+  auto mv = std::make_shared<CertifiedMotionValidator>(si, checker, 0.1, counters);
+  si->setMotionValidator(mv);
+  si->setup();
+  ompl::base::ScopedState<> a(space), b(space), c(space), last(space);
+  space->fromEigen(test::example1Start(), a.get());
+  space->fromEigen(test::example1Goal(), b.get());
+  space->fromEigen(test::example2Goal(), c.get());
+  EXPECT_TRUE(si->isValid(a.get()));
+  EXPECT_FALSE(si->checkMotion(a.get(), b.get()));
+  EXPECT_TRUE(si->checkMotion(a.get(), c.get()));
+  std::pair<ompl::base::State*, double> lv(last.get(), -1.0);
+  EXPECT_FALSE(si->checkMotion(a.get(), b.get(), lv));
+  EXPECT_GT(lv.second, 0.0);
+  EXPECT_LT(lv.second, 1.0);
+  EXPECT_TRUE(si->isValid(last.get()));
+  EXPECT_NEAR(space->distance(last.get(), a.get()), lv.second * space->distance(a.get(), b.get()), 1e-9);
+  EXPECT_EQ(mv->getValidMotionCount(), 1u);
+  EXPECT_EQ(mv->getInvalidMotionCount(), 2u);
+  EXPECT_EQ(counters->motionChecks.load(), 3u);
+  EXPECT_GT(si->getStateValidityChecker()->clearance(a.get()), 0.0);
+}
+
+TEST(ConfigSpace, ShorterArcAndBounds) {
+  const Robot robot = Robot::prototype();
+  auto space = std::make_shared<ConfigSpace>(robot);
+  ompl::base::ScopedState<> a(space), b(space), m(space);
+  space->fromEigen(Eigen::Vector4d(0.5, 0.1, 0.5, 6.2), a.get());
+  space->fromEigen(Eigen::Vector4d(0.7, 6.2, 0.5, 0.1), b.get());
+  // phi differences of 0.1 + (2 pi - 6.2) = 0.183 along the short way across 0.
+  const double dphi = 0.1 + (kTwoPi - 6.2);
+  EXPECT_NEAR(space->distance(a.get(), b.get()), std::sqrt(0.04 + 2 * dphi * dphi), 1e-12);
+  space->interpolate(a.get(), b.get(), 0.5, m.get());
+  const Eigen::VectorXd mid = space->view(m.get());
+  EXPECT_NEAR(mid[0], 0.6, 1e-12);
+  EXPECT_NEAR(angleDiff(mid[1], wrapAngle(0.1 - dphi / 2)), 0.0, 1e-12);
+  EXPECT_GE(mid[1], 0.0);
+  EXPECT_LT(mid[1], kTwoPi);
+  ompl::base::ScopedState<> out(space);
+  out[0] = 3.0;  // theta above 2 pi / 3
+  out[1] = -1.0;
+  out[2] = 0.2;
+  out[3] = 7.0;
+  EXPECT_FALSE(space->satisfiesBounds(out.get()));
+  space->enforceBounds(out.get());
+  EXPECT_TRUE(space->satisfiesBounds(out.get()));
+  EXPECT_NEAR(out[0], 2 * kPi / 3, 1e-12);
+  EXPECT_NEAR(out[1], kTwoPi - 1.0, 1e-12);
+}

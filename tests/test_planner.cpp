@@ -1,0 +1,291 @@
+// IRRT-Connect, the stock RRTConnect baseline and the plan() facade on the paper's examples:
+// every path re-checked densely (independently of the motion validator), statuses for bad
+// input, time limits, determinism across threads.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <future>
+#include <thread>
+
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/util/Exception.h>
+
+#include "ccplan/irrt_connect.hpp"
+#include "ccplan/kinematics.hpp"
+#include "ccplan/ompl_adapters.hpp"
+#include "scenarios.hpp"
+#include "test_util.hpp"
+
+using namespace ccplan;
+
+namespace {
+
+PlanProblem problem(const Eigen::VectorXd& start, const Eigen::VectorXd& goal) {
+  PlanProblem p;
+  p.start = start;
+  p.goal = goal;
+  return p;
+}
+
+bool samePath(const std::vector<Eigen::VectorXd>& a, const std::vector<Eigen::VectorXd>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (a[i] != b[i]) return false;
+  return true;
+}
+
+/** The tool may not cross the plane y = 0 (a thin wall plate): start and goal of Example 1
+ *  lie on opposite sides, so no path exists. clearance stays 1-Lipschitz in the sphere
+ *  centres (|tip y| is), so the certified motion check remains sound. */
+class TipWallChecker : public Checker {
+ public:
+  TipWallChecker() : Checker(BodyModel(Robot::prototype())), inner_(*test::defaultAnnulus()) {}
+  std::string name() const override { return "tip-wall"; }
+  bool isValid(const Eigen::Ref<const Eigen::VectorXd>& q) const override { return clearance(q) >= 0.0; }
+  double clearance(const Eigen::Ref<const Eigen::VectorXd>& q) const override {
+    const double c = inner_.clearance(q);
+    if (!std::isfinite(c)) return c;
+    return std::min(c, std::abs(toolPose(robot(), q).translation().y()) - 2.0);
+  }
+  Contact closest(const Eigen::Ref<const Eigen::VectorXd>& q) const override { return inner_.closest(q); }
+
+ private:
+  AnnulusChecker inner_;
+};
+
+}  // namespace
+
+class PaperExamples : public ::testing::TestWithParam<std::tuple<int, std::string>> {};
+
+TEST_P(PaperExamples, EverySeedSolvedAndDenselyFree) {
+  const int example = std::get<0>(GetParam());
+  const std::string planner = std::get<1>(GetParam());
+  const auto checker = test::defaultAnnulus();
+  PlanProblem p = example == 1 ? problem(test::example1Start(), test::example1Goal())
+                               : problem(test::example2Start(), test::example2Goal());
+  p.checker = checker;
+  const int runs = test::randomCount(100);
+  for (int seed = 0; seed < runs; ++seed) {
+    PlanOptions o;
+    o.planner = planner;
+    o.seed = static_cast<std::uint32_t>(seed);
+    const PlanResult r = plan(p, o);
+    ASSERT_TRUE(r.solved()) << "seed " << seed << ": " << r.message;
+    ASSERT_GE(r.path.size(), 2u);
+    EXPECT_LT(configDistance(r.path.front(), p.start), 1e-9);
+    EXPECT_LT(configDistance(r.path.back(), *p.goal), 1e-9);
+    ASSERT_TRUE(test::densePathFree(*checker, r.path)) << "seed " << seed << " path collides";
+    ASSERT_TRUE(test::densePathFree(*checker, r.rawPath)) << "seed " << seed << " raw path collides";
+    EXPECT_LE(test::pathLength(r.path), test::pathLength(r.rawPath) + 1e-9);
+    EXPECT_LE(r.path.size(), r.rawPath.size());
+    EXPECT_EQ(r.metrics.pathNodes, r.path.size());
+    EXPECT_GT(r.metrics.iterations, 0u);
+    EXPECT_GE(r.metrics.treeNodes, 2u);
+    EXPECT_GT(r.metrics.motionChecks, 0u);
+    EXPECT_NEAR(r.metrics.pathLength, test::pathLength(r.path), 1e-9);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Planners, PaperExamples,
+                         ::testing::Combine(::testing::Values(1, 2), ::testing::Values("irrt", "rrtconnect")),
+                         [](const auto& info) {
+                           return "Example" + std::to_string(std::get<0>(info.param)) + "_" + std::get<1>(info.param);
+                         });
+
+TEST(Planner, AblationsAndOtherOmplPlannersSolve) {
+  PlanProblem p = problem(test::example1Start(), test::example1Goal());
+  const auto checker = test::defaultAnnulus();
+  p.checker = checker;
+  for (int off = 0; off < 4; ++off) {
+    PlanOptions o;
+    o.irrt.stepPrior = off != 0;
+    o.irrt.greedyStep = off != 1;
+    o.irrt.balance = off != 2;
+    o.prune = off != 3;
+    for (std::uint32_t seed = 0; seed < 10; ++seed) {
+      o.seed = seed;
+      const PlanResult r = plan(p, o);
+      ASSERT_TRUE(r.solved()) << "ablation " << off << ": " << r.message;
+      ASSERT_TRUE(test::densePathFree(*checker, r.path));
+      if (off == 3) {
+        EXPECT_EQ(r.path.size(), r.rawPath.size());
+      }
+    }
+  }
+  for (const char* name : {"RRT", "BiEST", "KPIECE1"}) {
+    PlanOptions o;
+    o.planner = name;
+    o.timeLimit = 5.0;
+    const PlanResult r = plan(p, o);
+    ASSERT_TRUE(r.solved()) << name << ": " << r.message;
+    EXPECT_EQ(r.planner, name);
+    EXPECT_TRUE(test::densePathFree(*checker, r.path)) << name;
+    EXPECT_GT(r.metrics.iterations, 0u) << name;
+  }
+}
+
+TEST(Planner, SimplificationKeepsPathsFree) {
+  PlanProblem p = problem(test::example1Start(), test::example1Goal());
+  const auto checker = test::defaultAnnulus();
+  p.checker = checker;
+  PlanOptions o;
+  o.planner = "rrtconnect";
+  o.simplify = true;
+  const PlanResult r = plan(p, o);
+  ASSERT_TRUE(r.solved()) << r.message;
+  EXPECT_TRUE(test::densePathFree(*checker, r.path));
+  EXPECT_LE(test::pathLength(r.path), test::pathLength(r.rawPath) + 1e-9);
+}
+
+TEST(Planner, GoalAsToolPosition) {
+  const Robot robot = Robot::prototype();
+  PlanProblem p;
+  p.start = test::example1Start();
+  p.goalPosition = toolPose(robot, test::example1Goal()).translation();
+  const PlanResult r = plan(p);
+  ASSERT_TRUE(r.solved()) << r.message;
+  EXPECT_LT((toolPose(robot, r.path.back()).translation() - *p.goalPosition).norm(), 0.01);
+  EXPECT_TRUE(test::densePathFree(*test::defaultAnnulus(), r.path));
+
+  p.goalPosition = Eigen::Vector3d(0, 0, 500);
+  const PlanResult u = plan(p);
+  EXPECT_EQ(u.status, PlanStatus::UnreachableTarget) << u.message;
+  EXPECT_NE(u.message.find("residual"), std::string::npos);
+}
+
+TEST(Planner, BadInputGetsAStatus) {
+  const Eigen::VectorXd ok = test::example1Start();
+  // Straight up from the base: free. Bent hard towards the conductor: not.
+  const Eigen::VectorXd inConductor = Eigen::Vector4d(2.0, kPi, 0.0, 0.0);
+  ASSERT_FALSE(test::defaultAnnulus()->isValid(inConductor));
+
+  PlanResult r = plan(problem(inConductor, ok));
+  EXPECT_EQ(r.status, PlanStatus::InvalidStart);
+  EXPECT_NE(r.message.find("sphere"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("clearance"), std::string::npos) << r.message;
+
+  r = plan(problem(ok, inConductor));
+  EXPECT_EQ(r.status, PlanStatus::InvalidGoal) << r.message;
+  EXPECT_NE(r.message.find("sphere"), std::string::npos) << r.message;
+
+  r = plan(problem(ok, Eigen::Vector4d(2.5, 0, 0, 0)));
+  EXPECT_EQ(r.status, PlanStatus::OutOfBounds) << r.message;
+  EXPECT_NE(r.message.find("theta1"), std::string::npos) << r.message;
+
+  r = plan(problem(Eigen::Vector4d(NAN, 0, 0, 0), ok));
+  EXPECT_EQ(r.status, PlanStatus::InvalidInput) << r.message;
+
+  r = plan(problem(Eigen::Vector3d(0, 0, 0), ok));
+  EXPECT_EQ(r.status, PlanStatus::InvalidInput) << r.message;
+
+  PlanOptions o;
+  o.planner = "nope";
+  r = plan(problem(ok, test::example2Goal()), o);
+  EXPECT_EQ(r.status, PlanStatus::InvalidInput);
+  EXPECT_NE(r.message.find("nope"), std::string::npos);
+
+  o = PlanOptions{};
+  o.timeLimit = -1;
+  EXPECT_EQ(plan(problem(ok, test::example2Goal()), o).status, PlanStatus::InvalidInput);
+  o = PlanOptions{};
+  o.irrt.delta = 0.0;
+  EXPECT_EQ(plan(problem(ok, test::example2Goal()), o).status, PlanStatus::InvalidInput);
+
+  PlanProblem noGoal;
+  noGoal.start = ok;
+  EXPECT_EQ(plan(noGoal).status, PlanStatus::InvalidInput);
+  PlanProblem badChecker = problem(ok, test::example2Goal());
+  badChecker.checkerName = "lidar";
+  EXPECT_EQ(plan(badChecker).status, PlanStatus::InvalidInput);
+  EXPECT_EQ(toString(PlanStatus::InvalidStart), "invalid_start");
+}
+
+TEST(Planner, UnsolvableEndsWithTimeoutWithinTheLimit) {
+  PlanProblem p = problem(test::example1Start(), test::example1Goal());
+  p.checker = std::make_shared<TipWallChecker>();
+  ASSERT_TRUE(p.checker->isValid(p.start));
+  ASSERT_TRUE(p.checker->isValid(*p.goal));
+  for (const char* planner : {"irrt", "rrtconnect"}) {
+    PlanOptions o;
+    o.planner = planner;
+    o.timeLimit = 0.5;
+    const auto t0 = std::chrono::steady_clock::now();
+    const PlanResult r = plan(p, o);
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_EQ(r.status, PlanStatus::Timeout) << planner << ": " << r.message;
+    EXPECT_LE(elapsed, 0.5 * 1.1) << planner;
+    EXPECT_TRUE(r.path.empty());
+  }
+}
+
+TEST(Planner, SameSeedSamePathAlsoInParallel) {
+  const auto checker = test::defaultAnnulus();
+  auto run = [&](const std::string& planner, std::uint32_t seed) {
+    PlanProblem p = problem(test::example1Start(), test::example1Goal());
+    p.checker = checker;
+    PlanOptions o;
+    o.planner = planner;
+    o.seed = seed;
+    return plan(p, o).path;
+  };
+  std::vector<std::vector<Eigen::VectorXd>> serial;
+  for (std::uint32_t s = 0; s < 8; ++s) serial.push_back(run(s % 2 ? "rrtconnect" : "irrt", s / 2));
+  std::vector<std::future<std::vector<Eigen::VectorXd>>> futures;
+  for (std::uint32_t s = 0; s < 8; ++s)
+    futures.push_back(std::async(std::launch::async, run, s % 2 ? "rrtconnect" : "irrt", s / 2));
+  for (std::uint32_t s = 0; s < 8; ++s) EXPECT_TRUE(samePath(futures[s].get(), serial[s])) << "run " << s;
+  // And different seeds explore differently.
+  EXPECT_FALSE(samePath(run("irrt", 0), run("irrt", 1)) && samePath(run("irrt", 1), run("irrt", 2)));
+}
+
+TEST(IRRTConnect, ParametersAreOmplParams) {
+  auto space = std::make_shared<ConfigSpace>(Robot::prototype());
+  auto si = std::make_shared<ompl::base::SpaceInformation>(space);
+  si->setStateValidityChecker([](const ompl::base::State*) { return true; });
+  si->setup();
+  IRRTConnect planner(si);
+  EXPECT_EQ(planner.getName(), "IRRTConnect");
+  for (const char* name : {"delta", "t1", "t2", "multipliers", "step_prior", "greedy_step", "balance", "prune", "range"})
+    EXPECT_TRUE(planner.params().hasParam(name)) << name;
+  EXPECT_TRUE(planner.params().setParam("delta", "0.25"));
+  EXPECT_DOUBLE_EQ(planner.getDelta(), 0.25);
+  EXPECT_TRUE(planner.params().setParam("multipliers", "0.5,1,3"));
+  EXPECT_EQ(planner.getMultipliers(), "0.5,1,3");
+  EXPECT_THROW(planner.params().setParam("multipliers", "1,0.5"), ompl::Exception);  // must increase
+  EXPECT_EQ(planner.getMultipliers(), "0.5,1,3");
+}
+
+TEST(IRRTConnect, PruningKeepsTheFarthestVisibleWaypoint) {
+  // Free space: every waypoint sees every other, so pruning leaves start and goal.
+  auto space = std::make_shared<ConfigSpace>(Robot::prototype());
+  auto si = std::make_shared<ompl::base::SpaceInformation>(space);
+  si->setStateValidityChecker([](const ompl::base::State*) { return true; });
+  si->setup();
+  std::vector<ompl::base::ScopedState<>> states;
+  for (int i = 0; i < 6; ++i) {
+    states.emplace_back(space);
+    space->fromEigen(Eigen::Vector4d(0.1 * i, 0.2 * i, 0.1, 0.3), states.back().get());
+  }
+  std::vector<const ompl::base::State*> path;
+  for (auto& s : states) path.push_back(s.get());
+  const auto pruned = IRRTConnect::prunePath(si, path);
+  ASSERT_EQ(pruned.size(), 2u);
+  EXPECT_EQ(pruned.front(), path.front());
+  EXPECT_EQ(pruned.back(), path.back());
+  // A wall at 0.22 < theta1 < 0.28 below phi1 = 0.6: from the start the scan (from the goal
+  // backwards) first sees waypoint 3, which then sees the goal.
+  const double zig[6][2] = {{0, 0}, {0.1, 0.2}, {0.2, 0.8}, {0.3, 1.2}, {0.4, 0.4}, {0.5, 0.0}};
+  for (int i = 0; i < 6; ++i) space->fromEigen(Eigen::Vector4d(zig[i][0], zig[i][1], 0.1, 0.3), states[i].get());
+  si->setStateValidityChecker([](const ompl::base::State* s) {
+    const double* v = s->as<ompl::base::RealVectorStateSpace::StateType>()->values;
+    return !(v[0] > 0.22 && v[0] < 0.28 && v[1] < 0.6);
+  });
+  si->setStateValidityCheckingResolution(0.0005);
+  si->setup();
+  for (int i = 1; i < 6; ++i) ASSERT_TRUE(si->checkMotion(path[i - 1], path[i])) << i;
+  const auto p2 = IRRTConnect::prunePath(si, path);
+  ASSERT_EQ(p2.size(), 3u);
+  EXPECT_EQ(p2[1], path[3]);
+  EXPECT_EQ(p2[2], path[5]);
+}
