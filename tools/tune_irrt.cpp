@@ -1,0 +1,131 @@
+// The experiment that chose IRRT-Connect's default Delta, T1, T2 (IRRTSettings): a grid of
+// settings against many random start/goal pairs of valid configurations (fixed seed), in
+// the default scene and in the 3-D scene, so the defaults are not tuned to Example 1 alone.
+// For each setting: solved runs, mean and median plan time, mean iterations, mean path
+// nodes. Prints a Markdown table sorted by mean time (best first).
+//
+//   tune_irrt [--pairs 60] [--seeds 2] [--scene FILE --checker fcl] [--time-limit 1]
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <iostream>
+#include <random>
+#include <vector>
+
+#include "ccplan/plan.hpp"
+
+using namespace ccplan;
+
+int main(int argc, char** argv) {
+  CLI::App app{"Grid search of IRRT-Connect's Delta, T1, T2 over random start/goal pairs"};
+  int pairs = 60, seeds = 2;
+  std::string sceneFile, checkerName = "annulus";
+  double timeLimit = 1.0;
+  std::vector<double> deltas{0.15, 0.25, 0.35, 0.5, 0.7};
+  std::vector<double> t1s{2.5, 3.5, 5.0};
+  std::vector<double> t2s{0.5, 1.0, 2.0};
+  app.add_option("--pairs", pairs, "random start/goal pairs");
+  app.add_option("--seeds", seeds, "planner seeds per pair");
+  app.add_option("--scene", sceneFile, "scene file (default: the default GIS scene)");
+  app.add_option("--checker", checkerName, "annulus or fcl");
+  app.add_option("--time-limit", timeLimit, "s per plan");
+  app.add_option("--deltas", deltas, "Delta values")->delimiter(',');
+  app.add_option("--t1", t1s, "T1 values")->delimiter(',');
+  app.add_option("--t2", t2s, "T2 values")->delimiter(',');
+  CLI11_PARSE(app, argc, argv);
+
+  PlanProblem base;
+  base.scene = sceneFile.empty() ? Scene::defaultScene() : loadScene(sceneFile);
+  base.checkerName = checkerName;
+  base.checker = problemChecker(base);
+  const Robot& robot = base.robot;
+
+  // Random valid pairs, fixed seed.
+  std::mt19937 rng(12345);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  auto sample = [&] {
+    for (;;) {
+      Eigen::VectorXd q(4);
+      for (int i = 0; i < 2; ++i) {
+        q[2 * i] = robot.segment(i).thetaMax * u(rng);
+        q[2 * i + 1] = kTwoPi * u(rng);
+      }
+      if (base.checker->isValid(q)) return q;
+    }
+  };
+  std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> problems;
+  while (static_cast<int>(problems.size()) < pairs) problems.emplace_back(sample(), sample());
+
+  struct Row {
+    double delta, t1, t2;
+    int solved = 0, runs = 0;
+    double meanMs = 0, medianMs = 0, iterations = 0, pathNodes = 0, rrtcMeanMs = 0, rrtcIterations = 0;
+  };
+  std::vector<Row> rows;
+  for (double delta : deltas) {
+    // The baseline at the same Delta (range), for the ratio.
+    double rrtcMs = 0, rrtcIt = 0;
+    int rrtcRuns = 0;
+    for (const auto& pr : problems)
+      for (int s = 0; s < seeds; ++s) {
+        PlanProblem p = base;
+        p.start = pr.first;
+        p.goal = pr.second;
+        PlanOptions o;
+        o.planner = "rrtconnect";
+        o.seed = static_cast<std::uint32_t>(s);
+        o.timeLimit = timeLimit;
+        o.irrt.delta = delta;
+        const PlanResult r = plan(p, o);
+        rrtcMs += r.metrics.planTimeS * 1e3;
+        rrtcIt += static_cast<double>(r.metrics.iterations);
+        ++rrtcRuns;
+      }
+    for (double t1 : t1s)
+      for (double t2 : t2s) {
+        if (t2 > t1) continue;
+        Row row{delta, t1, t2};
+        std::vector<double> times;
+        for (const auto& pr : problems)
+          for (int s = 0; s < seeds; ++s) {
+            PlanProblem p = base;
+            p.start = pr.first;
+            p.goal = pr.second;
+            PlanOptions o;
+            o.seed = static_cast<std::uint32_t>(s);
+            o.timeLimit = timeLimit;
+            o.irrt.delta = delta;
+            o.irrt.t1 = t1;
+            o.irrt.t2 = t2;
+            const PlanResult r = plan(p, o);
+            ++row.runs;
+            if (r.solved()) ++row.solved;
+            times.push_back(r.metrics.planTimeS * 1e3);
+            row.iterations += static_cast<double>(r.metrics.iterations);
+            row.pathNodes += static_cast<double>(r.metrics.pathNodes);
+          }
+        std::sort(times.begin(), times.end());
+        for (double t : times) row.meanMs += t;
+        row.meanMs /= row.runs;
+        row.medianMs = times[times.size() / 2];
+        row.iterations /= row.runs;
+        row.pathNodes /= row.runs;
+        row.rrtcMeanMs = rrtcMs / rrtcRuns;
+        row.rrtcIterations = rrtcIt / rrtcRuns;
+        rows.push_back(row);
+      }
+  }
+  std::sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) {
+    if (a.solved != b.solved) return a.solved > b.solved;
+    return a.meanMs < b.meanMs;
+  });
+  std::printf("%d random pairs x %d seeds, scene %s, checker %s, time limit %.2f s\n\n", pairs, seeds,
+              sceneFile.empty() ? "default" : sceneFile.c_str(), checkerName.c_str(), timeLimit);
+  std::printf("| Delta | T1 | T2 | solved | mean ms | median ms | iterations | path nodes | RRTConnect mean ms | RRTConnect iterations |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const Row& r : rows)
+    std::printf("| %.2f | %.1f | %.1f | %d/%d | %.3f | %.3f | %.1f | %.1f | %.3f | %.1f |\n", r.delta, r.t1, r.t2, r.solved,
+                r.runs, r.meanMs, r.medianMs, r.iterations, r.pathNodes, r.rrtcMeanMs, r.rrtcIterations);
+  return 0;
+}
