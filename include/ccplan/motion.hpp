@@ -109,32 +109,40 @@ inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref
   Buffer dq(a.size()), q(a.size());
   motionDelta(a, b, dq);
   const double speed = pointSpeedBound(checker.robot(), a, dq);
-  double t = 0.0;
-  for (;;) {
+  auto clearanceAt = [&](double t) {
     q = a + t * dq;
-    const double c = checker.clearance(q);
     ++out.evaluations;
-    if (!(c >= floor)) return out;  // also NaN
-    // Everything up to t + (c - floor) / speed keeps clearance >= floor.
-    if (speed <= 0.0) {
-      out.valid = true;
-      out.lastValidFraction = 1.0;
-      return out;
-    }
-    const double safe = t + (c - floor) / speed;
-    out.lastValidFraction = std::min(1.0, safe);
-    if (t >= 1.0) {
-      out.valid = true;
-      return out;
-    }
-    // Step to where the clearance may have fallen to 0; evaluate there (or at the end).
+    return checker.clearance(q);
+  };
+  const double c0 = clearanceAt(0.0);
+  if (!(c0 >= floor)) return out;  // also NaN
+  if (speed <= 0.0 || (c0 - floor) / speed >= 1.0) {
+    out.valid = true;
+    out.lastValidFraction = 1.0;
+    return out;
+  }
+  out.lastValidFraction = (c0 - floor) / speed;
+  // A long motion (many steps ahead) is first probed at its end and middle: most colliding
+  // motions are rejected there in a few evaluations (pruning and the greedy step try long
+  // ones). Accepting still needs the full march below, so soundness is unchanged; a
+  // rejection by a probe reports only the certified start interval as lastValidFraction.
+  if (speed / c0 > 8.0)
+    for (double t : {1.0, 0.5, 0.25, 0.75})
+      if (!(clearanceAt(t) >= floor)) return out;
+  // March: from a clearance c every configuration within c / speed along the motion is free;
+  // evaluate next where the clearance may have fallen to 0 (or at the end).
+  double t = 0.0, c = c0;
+  for (;;) {
     t = std::min(1.0, t + c / speed);
-    if (safe >= 1.0) {
-      // The rest is certified with clearance >= floor already.
+    c = clearanceAt(t);
+    if (!(c >= floor)) return out;
+    const double safe = t + (c - floor) / speed;
+    if (safe >= 1.0 || t >= 1.0) {
       out.valid = true;
       out.lastValidFraction = 1.0;
       return out;
     }
+    out.lastValidFraction = safe;
   }
 }
 
