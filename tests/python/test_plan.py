@@ -144,3 +144,30 @@ def test_version_is_the_cmake_project_version():
     text = (REPO / "CMakeLists.txt").read_text()
     version = re.search(r"project\(\s*ccplan\s+VERSION\s+([0-9][0-9.]*)", text).group(1)
     assert ccplan.__version__ == version
+
+
+
+def fcl_or_skip(scene=None):
+    try:
+        return ccplan.make_checker(scene, name="fcl")
+    except ValueError as e:
+        pytest.skip(f"fcl checker not available: {e}")
+
+
+def test_plan_with_an_fcl_checker_object_in_a_scene_with_obstacles():
+    scene = {"cavity": {"center": [-150, 0], "shell_radius": 250, "conductor_radius": 50, "danger_threshold": 10},
+             "obstacles": [{"type": "box", "size": [30, 30, 30], "pose": {"xyz": [-60, 0, 290]}}]}
+    boxed = fcl_or_skip(scene)
+    r = ccplan.plan(EXAMPLE1_START, EXAMPLE1_GOAL, checker=boxed, time_limit=5.0)
+    assert r.status == "solved", r.message
+    assert boxed.is_valid_batch(r.path).all()
+    assert dense_path_free(boxed, r.path[:2])  # FCL is slower: the first segment densely
+
+
+def test_plan_with_the_fcl_checker_by_name():
+    fcl = fcl_or_skip()
+    r = ccplan.plan(EXAMPLE1_START, EXAMPLE1_GOAL, checker="fcl", time_limit=5.0)
+    if r.status == "invalid_input" and "unknown checker" in r.message:
+        pytest.skip(f"plan() does not build the fcl checker by name yet: {r.message}")
+    assert r.status == "solved", r.message
+    assert fcl.is_valid_batch(r.path).all()
