@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
-# Command 2 of the README: the whole test suite (C++ and Python). .ci/run calls exactly this.
-# CCPLAN_TEST_SCALE scales the randomised tests' counts (default 1).
+# Command 2 of the README: the whole test suite, C++ (CTest: unit tests, CLI, package
+# consumer, examples, benchmark smoke runs) and Python (pip install . in a fresh venv, pytest).
+# .ci/run calls exactly this. CCPLAN_TEST_SCALE scales the randomised tests' counts (default 1).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 BUILD_DIR="${BUILD_DIR:-build}"
+JOBS="${JOBS:-2}"
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release
-cmake --build "$BUILD_DIR" -j "${JOBS:-2}"
-ctest --test-dir "$BUILD_DIR" --output-on-failure -j "${JOBS:-2}"
+cmake --build "$BUILD_DIR" -j "$JOBS"
+ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS"
+JOBS="$JOBS" bash scripts/test-python.sh
