@@ -4,6 +4,7 @@
  *  conductor, axes parallel to the base z axis) and optional 3-D obstacles. */
 
 #include <array>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -22,6 +23,14 @@ struct Cavity {
   double dangerThreshold = 10.0;        ///< d_thr, mm: required gap to either surface
 };
 
+/** \brief A triangle mesh in its obstacle's frame, mm (the file's scale already applied).
+ *  Loaded once by parseScene (assimp) and shared between copies of the scene; FclChecker
+ *  builds its bounding-volume hierarchy from it. */
+struct Mesh {
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<std::array<int, 3>> triangles;  ///< indices into vertices
+};
+
 /** \brief One 3-D obstacle. Sizes in mm; pose in the robot base frame (rpy: R = Rz Ry Rx of
  *  (r, p, y) = rotations about x, then y, then z, as in URDF). */
 struct Obstacle {
@@ -34,7 +43,11 @@ struct Obstacle {
   std::string meshFile;                  ///< mesh: absolute path after loading
   double scale = 1.0;                    ///< mesh
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  std::shared_ptr<const Mesh> mesh;      ///< mesh: the loaded triangles (null for primitives)
 };
+
+/** \brief "box", "cylinder", "sphere", "capsule" or "mesh": the JSON "type" of an obstacle. */
+const char* obstacleTypeName(Obstacle::Type type);
 
 /** \brief A scene: cavity and obstacles are each optional. */
 struct Scene {
@@ -59,13 +72,37 @@ class SceneError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/** \brief Parses a scene from JSON text (schema in the README). Relative mesh paths are
- *  resolved against baseDir. Throws SceneError. */
+/** \brief Parses a scene from JSON text (issue 3's schema; mm and rad):
+ *
+ *      {"cavity": {"center": [x, y], "shell_radius": R, "conductor_radius": rc,
+ *                  "danger_threshold": d},
+ *       "obstacles": [{"type": "box", "size": [a, b, c], "pose": {"xyz": [..], "rpy": [..]}},
+ *                     {"type": "cylinder" | "capsule", "radius": r, "length": l, ...},
+ *                     {"type": "sphere", "radius": r, ...},
+ *                     {"type": "mesh", "file": "post.stl", "scale": 1.0, ...}]}
+ *
+ *  "cavity" and "obstacles" are optional; inside "cavity" all four keys are required (a
+ *  physical chamber has no sensible default). Per obstacle "pose" (default identity), its
+ *  "xyz" and "rpy" (default zeros), "name" (default "obstacles[i] (type)") and a mesh's
+ *  "scale" (default 1) are optional. Cylinders and capsules are centred on their frame and
+ *  run along its z axis. Unknown keys, wrong JSON types, sizes <= 0, non-finite numbers, a
+ *  missing or unreadable mesh file (.stl/.obj only) and a conductor that is not inside the
+ *  shell all throw SceneError "source: json.path: what is wrong (got value)". A relative mesh
+ *  path is resolved against baseDir and the mesh is loaded (loadMesh). */
 Scene parseScene(const std::string& jsonText, const std::string& baseDir = ".",
                  const std::string& sourceName = "scene");
 
-/** \brief Loads a scene file. Throws SceneError (also for a missing or unreadable file). */
+/** \brief Loads a scene file: parseScene with baseDir = the file's directory and the path as
+ *  given in every message. Throws SceneError (also for a missing or unreadable file). */
 Scene loadScene(const std::string& path);
+
+/** \brief Loads a triangle mesh (STL binary or ASCII, OBJ) with assimp and multiplies its
+ *  vertices by scale. Throws SceneError (unreadable file, no triangles, non-finite vertex). */
+std::shared_ptr<const Mesh> loadMesh(const std::string& path, double scale = 1.0);
+
+/** \brief The scene as JSON text in the schema parseScene reads (mesh files as absolute
+ *  paths, default names left out), so parseScene(sceneToJson(s)) reproduces s. */
+std::string sceneToJson(const Scene& scene);
 
 /** \brief Checks a cavity's numbers (finite, positive, conductor inside the shell with room
  *  for the danger threshold). Throws SceneError naming the field under prefix. */

@@ -1,0 +1,85 @@
+#pragma once
+/** \file fcl_checker.hpp
+ *  \brief The general 3-D collision test: the BodyModel's spheres against FCL geometry for the
+ *  GIS cavity and the scene's obstacles (issue 3, "Checkers"). FCL stays behind a pimpl, so
+ *  including this header does not pull in FCL. */
+
+#include <memory>
+#include <string>
+
+#include "ccplan/checker.hpp"
+#include "ccplan/scene.hpp"
+
+namespace ccplan {
+
+/** \brief Settings of FclChecker. */
+struct FclOptions {
+  /** \brief M, the number of boxes in the shell ring. Their inner faces form a regular M-gon
+   *  inscribed in the shell circle, so representationError() = R (1 - cos(pi / M)):
+   *  0.075 mm for R = 250 mm and M = 128 (0.30 mm at M = 64). */
+  int shellSides = 128;
+  /** \brief isValid tests one probe sphere enclosing this many consecutive body spheres and
+   *  tests the members only when the probe touches something (1 = every sphere alone). The
+   *  answer is the same (the probe contains its members); it saves broadphase traversals in
+   *  free space (measured in the default scene, instructions per free configuration: 86 k
+   *  alone, 31 k in groups of 4, 26 k of 6, 26 k of 8). In [1, 16]. */
+  int sphereGroup = 6;
+};
+
+/** \brief Spheres against FCL 0.7 geometry (double precision), with a dynamic AABB tree as the
+ *  broadphase.
+ *
+ *  Geometry. The conductor is an FCL cylinder of radius r_c on the axis through O. FCL has no
+ *  hollow cylinder, so the shell wall is a ring of M boxes whose inner faces form the regular
+ *  M-gon inscribed in the shell circle: the polygon lies inside the circle, so the free space
+ *  only shrinks (conservative) and the signed distance of a sphere inside the polygon is its
+ *  exact distance to the polygon, at most R (1 - cos(pi/M)) less than to the circle. The boxes
+ *  reach radially and along z beyond anything the robot can touch (its base-to-tool length
+ *  plus the inflated sphere radius), and overlap their neighbours there, so no sphere can pass
+ *  through or around the wall unseen. Scene obstacles: box, cylinder and capsule (along their
+ *  local z, centred), sphere, and meshes as BVHModel<OBBRSS>.
+ *
+ *  Spheres are inflated by the danger threshold d_thr (that of the cavity, 0 without one), so
+ *  "in collision" means "closer than d_thr" and the signed FCL distance of an inflated sphere
+ *  is the clearance directly (METHOD.md, "Collision model").
+ *
+ *  Accuracy of clearance(). Exact for primitives (FCL's analytic sphere-box, -cylinder,
+ *  -capsule and -sphere routines, penetration depth when overlapping), within
+ *  representationError() for the shell. Two limits, both documented in the tests: a sphere
+ *  centre that has gone more than about (reach - R) tan(pi/M) (5 mm by default) beyond the
+ *  shell wall gets a shallower depth (the nearest face of its box may be a side face): still
+ *  negative, never a false "free". Meshes are surfaces: a penetrating sphere gets the depth of
+ *  its deepest triangle contact, and a body wholly inside a closed mesh is not seen.
+ *
+ *  Thread safety. The broadphase tree of the scene is built once and only read afterwards
+ *  (FCL's collide/distance of one object against a manager are const traversals); each call
+ *  uses its own local sphere object, request and result. So concurrent const calls are safe
+ *  without a lock, and none contend on one (test_fcl checks this against serial results). */
+class FclChecker final : public Checker {
+ public:
+  /** \brief Throws SceneError for an invalid cavity and std::invalid_argument for an obstacle
+   *  with a size <= 0 or a mesh obstacle without triangles (a mesh not yet loaded is loaded
+   *  from meshFile). */
+  FclChecker(BodyModel body, const Scene& scene, FclOptions options = {});
+  ~FclChecker() override;
+  FclChecker(const FclChecker&) = delete;
+  FclChecker& operator=(const FclChecker&) = delete;
+
+  std::string name() const override { return "fcl"; }
+  bool isValid(const Eigen::Ref<const Eigen::VectorXd>& q) const override;
+  double clearance(const Eigen::Ref<const Eigen::VectorXd>& q) const override;
+  Contact closest(const Eigen::Ref<const Eigen::VectorXd>& q) const override;
+  /** \brief R (1 - cos(pi / M)) with a cavity, else 0 (primitives and meshes are exact). */
+  double representationError() const override;
+
+  const Scene& scene() const;
+  const FclOptions& options() const;
+  /** \brief Number of FCL collision objects in the scene tree (conductor + M + obstacles). */
+  std::size_t numObjects() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<const Impl> impl_;
+};
+
+}  // namespace ccplan

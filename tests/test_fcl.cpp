@@ -1,0 +1,391 @@
+// FclChecker against the annulus test (METHOD.md, "Collision model") and against analytic
+// distances; the paper's examples in both scenes; obstacle names; thread safety; the factory.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <thread>
+#include <vector>
+
+#include "ccplan/checkers.hpp"
+#include "test_util.hpp"
+
+using namespace ccplan;
+
+namespace {
+
+Eigen::VectorXd vec(std::initializer_list<double> v) {
+  Eigen::VectorXd q(static_cast<Eigen::Index>(v.size()));
+  Eigen::Index i = 0;
+  for (double x : v) q[i++] = x;
+  return q;
+}
+
+Eigen::VectorXd randomConfig(const Robot& robot, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Eigen::VectorXd q(static_cast<Eigen::Index>(robot.dof()));
+  for (std::size_t i = 0; i < robot.numSegments(); ++i) {
+    q[2 * i] = robot.segment(i).thetaMax * u(rng);
+    q[2 * i + 1] = kTwoPi * u(rng);
+  }
+  return q;
+}
+
+/** The straight C-space segment (linear in theta, shorter arc in phi; METHOD.md). */
+Eigen::VectorXd interpolate(const Eigen::VectorXd& a, const Eigen::VectorXd& b, double t) {
+  Eigen::VectorXd q = a;
+  for (Eigen::Index i = 0; i < a.size(); i += 2) {
+    q[i] = a[i] + t * (b[i] - a[i]);
+    q[i + 1] = wrapAngle(a[i + 1] + t * angleDiff(a[i + 1], b[i + 1]));
+  }
+  return q;
+}
+
+/** Dense sampled check of a straight motion (a test oracle, not the certified validator). */
+bool straightMotionFree(const Checker& c, const Eigen::VectorXd& a, const Eigen::VectorXd& b, int samples = 2000) {
+  for (int i = 0; i <= samples; ++i)
+    if (!c.isValid(interpolate(a, b, static_cast<double>(i) / samples))) return false;
+  return true;
+}
+
+// The paper's Example 1 (METHOD.md).
+const Eigen::VectorXd kEx1Start = vec({1.57, 2.36, 1.10, 3.93});
+const Eigen::VectorXd kEx1Goal = vec({1.57, 3.93, 1.10, 2.36});
+// Example 2 ("small change"): METHOD.md gives no numbers, so the suite uses Example 1's start
+// and a goal a little away from it, q_goal = (1.40, 2.20, 1.00, 3.80): every joint moves by
+// 0.10-0.17 rad, and its straight motion is free in the default scene with the annulus test
+// (checked below, as METHOD.md requires of Example 2) and in the 3-D insulator scene.
+const Eigen::VectorXd kEx2Start = kEx1Start;
+const Eigen::VectorXd kEx2Goal = vec({1.40, 2.20, 1.00, 3.80});
+
+Scene insulatorScene() { return loadScene(test::sourcePath("scenes/gis550_insulators.json")); }
+
+/** The straight robot (q = 0) is the z axis from 0 to 304 mm: analytic distances are easy. */
+Scene oneObstacle(Obstacle o) {
+  Scene s;
+  s.source = "test";
+  o.name = "thing";
+  s.obstacles.push_back(std::move(o));
+  return s;
+}
+
+Eigen::Isometry3d at(double x, double y, double z) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(x, y, z);
+  return T;
+}
+
+}  // namespace
+
+TEST(FclChecker, RepresentationErrorIsTheInscribedPolygonsSagitta) {
+  const BodyModel body(Robot::prototype());
+  const FclChecker fcl(body, Scene::defaultScene());
+  EXPECT_NEAR(fcl.representationError(), 250.0 * (1.0 - std::cos(kPi / 128)), 1e-12);
+  EXPECT_NEAR(fcl.representationError(), 0.0753, 1e-4);
+  EXPECT_EQ(fcl.numObjects(), 1u + 128u);
+  FclOptions o;
+  o.shellSides = 64;
+  EXPECT_NEAR(FclChecker(body, Scene::defaultScene(), o).representationError(), 0.3011, 1e-4);
+  Scene none;
+  EXPECT_EQ(FclChecker(body, none).representationError(), 0.0);
+}
+
+/** The agreement test: 10 000 random configurations of the default scene. */
+TEST(FclChecker, AgreesWithTheAnnulusTestOnRandomConfigurations) {
+  const BodyModel body(Robot::prototype());
+  const Scene scene = Scene::defaultScene();
+  const AnnulusChecker annulus(body, *scene.cavity);
+  const FclChecker fcl(body, scene);
+  const double err = fcl.representationError(), tol = 1e-6;
+  // Penetration up to the sphere radius plus the danger threshold (no sphere centre beyond a
+  // surface) is exact; deeper ones past the shell are only guaranteed negative (header).
+  const double exactDepth = body.sphereRadius() + scene.cavity->dangerThreshold;
+  std::mt19937 rng(20250603);
+  const int n = test::randomCount(10000);
+  int valid = 0, decided = 0, exact = 0, deep = 0;
+  double worst = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::VectorXd q = randomConfig(body.robot(), rng);
+    const double ca = annulus.clearance(q), cf = fcl.clearance(q);
+    const bool va = annulus.isValid(q), vf = fcl.isValid(q);
+    valid += va;
+    if (std::abs(ca) > err + tol) {
+      ++decided;
+      ASSERT_EQ(va, vf) << "q = " << q.transpose() << " annulus clearance " << ca << " fcl " << cf;
+    }
+    if (vf) {
+      ASSERT_TRUE(va) << "fcl is conservative: q = " << q.transpose();  // free space only shrinks
+    }
+    if (ca >= -exactDepth) {
+      ++exact;
+      ASSERT_LE(cf, ca + tol) << q.transpose();
+      ASSERT_GE(cf, ca - err - tol) << q.transpose();
+      worst = std::max(worst, ca - cf);
+    } else {
+      ++deep;
+      ASSERT_LT(cf, 0.0) << q.transpose();
+    }
+    // isValid and clearance tell the same story (up to touching).
+    if (std::abs(cf) > 1e-9) {
+      ASSERT_EQ(vf, cf > 0.0) << q.transpose() << " clearance " << cf;
+    }
+  }
+  EXPECT_GT(valid, n / 5);
+  EXPECT_GT(decided, n * 9 / 10);
+  EXPECT_GT(exact, n / 2);
+  if (n >= 10000) {
+    EXPECT_GT(worst, 0.5 * err);  // the documented error is real, not loose
+  }
+  RecordProperty("valid", valid);
+  RecordProperty("deep_penetrations", deep);
+}
+
+TEST(FclChecker, BoxInTheAnnulusRejectsWhatTheAnnulusAccepts) {
+  const BodyModel body(Robot::prototype());
+  Scene scene = Scene::defaultScene();
+  Obstacle box;
+  box.type = Obstacle::Type::Box;
+  box.size = Eigen::Vector3d(40, 40, 40);
+  box.pose = at(-97, 96, 110);  // on Example 1's start body, in the annulus
+  box.name = "obstacles[0] (box)";
+  scene.obstacles.push_back(box);
+  const AnnulusChecker annulus(body, *scene.cavity);
+  const FclChecker fcl(body, scene);
+  EXPECT_TRUE(annulus.isValid(kEx1Start));
+  EXPECT_FALSE(fcl.isValid(kEx1Start));
+  const Contact c = fcl.closest(kEx1Start);
+  EXPECT_EQ(c.obstacle, "obstacles[0] (box)");
+  EXPECT_LT(c.clearance, 0.0);
+  std::mt19937 rng(3);
+  int rejected = 0;
+  for (int i = 0; i < test::randomCount(2000); ++i) {
+    const Eigen::VectorXd q = randomConfig(body.robot(), rng);
+    if (annulus.clearance(q) > fcl.representationError() + 1e-6 && !fcl.isValid(q)) ++rejected;
+    if (fcl.isValid(q)) {
+      ASSERT_TRUE(annulus.isValid(q));
+    }
+  }
+  EXPECT_GT(rejected, 0);
+}
+
+TEST(FclChecker, PaperExamplesInBothScenes) {
+  const BodyModel body(Robot::prototype());
+  const Scene def = Scene::defaultScene();
+  const AnnulusChecker annulus(body, *def.cavity);
+  const FclChecker fclDefault(body, def);
+  const FclChecker fcl3d(body, insulatorScene());
+  for (const Checker* c : {static_cast<const Checker*>(&annulus), static_cast<const Checker*>(&fclDefault),
+                           static_cast<const Checker*>(&fcl3d)}) {
+    EXPECT_TRUE(c->isValid(kEx1Start)) << c->name();
+    EXPECT_TRUE(c->isValid(kEx1Goal)) << c->name();
+    EXPECT_TRUE(c->isValid(kEx2Goal)) << c->name();
+    EXPECT_GT(c->clearance(kEx1Start), 20.0) << c->name();
+    // METHOD.md: Example 1's straight segment passes through the conductor; Example 2's is free.
+    EXPECT_FALSE(straightMotionFree(*c, kEx1Start, kEx1Goal)) << c->name();
+    EXPECT_TRUE(straightMotionFree(*c, kEx2Start, kEx2Goal)) << c->name();
+  }
+  EXPECT_EQ(fclDefault.closest(interpolate(kEx1Start, kEx1Goal, 0.5)).obstacle, "conductor");
+}
+
+TEST(FclChecker, ClosestNamesTheObstacle) {
+  const BodyModel body(Robot::prototype());
+  const FclChecker fcl(body, Scene::defaultScene());
+  const AnnulusChecker annulus(body, *Scene::defaultScene().cavity);
+  // Bent towards the conductor (-x) and away from it (+x, towards the shell at x = 100).
+  for (const auto& [q, name] : {std::pair{vec({1.2, kPi, 0.0, 0.0}), "conductor"},
+                                std::pair{vec({0.4, 0.0, 0.0, 0.0}), "shell"},
+                                std::pair{kEx1Start, "conductor"}}) {
+    const Contact f = fcl.closest(q), a = annulus.closest(q);
+    EXPECT_EQ(f.obstacle, name) << q.transpose();
+    EXPECT_EQ(a.obstacle, name) << q.transpose();
+    EXPECT_EQ(f.sphere, a.sphere) << q.transpose();
+    EXPECT_NEAR(f.clearance, a.clearance, fcl.representationError() + 1e-9);
+    EXPECT_EQ(f.arcLength, body.grid().arcLengths()[static_cast<std::size_t>(f.sphere)]);
+    EXPECT_EQ(f.clearance, fcl.clearance(q));
+  }
+  // Scene obstacles are named by their "name", else "obstacles[i] (type)".
+  const FclChecker fcl3d(body, insulatorScene());
+  EXPECT_EQ(fcl3d.closest(kEx2Goal).obstacle, "post_insulator");
+  EXPECT_EQ(fcl3d.closest(kEx1Goal).obstacle, "support_post");
+  Obstacle s;
+  s.type = Obstacle::Type::Sphere;
+  s.radius = 10;
+  s.pose = at(50, 0, 100);
+  Scene unnamed;
+  unnamed.obstacles.push_back(s);
+  EXPECT_EQ(FclChecker(body, unnamed).closest(vec({0, 0, 0, 0})).obstacle, "obstacles[0] (sphere)");
+  const Contact out = fcl.closest(vec({3.0, 0, 0, 0}));
+  EXPECT_EQ(out.obstacle, "joint limits");
+  EXPECT_EQ(out.clearance, -std::numeric_limits<double>::infinity());
+}
+
+/** Every primitive against its analytic distance from the straight robot (the z axis). */
+TEST(FclChecker, PrimitivesMatchAnalyticDistances) {
+  const BodyModel body(Robot::prototype());
+  const double rho = body.sphereRadius();
+  const Eigen::VectorXd straight = vec({0, 0, 0, 0});
+  const double zc = body.grid().arcLengths()[10];  // a sphere centre's height on the straight robot
+  Obstacle o;
+  o.type = Obstacle::Type::Sphere;
+  o.radius = 20;
+  o.pose = at(100, 0, zc);
+  EXPECT_NEAR(FclChecker(body, oneObstacle(o)).clearance(straight), 100 - 20 - rho, 1e-6);
+  o.pose = at(25, 0, zc);  // penetrating: the signed distance is minus the depth
+  EXPECT_NEAR(FclChecker(body, oneObstacle(o)).clearance(straight), 25 - 20 - rho, 1e-6);
+  EXPECT_FALSE(FclChecker(body, oneObstacle(o)).isValid(straight));
+
+  o.type = Obstacle::Type::Box;
+  o.size = Eigen::Vector3d(20, 40, 60);
+  o.pose = at(60, 0, 100);  // face at x = 50
+  EXPECT_NEAR(FclChecker(body, oneObstacle(o)).clearance(straight), 50 - rho, 1e-6);
+  o.pose.linear() = Eigen::AngleAxisd(kPi / 4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  {
+    // Nearest point of the turned box to the axis: clamp (axis - centre) in the box frame.
+    const Eigen::Vector2d local = Eigen::Rotation2Dd(-kPi / 4) * Eigen::Vector2d(-60, 0);
+    const Eigen::Vector2d clamped(std::clamp(local.x(), -10.0, 10.0), std::clamp(local.y(), -20.0, 20.0));
+    const double d = (Eigen::Vector2d(60, 0) + Eigen::Rotation2Dd(kPi / 4) * clamped).norm();
+    EXPECT_NEAR(d, 39.43, 0.01);
+    EXPECT_NEAR(FclChecker(body, oneObstacle(o)).clearance(straight), d - rho, 1e-6);
+  }
+
+  o.type = Obstacle::Type::Cylinder;  // along z, radius 15, centred at x = 80
+  o.radius = 15;
+  o.length = 100;
+  o.pose = at(80, 0, 150);
+  EXPECT_NEAR(FclChecker(body, oneObstacle(o)).clearance(straight), 80 - 15 - rho, 1e-6);
+
+  o.type = Obstacle::Type::Capsule;  // lying along x (rpy pitch pi/2), its end cap towards the robot
+  o.radius = 5;
+  o.length = 60;
+  o.pose = at(100, 0, zc);
+  o.pose.linear() = Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  EXPECT_NEAR(FclChecker(body, oneObstacle(o)).clearance(straight), 100 - 30 - 5 - rho, 1e-6);
+
+  // A danger threshold applies to obstacles too (it comes with the cavity).
+  Scene s = Scene::defaultScene();
+  o.type = Obstacle::Type::Sphere;
+  o.radius = 10;
+  o.pose = at(-40, 0, zc);  // 40 mm from the backbone, 110 from the conductor axis
+  s.obstacles.push_back(o);
+  EXPECT_NEAR(FclChecker(body, s).clearance(straight), 40 - 10 - rho - 10, 1e-6);
+}
+
+TEST(FclChecker, MeshObstaclesCollideAndHaveNegativeClearanceInside) {
+  const BodyModel body(Robot::prototype());
+  const double rho = body.sphereRadius();
+  Obstacle m;
+  m.type = Obstacle::Type::Mesh;
+  m.meshFile = test::sourcePath("scenes/meshes/post.stl");  // loaded by the checker
+  m.pose = at(60, 0, -20);  // core radius 12, sheds 20
+  const Eigen::VectorXd straight = vec({0, 0, 0, 0});
+  const FclChecker far(body, oneObstacle(m));
+  EXPECT_NEAR(far.clearance(straight), 60 - 20 - rho, 0.2);  // shed polygons: 24 sides
+  EXPECT_TRUE(far.isValid(straight));
+  m.pose = at(25, 0, -20);
+  const FclChecker near(body, oneObstacle(m));
+  EXPECT_FALSE(near.isValid(straight));
+  EXPECT_LT(near.clearance(straight), 0.0);
+  EXPECT_EQ(near.closest(straight).obstacle, "thing");
+  // Consistency of the two answers over random configurations of the 3-D scene.
+  const FclChecker fcl(body, insulatorScene());
+  std::mt19937 rng(11);
+  for (int i = 0; i < test::randomCount(1000); ++i) {
+    const Eigen::VectorXd q = randomConfig(body.robot(), rng);
+    const double c = fcl.clearance(q);
+    if (std::abs(c) > 1e-9) {
+      ASSERT_EQ(fcl.isValid(q), c > 0.0) << q.transpose() << " clearance " << c;
+    }
+  }
+}
+
+TEST(FclChecker, GroupedProbesGiveTheSameAnswers) {
+  const BodyModel body(Robot::prototype());
+  const Scene scene = insulatorScene();
+  FclOptions single;
+  single.sphereGroup = 1;
+  const FclChecker a(body, scene, single), b(body, scene);
+  std::mt19937 rng(5);
+  for (int i = 0; i < test::randomCount(3000); ++i) {
+    const Eigen::VectorXd q = randomConfig(body.robot(), rng);
+    ASSERT_EQ(a.isValid(q), b.isValid(q)) << q.transpose();
+  }
+}
+
+TEST(FclChecker, ConcurrentCallsMatchSerialOnes) {
+  const BodyModel body(Robot::prototype());
+  const FclChecker fcl(body, insulatorScene());
+  std::mt19937 rng(9);
+  const int n = test::randomCount(300);
+  std::vector<Eigen::VectorXd> qs;
+  std::vector<char> valid;
+  std::vector<double> clearance;
+  for (int i = 0; i < n; ++i) {
+    qs.push_back(randomConfig(body.robot(), rng));
+    valid.push_back(fcl.isValid(qs.back()));
+    clearance.push_back(fcl.clearance(qs.back()));
+  }
+  std::vector<int> mismatches(4, 0);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] {
+      for (int k = 0; k < 2; ++k)
+        for (int i = 0; i < n; ++i) {
+          const std::size_t j = static_cast<std::size_t>((i * 7 + t * 13 + k) % n);
+          if (fcl.isValid(qs[j]) != static_cast<bool>(valid[j]) || fcl.clearance(qs[j]) != clearance[j] ||
+              fcl.closest(qs[j]).clearance != clearance[j])
+            ++mismatches[static_cast<std::size_t>(t)];
+        }
+    });
+  for (auto& th : threads) th.join();
+  for (int m : mismatches) EXPECT_EQ(m, 0);
+}
+
+TEST(FclChecker, EdgeCasesAndBadInput) {
+  const BodyModel body(Robot::prototype());
+  const FclChecker fcl(body, Scene::defaultScene());
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(fcl.isValid(vec({nan, 0, 0, 0})));
+  EXPECT_EQ(fcl.clearance(vec({0.5, 0, nan, 0})), -std::numeric_limits<double>::infinity());
+  EXPECT_FALSE(fcl.isValid(vec({0.5, 0, 0.5})));  // wrong size
+  EXPECT_FALSE(fcl.isValid(vec({2.5, 0, 0, 0})));  // beyond theta_max
+  // An empty scene is free space.
+  const FclChecker empty(body, Scene{});
+  EXPECT_TRUE(empty.isValid(kEx1Start));
+  EXPECT_EQ(empty.clearance(kEx1Start), std::numeric_limits<double>::infinity());
+  EXPECT_EQ(empty.closest(kEx1Start).sphere, -1);
+  // Bad options and obstacles.
+  FclOptions o;
+  o.shellSides = 4;
+  EXPECT_THROW(FclChecker(body, Scene::defaultScene(), o), std::invalid_argument);
+  o = FclOptions{};
+  o.sphereGroup = 0;
+  EXPECT_THROW(FclChecker(body, Scene::defaultScene(), o), std::invalid_argument);
+  Obstacle bad;
+  bad.type = Obstacle::Type::Sphere;
+  bad.radius = -1;
+  EXPECT_THROW(FclChecker(body, oneObstacle(bad)), std::invalid_argument);
+  bad.type = Obstacle::Type::Mesh;
+  EXPECT_THROW(FclChecker(body, oneObstacle(bad)), std::invalid_argument);
+  Scene badCavity = Scene::defaultScene();
+  badCavity.cavity->conductorRadius = 300;
+  EXPECT_THROW(FclChecker(body, badCavity), SceneError);
+}
+
+TEST(CheckerFactory, BuildsByNameAndRejectsTheRest) {
+  const BodyModel body(Robot::prototype());
+  const Scene def = Scene::defaultScene();
+  EXPECT_EQ(makeChecker("annulus", def, body)->name(), "annulus");
+  EXPECT_EQ(makeChecker("fcl", def, body)->name(), "fcl");
+  EXPECT_THROW(makeChecker("ode", def, body), std::invalid_argument);
+  try {
+    makeChecker("annulus", Scene{}, body);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("needs a scene with a cavity"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(makeChecker("fcl", Scene{}, body)->clearance(kEx1Start), std::numeric_limits<double>::infinity());
+  EXPECT_EQ(defaultCheckerName(def), "annulus");
+  EXPECT_EQ(defaultCheckerName(insulatorScene()), "fcl");
+  EXPECT_EQ(defaultCheckerName(Scene{}), "fcl");
+}
