@@ -63,5 +63,6 @@ inline std::string fmtVec(const Eigen::Ref<const Eigen::VectorXd>& v, int precis
 
 /// Each command module adds its subcommands; the callback it sets stores the exit code.
 void addKinematicsCommands(CLI::App& app, int& exitCode);
+void addCheckCommands(CLI::App& app, int& exitCode);
 
 }  // namespace ccplan::cli
