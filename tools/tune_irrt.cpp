@@ -1,6 +1,7 @@
 // The experiment that chose IRRT-Connect's default Delta, T1, T2 (IRRTSettings): a grid of
 // settings against many random start/goal pairs of valid configurations (fixed seed), in
 // the default scene and in the 3-D scene, so the defaults are not tuned to Example 1 alone.
+// Only pairs whose straight motion collides are used: those are the ones that need a planner.
 // For each setting: solved runs, mean and median plan time, mean iterations, mean path
 // nodes. Prints a Markdown table sorted by mean time (best first).
 //
@@ -13,6 +14,7 @@
 #include <random>
 #include <vector>
 
+#include "ccplan/motion.hpp"
 #include "ccplan/plan.hpp"
 
 using namespace ccplan;
@@ -54,8 +56,13 @@ int main(int argc, char** argv) {
       if (base.checker->isValid(q)) return q;
     }
   };
+  // Only pairs that need planning: the straight motion between them collides (pairs that
+  // connect directly say nothing about the step).
   std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> problems;
-  while (static_cast<int>(problems.size()) < pairs) problems.emplace_back(sample(), sample());
+  while (static_cast<int>(problems.size()) < pairs) {
+    Eigen::VectorXd a = sample(), b = sample();
+    if (!certifiedMotionCheck(*base.checker, a, b).valid) problems.emplace_back(a, b);
+  }
 
   struct Row {
     double delta, t1, t2;
@@ -120,7 +127,7 @@ int main(int argc, char** argv) {
     if (a.solved != b.solved) return a.solved > b.solved;
     return a.meanMs < b.meanMs;
   });
-  std::printf("%d random pairs x %d seeds, scene %s, checker %s, time limit %.2f s\n\n", pairs, seeds,
+  std::printf("%d random pairs (straight motion in collision) x %d seeds, scene %s, checker %s, time limit %.2f s\n\n", pairs, seeds,
               sceneFile.empty() ? "default" : sceneFile.c_str(), checkerName.c_str(), timeLimit);
   std::printf("| Delta | T1 | T2 | solved | mean ms | median ms | iterations | path nodes | RRTConnect mean ms | RRTConnect iterations |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|\n");

@@ -11,6 +11,7 @@
 #include <ompl/base/MotionValidator.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/StateValidityChecker.h>
+#include <ompl/base/spaces/RealVectorStateProjections.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/base/samplers/UniformValidStateSampler.h>
 
@@ -96,6 +97,17 @@ class ConfigSpace : public ompl::base::RealVectorStateSpace {
     return std::sqrt(s);
   }
 
+  /** \brief The default projection (used by KPIECE, SBL, STRIDE, ...) is onto the bending
+   *  angles, with cell sizes from the bounds. OMPL's own default would be a random linear
+   *  projection whose cell sizes are inferred from 100 samples: costly in every plan() set-up
+   *  and drawn from OMPL's global RNG, which breaks "same seed, same path". */
+  void registerProjections() override {
+    std::vector<unsigned> thetas;
+    for (std::size_t i = 0; i < robot_.numSegments(); ++i) thetas.push_back(static_cast<unsigned>(2 * i));
+    registerDefaultProjection(
+        std::make_shared<ompl::base::RealVectorOrthogonalProjectionEvaluator>(this, thetas));
+  }
+
   bool equalStates(const ompl::base::State* a, const ompl::base::State* b) const override {
     return distance(a, b) < 1e-12;
   }
@@ -106,7 +118,7 @@ class ConfigSpace : public ompl::base::RealVectorStateSpace {
 
 /** \brief Shared counters of one planning run (metrics without editing OMPL). */
 struct RunCounters {
-  std::atomic<std::uint64_t> samples{0};           ///< uniform samples drawn (iterations)
+  std::atomic<std::uint64_t> samples{0};           ///< samples drawn (uniform, near, gaussian): iterations
   std::atomic<std::uint64_t> validityChecks{0};    ///< StateValidityChecker::isValid calls
   std::atomic<std::uint64_t> motionChecks{0};      ///< MotionValidator::checkMotion calls
   std::atomic<std::uint64_t> clearanceEvaluations{0};  ///< clearance() calls inside motion checks
@@ -198,6 +210,15 @@ class CountingSampler : public ompl::base::RealVectorStateSampler {
   void sampleUniform(ompl::base::State* state) override {
     if (counters_) ++counters_->samples;
     ompl::base::RealVectorStateSampler::sampleUniform(state);
+  }
+  // KPIECE, EST and others sample near existing states instead: those count too.
+  void sampleUniformNear(ompl::base::State* state, const ompl::base::State* near, double distance) override {
+    if (counters_) ++counters_->samples;
+    ompl::base::RealVectorStateSampler::sampleUniformNear(state, near, distance);
+  }
+  void sampleGaussian(ompl::base::State* state, const ompl::base::State* mean, double stdDev) override {
+    if (counters_) ++counters_->samples;
+    ompl::base::RealVectorStateSampler::sampleGaussian(state, mean, stdDev);
   }
 
  private:
