@@ -35,6 +35,7 @@
 #include <ompl/util/Console.h>
 
 #include "ccplan/annulus.hpp"
+#include "ccplan/checkers.hpp"
 #include "ccplan/ik.hpp"
 #include "ccplan/ompl_adapters.hpp"
 
@@ -144,11 +145,7 @@ void setOmplLogLevel() {
 CheckerPtr problemChecker(const PlanProblem& problem, const PlanOptions& options) {
   if (problem.checker) return problem.checker;
   const BodyModel body(problem.robot, options.sphereSpacing, options.bodyMargin);
-  if (problem.checkerName == "annulus") {
-    if (!problem.scene.cavity) throw std::invalid_argument("the annulus checker needs a scene with a cavity");
-    return std::make_shared<AnnulusChecker>(body, *problem.scene.cavity);
-  }
-  throw std::invalid_argument("unknown checker '" + problem.checkerName + "' (known: annulus)");
+  return makeChecker(problem.checkerName, problem.scene, body);
 }
 
 PlanResult plan(const PlanProblem& problem, const PlanOptions& options) {
@@ -303,6 +300,9 @@ PlanResult plan(const PlanProblem& problem, const PlanOptions& options) {
   }
 
   // Solve (+ pruning inside IRRT-Connect, + optional simplification), timed together.
+  // Set-up samples too (OMPL's default projection estimates its cell sizes from 100
+  // samples): only what solve() does counts.
+  counters->reset();
   const auto t0 = std::chrono::steady_clock::now();
   const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(options.timeLimit));
   std::shared_ptr<og::PathGeometric> path;

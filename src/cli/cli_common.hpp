@@ -12,6 +12,9 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "ccplan/checkers.hpp"
+#include "ccplan/scene.hpp"
+
 namespace ccplan::cli {
 
 /// Exit codes of every command (README, "Command line").
@@ -61,8 +64,29 @@ inline std::string fmtVec(const Eigen::Ref<const Eigen::VectorXd>& v, int precis
   return os.str();
 }
 
+/// The scene of --scene FILE (the default GIS scene when empty); a bad file is bad input.
+inline Scene sceneFromArg(const std::string& file) {
+  if (file.empty()) return Scene::defaultScene();
+  try {
+    return loadScene(file);
+  } catch (const SceneError& e) {
+    throw InputError(e.what());
+  }
+}
+
+/// The checker of --checker NAME on a scene; empty NAME picks the one that sees the whole
+/// scene (annulus without 3-D obstacles, fcl with them).
+inline CheckerPtr checkerFromArgs(const Scene& scene, const std::string& name, const Robot& robot = Robot::prototype()) {
+  try {
+    return makeChecker(name.empty() ? defaultCheckerName(scene) : name, scene, BodyModel(robot));
+  } catch (const std::invalid_argument& e) {
+    throw InputError(e.what());
+  }
+}
+
 /// Each command module adds its subcommands; the callback it sets stores the exit code.
 void addKinematicsCommands(CLI::App& app, int& exitCode);
 void addCheckCommands(CLI::App& app, int& exitCode);
+void addPlanCommands(CLI::App& app, int& exitCode);
 
 }  // namespace ccplan::cli

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   int exitCode = kSuccess;
   addKinematicsCommands(app, exitCode);
   addCheckCommands(app, exitCode);
+  addPlanCommands(app, exitCode);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

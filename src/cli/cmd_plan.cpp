@@ -1,0 +1,219 @@
+// ccplan plan / check-motion: the planning facade and the certified motion check.
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <memory>
+#include <optional>
+
+#include "ccplan/kinematics.hpp"
+#include "ccplan/motion.hpp"
+#include "ccplan/plan.hpp"
+#include "ccplan/trajectory.hpp"
+#include "cli_common.hpp"
+
+namespace ccplan::cli {
+namespace {
+
+// The paper's Example 1 (METHOD.md), the default problem of `ccplan plan`.
+const char* const kExample1Start = "1.57,2.36,1.10,3.93";
+const char* const kExample1Goal = "1.57,3.93,1.10,2.36";
+
+struct PlanArgs {
+  std::string scene, checker, start = kExample1Start, goal, goalXyz, planner = "irrt", out;
+  std::uint32_t seed = 0;
+  double timeLimit = 1.0, period = 0.05, duration = 0.0;
+  bool blend = false;
+  bool noPrune = false, simplify = false, json = false;
+};
+
+nlohmann::json pathJson(const std::vector<Eigen::VectorXd>& path) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const Eigen::VectorXd& q : path) a.push_back(toJson(q));
+  return a;
+}
+
+nlohmann::json resultJson(const PlanResult& r, const PlanArgs& a, const Checker& checker) {
+  const PlanMetrics& m = r.metrics;
+  return nlohmann::json{{"status", toString(r.status)},
+                        {"message", r.message},
+                        {"planner", r.planner},
+                        {"seed", r.seed},
+                        {"checker", checker.name()},
+                        {"scene", a.scene.empty() ? "default" : a.scene},
+                        {"iterations", m.iterations},
+                        {"tree_nodes", m.treeNodes},
+                        {"leaf_nodes", m.leafNodes},
+                        {"path_nodes_raw", m.pathNodesRaw},
+                        {"path_nodes", m.pathNodes},
+                        {"validity_checks", m.validityChecks},
+                        {"motion_checks", m.motionChecks},
+                        {"clearance_evaluations", m.clearanceEvaluations},
+                        {"plan_time_s", m.planTimeS},
+                        {"path_length", m.pathLength},
+                        {"step_eps", m.stepEps},
+                        {"path", pathJson(r.path)},
+                        {"raw_path", pathJson(r.rawPath)}};
+}
+
+void writePathCsv(const std::string& file, const std::vector<Eigen::VectorXd>& path, std::size_t segments) {
+  std::ofstream os(file);
+  if (!os) throw std::runtime_error("cannot write " + file);
+  for (std::size_t i = 0; i < segments; ++i)
+    os << (i ? "," : "") << "theta" << i + 1 << ",phi" << i + 1;
+  os << "\n" << std::setprecision(17);
+  for (const Eigen::VectorXd& q : path) {
+    for (Eigen::Index i = 0; i < q.size(); ++i) os << (i ? "," : "") << q[i];
+    os << "\n";
+  }
+}
+
+void printSummary(const PlanResult& r, const PlanProblem& p, const Checker& checker, const PlanArgs& a) {
+  const Robot& robot = p.robot;
+  const bool example1 = a.start == kExample1Start && a.goal.empty() && a.goalXyz.empty();
+  std::cout << "ccplan plan: " << (example1 ? "the paper's Example 1" : "start -> goal") << " in the "
+            << (a.scene.empty() ? "default GIS scene" : "scene " + a.scene) << " (" << checker.name()
+            << " checker), planner " << r.planner << ", seed " << r.seed << "\n";
+  std::cout << "  start  q = " << fmtVec(p.start) << "  tool at "
+            << fmtVec(toolPose(robot, p.start).translation(), 2) << " mm\n";
+  if (p.goal)
+    std::cout << "  goal   q = " << fmtVec(*p.goal) << "  tool at "
+              << fmtVec(toolPose(robot, *p.goal).translation(), 2) << " mm\n";
+  else if (p.goalPosition)
+    std::cout << "  goal   tool at " << fmtVec(*p.goalPosition, 2) << " mm (IK2)\n";
+  std::cout << "  status " << toString(r.status) << ": " << r.message << "\n";
+  if (!r.solved()) return;
+  const PlanMetrics& m = r.metrics;
+  std::cout << "  iterations " << m.iterations << ", tree nodes " << m.treeNodes << " (" << m.leafNodes
+            << " leaves), path nodes " << m.pathNodesRaw << " -> " << m.pathNodes << ", validity checks "
+            << m.validityChecks << ", motion checks " << m.motionChecks << "\n";
+  std::cout << "  plan time " << std::fixed << std::setprecision(3) << m.planTimeS * 1e3 << " ms, path length "
+            << m.pathLength << " rad\n";
+  std::cout << "  waypoints (theta1, phi1, theta2, phi2) rad, tool position mm, clearance mm:\n";
+  for (std::size_t i = 0; i < r.path.size(); ++i)
+    std::cout << "    " << std::setw(2) << i << "  " << fmtVec(r.path[i]) << "  "
+              << fmtVec(toolPose(robot, r.path[i]).translation(), 1) << "  " << std::setprecision(1)
+              << checker.clearance(r.path[i]) << "\n";
+  std::cout << std::defaultfloat;
+}
+
+}  // namespace
+
+void addPlanCommands(CLI::App& app, int& exitCode) {
+  {
+    auto a = std::make_shared<PlanArgs>();
+    CLI::App* c = app.add_subcommand(
+        "plan", "Plan a collision-free path (no arguments: the paper's Example 1 in the default GIS scene)");
+    c->add_option("--scene", a->scene, "scene file (JSON); default: the default GIS scene");
+    c->add_option("--checker", a->checker, "annulus or fcl (default: annulus, or fcl when the scene has 3-D obstacles)");
+    c->add_option("--start", a->start, "start T1,P1,T2,P2 in rad (default: Example 1's)");
+    auto* goal = c->add_option("--goal", a->goal, "goal T1,P1,T2,P2 in rad (default: Example 1's)");
+    auto* xyz = c->add_option("--goal-xyz", a->goalXyz, "goal tool position X,Y,Z in mm (solved by IK)");
+    goal->excludes(xyz);
+    c->add_option("--planner", a->planner, "irrt, rrtconnect, or an OMPL geometric planner (RRT, PRM, BITstar, ...)");
+    c->add_option("--seed", a->seed, "random seed (same seed, same path)");
+    c->add_option("--time-limit", a->timeLimit, "seconds");
+    c->add_flag("--no-prune", a->noPrune, "skip IRRT-Connect's path pruning");
+    c->add_flag("--simplify", a->simplify, "also run OMPL's path simplifier");
+    c->add_option("--out", a->out, "write path.csv, trajectory.csv and summary.json into this directory");
+    c->add_option("--period", a->period, "trajectory.csv sampling period, s (the motor command period)");
+    c->add_option("--duration", a->duration, "total trajectory duration, s (default: the shortest the limits allow)");
+    c->add_flag("--blend", a->blend, "pass waypoints without stopping where that stays collision-free");
+    c->add_flag("--json", a->json, "one JSON object instead of text");
+    c->callback([a, &exitCode] {
+      PlanProblem p;
+      p.scene = sceneFromArg(a->scene);
+      const CheckerPtr checker = checkerFromArgs(p.scene, a->checker, p.robot);
+      p.checker = checker;
+      p.start = parseList(a->start, p.robot.dof(), "--start");
+      if (!a->goalXyz.empty())
+        p.goalPosition = Eigen::Vector3d(parseList(a->goalXyz, 3, "--goal-xyz"));
+      else
+        p.goal = parseList(a->goal.empty() ? kExample1Goal : a->goal, p.robot.dof(), "--goal");
+      if (!(a->period > 0.0) || !std::isfinite(a->period)) throw InputError("--period must be > 0");
+      if (!(a->duration >= 0.0) || !std::isfinite(a->duration)) throw InputError("--duration must be > 0");
+      PlanOptions o;
+      o.planner = a->planner;
+      o.seed = a->seed;
+      o.timeLimit = a->timeLimit;
+      o.prune = !a->noPrune;
+      o.simplify = a->simplify;
+      const PlanResult r = plan(p, o);
+      if (r.status == PlanStatus::InvalidInput) throw InputError(r.message);
+      const nlohmann::json j = resultJson(r, *a, *checker);
+      if (a->json)
+        std::cout << j.dump() << "\n";
+      else
+        printSummary(r, p, *checker, *a);
+      if (!a->out.empty()) {
+        std::error_code ec;
+        std::filesystem::create_directories(a->out, ec);
+        if (ec) throw InputError("--out: cannot create " + a->out + ": " + ec.message());
+        nlohmann::json summary = j;
+        writePathCsv(a->out + "/path.csv", r.path, p.robot.numSegments());
+        if (r.solved()) {
+          // Section 4.5: quintic time scaling, then six cable-length commands per period.
+          TrajectoryOptions to;
+          to.period = a->period;
+          to.blend = a->blend;
+          if (a->duration > 0.0) to.duration = a->duration;
+          std::optional<Trajectory> trajectory;
+          try {
+            trajectory.emplace(p.robot, r.path, TrajectoryLimits{}, to, checker.get());
+          } catch (const std::invalid_argument& e) {
+            throw InputError(std::string("trajectory: ") + e.what());
+          }
+          trajectory->writeCsv(a->out + "/trajectory.csv");
+          summary["trajectory_duration_s"] = trajectory->duration();
+          summary["trajectory_period_s"] = a->period;
+        }
+        std::ofstream(a->out + "/summary.json") << summary.dump(2) << "\n";
+        if (!a->json)
+          std::cout << "  wrote " << a->out << "/path.csv, " << (r.solved() ? a->out + "/trajectory.csv, " : "")
+                    << a->out << "/summary.json\n";
+      }
+      exitCode = r.solved() ? kSuccess : kNoSolution;
+    });
+  }
+  {
+    auto qa = std::make_shared<std::string>(), qb = std::make_shared<std::string>();
+    auto scene = std::make_shared<std::string>(), checkerName = std::make_shared<std::string>();
+    auto floor = std::make_shared<double>(0.1);
+    auto json = std::make_shared<bool>(false);
+    CLI::App* c = app.add_subcommand("check-motion", "Certified check of the straight C-space motion QA -> QB");
+    c->add_option("qa", *qa, "T1,P1,T2,P2 in rad")->required();
+    c->add_option("qb", *qb, "T1,P1,T2,P2 in rad")->required();
+    c->add_option("--scene", *scene, "scene file (JSON); default: the default GIS scene");
+    c->add_option("--checker", *checkerName, "annulus or fcl");
+    c->add_option("--floor", *floor, "clearance below this (mm) counts as collision");
+    c->add_flag("--json", *json, "one JSON object instead of text");
+    c->callback([=, &exitCode] {
+      const Scene s = sceneFromArg(*scene);
+      const CheckerPtr checker = checkerFromArgs(s, *checkerName);
+      const Robot& robot = checker->robot();
+      const Eigen::VectorXd a = parseList(*qa, robot.dof(), "qa"), b = parseList(*qb, robot.dof(), "qb");
+      for (const auto* q : {&a, &b}) {
+        try {
+          robot.checkConfig(*q);
+        } catch (const std::invalid_argument& e) {
+          throw InputError(std::string(q == &a ? "qa: " : "qb: ") + e.what());
+        }
+      }
+      if (!(*floor > 0.0)) throw InputError("--floor must be > 0");
+      const MotionCheck m = certifiedMotionCheck(*checker, a, b, *floor);
+      if (*json)
+        std::cout << nlohmann::json{{"valid", m.valid},
+                                    {"last_valid_fraction", m.lastValidFraction},
+                                    {"evaluations", m.evaluations},
+                                    {"checker", checker->name()}}
+                         .dump()
+                  << "\n";
+      else
+        std::cout << (m.valid ? "valid" : "in collision") << ": certified free up to fraction "
+                  << m.lastValidFraction << " (" << m.evaluations << " clearance evaluations, "
+                  << checker->name() << " checker)\n";
+      exitCode = m.valid ? kSuccess : kNoSolution;
+    });
+  }
+}
+
+}  // namespace ccplan::cli
