@@ -13,7 +13,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libcli11-dev
   pybind11-dev python3-dev python3-venv python3-pip
-  clang
+  clang libclang-rt-14-dev
 )
 
 missing=()
