@@ -56,6 +56,7 @@ if(CCPLAN_BUILD_PYTHON)
   add_subdirectory(bindings)
 endif()
 if(CCPLAN_BUILD_FUZZERS AND EXISTS "${PROJECT_SOURCE_DIR}/tests/fuzz/CMakeLists.txt")
+  enable_testing()  # here too: ctest -L fuzz in a build with CCPLAN_BUILD_TESTS=OFF
   add_subdirectory(tests/fuzz)
 endif()
 if(CCPLAN_INSTALL)
