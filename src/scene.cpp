@@ -251,6 +251,9 @@ class Reader {
     if (!j.is_string() || j.get<std::string>().empty())
       fail(path, "must be a non-empty string (got " + std::string(j.type_name()) + ")");
     const std::string given = j.get<std::string>();
+    // JSON's "\u0000" puts a NUL in the string: the OS would see only the part before it, so
+    // "/etc/passwd\u0000.stl" passed the extension check but opened /etc/passwd.
+    if (given.find('\0') != std::string::npos) fail(path, "must not contain a NUL character (\\u0000)");
     std::string ext = fs::path(given).extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
     if (ext != ".stl" && ext != ".obj")

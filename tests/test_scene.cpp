@@ -287,6 +287,19 @@ TEST(SceneFile, MissingFilesNameTheirPath) {
   }
 }
 
+/** Found while writing fuzz_scene (which now checks for it): "\u0000" in a mesh path cut it short
+ *  for the OS, so the .stl/.obj check passed while the loader opened whatever came before the NUL
+ *  (tests/fuzz/corpus/bad_nul_path.json). */
+TEST(SceneFile, MeshPathsWithANulAreRejected) {
+  const fs::path d = testDir();
+  writeFile(d / "meshes" / "tet.stl", binaryStl());
+  writeFile(d / "notamesh", "any file\n");
+  for (const std::string file : {"notamesh\\u0000.stl", "meshes/tet.stl\\u0000.obj", "\\u0000.stl"}) {
+    const std::string msg = errorOf(R"({"obstacles": [{"type": "mesh", "file": ")" + file + R"("}]})", d.string());
+    EXPECT_EQ(msg, "test.json: obstacles[0].file: must not contain a NUL character (\\u0000)") << file;
+  }
+}
+
 TEST(SceneMesh, LoadsAsciiStlBinaryStlAndObj) {
   const fs::path d = testDir();
   writeFile(d / "ascii.stl", asciiStl());

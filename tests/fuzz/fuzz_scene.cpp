@@ -7,6 +7,7 @@
 //
 // Relative mesh paths resolve against a private temporary directory holding a copy of
 // scenes/meshes (so the seed corpus's mesh scenes load), never against the working directory.
+#include <cctype>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -72,6 +73,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     bug("not a SceneError", e.what(), text);
   } catch (...) {
     bug("not a SceneError", "(not a std::exception)", text);
+  }
+  // What the parser promises about mesh files: a .stl or .obj path the OS sees in full.
+  for (const ccplan::Obstacle& o : scene.obstacles) {
+    if (o.type != ccplan::Obstacle::Type::Mesh) continue;
+    std::string ext = fs::path(o.meshFile).extension().string();
+    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (o.meshFile.find('\0') != std::string::npos || (ext != ".stl" && ext != ".obj") || !o.mesh)
+      bug("mesh file not a loaded .stl/.obj path", o.meshFile, text);
   }
   // Round trip: the writer's output must parse again (mesh files are absolute paths by now).
   std::string again;
