@@ -340,3 +340,26 @@ TEST(Robot, RejectsBadModels) {
   EXPECT_THROW(toolPose(robot, vec({3.0, 0, 0, 0})), std::invalid_argument);
   EXPECT_THROW(toolPose(robot, vec({-0.1, 0, 0, 0})), std::invalid_argument);
 }
+
+TEST(Kinematics, InlineSinCosMatchesLibm) {
+  // The collision hot path's own sin/cos (detail::sinCos): within 2e-16 of libm's over the
+  // reduced range, at the quadrant boundaries and far out (where it defers to libm).
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-50.0, 50.0);
+  std::vector<double> xs = {0.0, -0.0, 1e-300, kPi / 4, -kPi / 4, kPi / 2, kPi, -kPi, 3 * kPi / 4,
+                            kTwoPi, 1e5, -1e5, 1e5 + 1.0, 1e12};
+  for (int n = 0; n < 20000; ++n) xs.push_back(u(rng));
+  for (int n = -40; n <= 40; ++n) xs.push_back(n * kPi / 4 + 1e-12 * n);
+  for (const double x : xs) {
+    double s = 0.0, c = 0.0;
+    detail::sinCos(x, s, c);
+    ASSERT_NEAR(s, std::sin(x), 2e-16 * std::max(1.0, std::abs(x) / 1e4)) << x;
+    ASSERT_NEAR(c, std::cos(x), 2e-16 * std::max(1.0, std::abs(x) / 1e4)) << x;
+  }
+  for (double x = 0.0; x <= detail::kSmallAngle; x += 1e-3) {
+    double s = 0.0, c = 0.0;
+    detail::sinCosSmall(x, s, c);
+    ASSERT_NEAR(s, std::sin(x), 1.2e-16) << x;
+    ASSERT_NEAR(c, std::cos(x), 1.2e-16) << x;
+  }
+}

@@ -32,11 +32,16 @@ class AnnulusChecker final : public Checker {
   bool isValid(const Eigen::Ref<const Eigen::VectorXd>& q) const override {
     if (!robot().inBounds(q)) return false;
     const double ox = cavity_.center.x(), oy = cavity_.center.y();
-    // Early exit at the first sphere outside the annulus; no allocation, no sqrt.
-    return body().grid().forEachPoint(q, [&](std::size_t, const Eigen::Vector3d& p) {
+    // No sqrt; the extremes of |P_xy - O|^2 are compared once at the end. A branch-free
+    // loop beats an exit at the first bad sphere: most queries of a planner are free ones.
+    double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+    body().grid().forEachPoint(q, [&](std::size_t, const Eigen::Vector3d& p) {
       const double dx = p.x() - ox, dy = p.y() - oy, d2 = dx * dx + dy * dy;
-      return d2 >= rMin2_ && d2 <= rMax2_;
+      lo = std::min(lo, d2);
+      hi = std::max(hi, d2);
+      return true;
     });
+    return lo >= rMin2_ && hi <= rMax2_;
   }
 
   double clearance(const Eigen::Ref<const Eigen::VectorXd>& q) const override {

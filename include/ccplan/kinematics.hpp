@@ -56,6 +56,47 @@ inline ArcShape arcShape(double t) {
   return a;
 }
 
+/** sin and cos of |x| <= kSmallAngle by their Taylor series (through x^17 and x^16:
+ *  truncation below 3e-18, under half an ulp), inlined: the collision test's hot path needs
+ *  two per segment, and libm's out-of-line sincos was a fifth of its time. */
+constexpr double kSmallAngle = 0.8;  // > pi / 4, the reduced range of sinCos()
+
+inline void sinCosSmall(double x, double& s, double& c) {
+  // Horner in x^2 with the coefficients (-1)^k / (2k+1)! and (-1)^k / (2k)!, folded at compile time.
+  constexpr double s3 = -1.0 / 6, s5 = 1.0 / 120, s7 = -1.0 / 5040, s9 = 1.0 / 362880,
+                   s11 = -1.0 / 39916800, s13 = 1.0 / 6227020800.0, s15 = -1.0 / 1307674368000.0,
+                   s17 = 1.0 / 355687428096000.0;
+  constexpr double c2 = -1.0 / 2, c4 = 1.0 / 24, c6 = -1.0 / 720, c8 = 1.0 / 40320,
+                   c10 = -1.0 / 3628800, c12 = 1.0 / 479001600, c14 = -1.0 / 87178291200.0,
+                   c16 = 1.0 / 20922789888000.0;
+  const double x2 = x * x;
+  s = x + x * x2 * (s3 + x2 * (s5 + x2 * (s7 + x2 * (s9 + x2 * (s11 + x2 * (s13 + x2 * (s15 + x2 * s17)))))));
+  c = 1.0 + x2 * (c2 + x2 * (c4 + x2 * (c6 + x2 * (c8 + x2 * (c10 + x2 * (c12 + x2 * (c14 + x2 * c16)))))));
+}
+
+/** sin and cos of any finite x: Cody-Waite reduction by pi/2 (fdlibm's two-part constant;
+ *  error below 2e-16 for |x| <= 1e5) to |r| <= pi/4, then sinCosSmall and the quadrant.
+ *  Larger |x| go to libm. */
+inline void sinCos(double x, double& s, double& c) {
+  if (!(std::abs(x) <= 1e5)) {
+    s = std::sin(x);
+    c = std::cos(x);
+    return;
+  }
+  constexpr double kTwoOverPi = 0.63661977236758134308, kPio2Hi = 1.57079632673412561417e+00,
+                   kPio2Lo = 6.07710050650619224932e-11, kRound = 6755399441055744.0;  // 1.5 * 2^52
+  const double n = (x * kTwoOverPi + kRound) - kRound;  // round to nearest, no libm call
+  const double r = (x - n * kPio2Hi) - n * kPio2Lo;
+  double sr, cr;
+  sinCosSmall(r, sr, cr);
+  switch (static_cast<long long>(n) & 3) {
+    case 0: s = sr; c = cr; break;
+    case 1: s = cr; c = -sr; break;
+    case 2: s = -sr; c = -cr; break;
+    default: s = -cr; c = sr; break;
+  }
+}
+
 }  // namespace detail
 
 /** \brief Tarc(theta, phi, l): the frame at arc length l of a constant-curvature arc of total
@@ -267,35 +308,61 @@ class BackboneGrid {
       const double theta = q[2 * i], phi = q[2 * i + 1];
       const int nb = bendIntervals_[i];
       const double du = seg.bendingLength / nb;
-      const double sp = std::sin(phi), cp = std::cos(phi);
+      double sp, cp;
+      detail::sinCos(phi, sp, cp);
       // Columns of R * Rz(phi): ex, ez span the bending plane, ey is its normal.
       const Eigen::Vector3d ex = R.col(0) * cp + R.col(1) * sp;
       const Eigen::Vector3d ey = R.col(1) * cp - R.col(0) * sp;
       const Eigen::Vector3d ez = R.col(2);
-      // At point j the local bend is a_j = j theta / nb; track (cos a_j/2, sin a_j/2), so
-      // 1 - cos a = 2 s^2 and sin a = 2 s c without cancellation.
+      // At point j the local bend is a_j = j theta / nb; track (c, s) = (cos a_j/2, sin a_j/2),
+      // so 1 - cos a = 2 s^2 and sin a = 2 s c without cancellation. The point is then
+      // p + (l / theta) (2 s^2 ex + 2 s c ez) (Eq. (1)'s arc) = p + s (A s + B c) with A, B
+      // fixed per segment: one division per segment, five flops per coordinate per point.
+      // Exact to rounding for any theta whose half-step sine does not underflow; below
+      // kStraightTheta the bend is straight to within theta l / 2 < 1e-97 mm.
       const double half = 0.5 * theta / nb;
-      const double sh = std::sin(half), ch = std::cos(half);
-      double c = 1.0, s = 0.0, x = 0.0, z = 0.0;
-      for (int j = 1; j <= nb; ++j) {
-        const double cn = c * ch - s * sh;
-        s = s * ch + c * sh;
-        c = cn;
-        const double u = du * j;
-        const double a = theta * j / nb;
-        if (a < detail::kSeriesTheta) {
-          const detail::ArcShape shape = detail::arcShape(a);
-          x = u * shape.f;
-          z = u * shape.g;
-        } else {
-          x = u * (2.0 * s * s) / a;
-          z = u * (2.0 * s * c) / a;
+      double sh, ch;
+      if (half <= detail::kSmallAngle) {
+        detail::sinCosSmall(half, sh, ch);
+      } else {
+        sh = std::sin(half);
+        ch = std::cos(half);
+      }
+      double c = 1.0, s = 0.0;
+      Eigen::Vector3d end = p + ez * seg.bendingLength;
+      if (theta < kStraightTheta) {
+        for (int j = 1; j <= nb; ++j)
+          if (!visit(k++, Eigen::Vector3d(p + ez * (du * j)))) return false;
+      } else {
+        const double twoRadius = 2.0 * seg.bendingLength / theta;
+        const Eigen::Vector3d A = twoRadius * ex, B = twoRadius * ez;
+        // Points j and j + 1 together, as 2-lane arrays (one SIMD register each): the
+        // rotation by 2 * half advances both lanes, and each coordinate of both points is
+        // five lane-wise flops. The loop is throughput-bound; this halves its arithmetic.
+        const double c2 = 1.0 - 2.0 * sh * sh, s2 = 2.0 * sh * ch;
+        Eigen::Array2d cj(ch, c2), sj(sh, s2);
+        for (int j = 1; j <= nb; j += 2) {
+          const Eigen::Array2d ss = sj * sj, sc = sj * cj;
+          const Eigen::Array2d px = p.x() + A.x() * ss + B.x() * sc;
+          const Eigen::Array2d py = p.y() + A.y() * ss + B.y() * sc;
+          const Eigen::Array2d pz = p.z() + A.z() * ss + B.z() * sc;
+          c = cj[0];
+          s = sj[0];
+          if (!visit(k++, Eigen::Vector3d(px[0], py[0], pz[0]))) return false;
+          if (j + 1 <= nb) {
+            c = cj[1];
+            s = sj[1];
+            if (!visit(k++, Eigen::Vector3d(px[1], py[1], pz[1]))) return false;
+          }
+          const Eigen::Array2d cn = cj * c2 - sj * s2;
+          sj = sj * c2 + cj * s2;
+          cj = cn;
         }
-        if (!visit(k++, p + ex * x + ez * z)) return false;
+        end = p + s * (A * s + B * c);
       }
       // Frame at the end of the bend: R' = R Rz(phi) Ry(theta) Rz(-phi).
       const double ct = 1.0 - 2.0 * s * s, st = 2.0 * s * c;
-      p += ex * x + ez * z;
+      p = end;
       const Eigen::Vector3d newX = ex * ct - ez * st;
       const Eigen::Vector3d newZ = ex * st + ez * ct;
       R.col(0) = newX * cp - ey * sp;
@@ -313,6 +380,7 @@ class BackboneGrid {
   }
 
  private:
+  static constexpr double kStraightTheta = 1e-100;
   Robot robot_;
   std::vector<int> bendIntervals_;
   std::vector<int> rigidIntervals_;
