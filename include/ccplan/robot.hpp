@@ -85,12 +85,13 @@ class Robot {
                                   " values, the robot has " + std::to_string(dof()) + " joints");
     for (std::size_t i = 0; i < numSegments(); ++i) {
       const double t = q[2 * i], p = q[2 * i + 1];
+      const Segment& s = segments_[i];
+      if (std::isfinite(t) && std::isfinite(p) && t >= s.thetaMin - 1e-12 && t <= s.thetaMax + 1e-12)
+        continue;  // the common case builds no message
       const std::string n = std::to_string(i + 1);
       if (!std::isfinite(t)) throw std::invalid_argument("theta" + n + " is not finite");
       if (!std::isfinite(p)) throw std::invalid_argument("phi" + n + " is not finite");
-      const Segment& s = segments_[i];
-      if (t < s.thetaMin - 1e-12 || t > s.thetaMax + 1e-12)
-        throw std::invalid_argument("theta" + n + " = " + std::to_string(t) + " is outside [" +
+      throw std::invalid_argument("theta" + n + " = " + std::to_string(t) + " is outside [" +
                                     std::to_string(s.thetaMin) + ", " +
                                     std::to_string(s.thetaMax) + "]");
     }
