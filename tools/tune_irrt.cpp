@@ -2,8 +2,10 @@
 // settings against many random start/goal pairs of valid configurations (fixed seed), in
 // the default scene and in the 3-D scene, so the defaults are not tuned to Example 1 alone.
 // Only pairs whose straight motion collides are used: those are the ones that need a planner.
-// For each setting: solved runs, mean and median plan time, mean iterations, mean path
-// nodes. Prints a Markdown table sorted by mean time (best first).
+// For each setting: solved runs, mean collision work (validity checks + clearance evaluations
+// inside motion checks: the planner's cost, and unlike time free of the machine's noise),
+// mean and median plan time, mean iterations, path nodes and path length. Prints a Markdown
+// table sorted by mean work (best first), solved runs first.
 //
 //   tune_irrt [--pairs 60] [--seeds 2] [--scene FILE --checker fcl] [--time-limit 1]
 #include <CLI/CLI.hpp>
@@ -48,9 +50,10 @@ int main(int argc, char** argv) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   auto sample = [&] {
     for (;;) {
-      Eigen::VectorXd q(4);
-      for (int i = 0; i < 2; ++i) {
-        q[2 * i] = robot.segment(i).thetaMax * u(rng);
+      Eigen::VectorXd q(robot.dof());
+      for (std::size_t i = 0; i < robot.numSegments(); ++i) {
+        const Segment& seg = robot.segment(i);
+        q[2 * i] = seg.thetaMin + (seg.thetaMax - seg.thetaMin) * u(rng);
         q[2 * i + 1] = kTwoPi * u(rng);
       }
       if (base.checker->isValid(q)) return q;
@@ -67,12 +70,13 @@ int main(int argc, char** argv) {
   struct Row {
     double delta, t1, t2;
     int solved = 0, runs = 0;
-    double meanMs = 0, medianMs = 0, iterations = 0, pathNodes = 0, rrtcMeanMs = 0, rrtcIterations = 0;
+    double work = 0, meanMs = 0, medianMs = 0, iterations = 0, pathNodes = 0, pathLength = 0;
+    double rrtcWork = 0, rrtcMeanMs = 0, rrtcIterations = 0;
   };
   std::vector<Row> rows;
   for (double delta : deltas) {
     // The baseline at the same Delta (range), for the ratio.
-    double rrtcMs = 0, rrtcIt = 0;
+    double rrtcMs = 0, rrtcIt = 0, rrtcWork = 0;
     int rrtcRuns = 0;
     for (const auto& pr : problems)
       for (int s = 0; s < seeds; ++s) {
@@ -87,6 +91,7 @@ int main(int argc, char** argv) {
         const PlanResult r = plan(p, o);
         rrtcMs += r.metrics.planTimeS * 1e3;
         rrtcIt += static_cast<double>(r.metrics.iterations);
+        rrtcWork += static_cast<double>(r.metrics.validityChecks + r.metrics.clearanceEvaluations);
         ++rrtcRuns;
       }
     for (double t1 : t1s)
@@ -111,6 +116,8 @@ int main(int argc, char** argv) {
             times.push_back(r.metrics.planTimeS * 1e3);
             row.iterations += static_cast<double>(r.metrics.iterations);
             row.pathNodes += static_cast<double>(r.metrics.pathNodes);
+            row.pathLength += r.metrics.pathLength;
+            row.work += static_cast<double>(r.metrics.validityChecks + r.metrics.clearanceEvaluations);
           }
         std::sort(times.begin(), times.end());
         for (double t : times) row.meanMs += t;
@@ -118,6 +125,9 @@ int main(int argc, char** argv) {
         row.medianMs = times[times.size() / 2];
         row.iterations /= row.runs;
         row.pathNodes /= row.runs;
+        row.pathLength /= row.runs;
+        row.work /= row.runs;
+        row.rrtcWork = rrtcWork / rrtcRuns;
         row.rrtcMeanMs = rrtcMs / rrtcRuns;
         row.rrtcIterations = rrtcIt / rrtcRuns;
         rows.push_back(row);
@@ -125,14 +135,16 @@ int main(int argc, char** argv) {
   }
   std::sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) {
     if (a.solved != b.solved) return a.solved > b.solved;
-    return a.meanMs < b.meanMs;
+    return a.work < b.work;
   });
   std::printf("%d random pairs (straight motion in collision) x %d seeds, scene %s, checker %s, time limit %.2f s\n\n", pairs, seeds,
               sceneFile.empty() ? "default" : sceneFile.c_str(), checkerName.c_str(), timeLimit);
-  std::printf("| Delta | T1 | T2 | solved | mean ms | median ms | iterations | path nodes | RRTConnect mean ms | RRTConnect iterations |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| Delta | T1 | T2 | solved | work | mean ms | median ms | iterations | path nodes | path length rad |"
+              " RRTConnect work | RRTConnect mean ms | RRTConnect iterations |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Row& r : rows)
-    std::printf("| %.2f | %.1f | %.1f | %d/%d | %.3f | %.3f | %.1f | %.1f | %.3f | %.1f |\n", r.delta, r.t1, r.t2, r.solved,
-                r.runs, r.meanMs, r.medianMs, r.iterations, r.pathNodes, r.rrtcMeanMs, r.rrtcIterations);
+    std::printf("| %.2f | %.1f | %.1f | %d/%d | %.0f | %.3f | %.3f | %.1f | %.1f | %.2f | %.0f | %.3f | %.1f |\n", r.delta, r.t1,
+                r.t2, r.solved, r.runs, r.work, r.meanMs, r.medianMs, r.iterations, r.pathNodes, r.pathLength, r.rrtcWork,
+                r.rrtcMeanMs, r.rrtcIterations);
   return 0;
 }
