@@ -363,3 +363,27 @@ TEST(Kinematics, InlineSinCosMatchesLibm) {
     ASSERT_NEAR(c, std::cos(x), 1.2e-16) << x;
   }
 }
+
+TEST(Kinematics, AngleWrapAndDifferenceMatchAReference) {
+  // wrapAngle in [0, 2 pi) and angleDiff in [-pi, pi), against long-double arithmetic, on
+  // wrapped inputs (the fast path) and on arbitrary ones (the fmod path).
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> wrapped(0.0, kTwoPi), wide(-1e4, 1e4);
+  const long double twoPi = 2.0L * 3.141592653589793238462643383279502884L;
+  for (int n = 0; n < 20000; ++n) {
+    const double a = n % 2 ? wrapped(rng) : wide(rng), b = n % 3 ? wrapped(rng) : wide(rng);
+    const double w = wrapAngle(a);
+    ASSERT_GE(w, 0.0);
+    ASSERT_LT(w, kTwoPi);
+    // A few ulps of the inputs: b - a itself rounds.
+    const long double tol = 1e-15L * (8.0L + std::abs(a) + std::abs(b));
+    ASSERT_NEAR(std::remainder(static_cast<long double>(w) - a, twoPi), 0.0L, tol) << a;
+    const double d = angleDiff(a, b);
+    ASSERT_GE(d, -kPi);
+    ASSERT_LT(d, kPi);
+    ASSERT_NEAR(std::remainder(static_cast<long double>(b) - a - d, twoPi), 0.0L, tol) << a << " " << b;
+  }
+  EXPECT_EQ(angleDiff(0.0, kPi), -kPi);  // the half-open interval's end
+  EXPECT_EQ(angleDiff(1.0, 1.0), 0.0);
+  EXPECT_EQ(wrapAngle(-1e-20), 0.0);     // rounds to 2 pi, which is not in [0, 2 pi)
+}

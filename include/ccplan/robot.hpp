@@ -28,6 +28,7 @@ struct Segment {
 
 /** \brief Wraps an angle to [0, 2 pi). */
 inline double wrapAngle(double a) {
+  if (a >= 0.0 && a < kTwoPi) return a;  // the common case on the planner's path: no fmod
   double w = std::fmod(a, kTwoPi);
   if (w < 0.0) w += kTwoPi;
   // fmod of a value just below 0 can round to exactly 2 pi.
@@ -37,7 +38,13 @@ inline double wrapAngle(double a) {
 
 /** \brief Signed shortest angular difference b - a, in [-pi, pi). */
 inline double angleDiff(double a, double b) {
-  double d = std::fmod(b - a + kPi, kTwoPi);
+  // Wrapped inputs differ by less than 2 pi: one conditional shift, no fmod (the planner's
+  // distance and interpolation call this for every phi).
+  double d = b - a;
+  if (d >= kPi) d -= kTwoPi;
+  else if (d < -kPi) d += kTwoPi;
+  if (d >= -kPi && d < kPi) return d;
+  d = std::fmod(b - a + kPi, kTwoPi);
   if (d < 0.0) d += kTwoPi;
   return d - kPi;
 }
