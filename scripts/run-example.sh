@@ -7,5 +7,6 @@ BUILD_DIR="${BUILD_DIR:-build}"
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release \
   -DCCPLAN_BUILD_TESTS=OFF -DCCPLAN_BUILD_BENCHMARKS=OFF -DCCPLAN_BUILD_EXAMPLES=OFF
 cmake --build "$BUILD_DIR" -j "${JOBS:-2}" --target ccplan_cli
-# The main job: the paper's Example 1 start configuration.
-"$BUILD_DIR/ccplan" fk 1.5707963267948966,2.356194490192345,1.10,3.9269908169872414
+# The main job: plan the paper's Example 1 in the default GIS scene with IRRT-Connect and
+# print what it found (ccplan plan --help lists the options; --json for machines).
+"$BUILD_DIR/ccplan" plan "$@"
