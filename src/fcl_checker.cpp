@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
+#include <type_traits>
 #include <vector>
 
 #include <fcl/fcl.h>
@@ -42,16 +43,22 @@ bool collideCallback(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void*
 
 /** \brief Minimum signed distance over every sphere of one configuration. */
 struct DistanceData {
-  const fcl::CollisionObjectd* query = nullptr;
+  const fcl::CollisionObjectd* query = nullptr;   // the exact probe (radius rho) of the sphere
+  const fcl::CollisionObjectd* window = nullptr;  // the window probe of candidateCallback
   double best = kInf;
-  std::intptr_t object = -1;
+  std::intptr_t object = -1;  // user data (index into names) of the object attaining best
+  int sphere = -1;            // the sphere attaining best
+  int current = -1;           // the sphere being measured
 };
 
 /** \brief Minus the penetration depth of two overlapping objects: the deepest contact of a
  *  collision query with contacts (FCL's analytic sphere-primitive intersections, the deepest
- *  triangle contact for a mesh), at least a hair below 0. This is what FCL's own
- *  enable_signed_distance does, without its assert (Debian's libfcl keeps asserts, and that
- *  one fires for BVH models, which report no contact depth there). */
+ *  triangle contact for a mesh), at least a hair below 0; 0 if they do not collide. This is
+ *  what FCL's own enable_signed_distance does, without its assert: FCL 0.7's distance() with
+ *  enable_signed_distance asserts `index != static_cast<std::size_t>(-1)` (Debian's libfcl
+ *  keeps asserts) when the distance query calls a pair overlapping but the collision query
+ *  finds no contact, which happens for BVH models (their distance and collision tests use
+ *  different tolerances: FCL issues #584 and #221). Here no contact just means 0. */
 double penetration(const fcl::CollisionObjectd* o1, const fcl::CollisionObjectd* o2) {
   const fcl::CollisionRequestd request(1000, true);
   fcl::CollisionResultd result;
@@ -62,21 +69,51 @@ double penetration(const fcl::CollisionObjectd* o1, const fcl::CollisionObjectd*
   return -std::max(depth, 1e-12);
 }
 
-bool distanceCallback(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* cdata, double& dist) {
-  auto* data = static_cast<DistanceData*>(cdata);
+/** \brief The signed distance of the query sphere to one scene object, if it beats the best so
+ *  far. The FCL distance query starts from the best so far: its traversals (a mesh's BVH above
+ *  all) prune against the result's current minimum, so an object that cannot beat it costs
+ *  little, and the result is either untouched (the object is no nearer) or the object's
+ *  exact distance. Overlaps (FCL's unsigned distance says about 0) are measured by
+ *  penetration(). */
+void measure(DistanceData* data, const fcl::CollisionObjectd* scene) {
   const fcl::DistanceRequestd request;  // unsigned: overlaps are measured by penetration()
   fcl::DistanceResultd result;
-  fcl::distance(o1, o2, request, result);
-  double d = result.min_distance;
+  const double bound = std::min(result.min_distance, data->best);
+  result.min_distance = bound;
+  fcl::distance(data->query, scene, request, result);
+  const bool nearer = result.min_distance < bound;
+  // Not nearer than a clear best so far: nothing to do. With a best of about 0 or below, only
+  // the penetration depth can tell whether this object is deeper.
+  if (!nearer && bound >= kPruneFloor) return;
+  double d = nearer ? result.min_distance : bound;
   // Overlapping pairs report -1 (primitives) or about 0 (meshes, even a denormal): measure
   // the depth. kPruneFloor is far below any separation that matters.
-  if (d < kPruneFloor) d = penetration(o1, o2);
-  const fcl::CollisionObjectd* scene = o1 == data->query ? o2 : o1;
+  if (d < kPruneFloor) {
+    d = penetration(data->query, scene);
+    if (d == 0.0 && !nearer) return;  // no contact, and no nearer than the best so far
+  }
   if (d < data->best) {
     data->best = d;
     data->object = reinterpret_cast<std::intptr_t>(scene->getUserData());
+    data->sphere = data->current;
   }
+}
+
+/** \brief Broadphase distance callback (used while there is no finite best so far). */
+bool distanceCallback(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* cdata, double& dist) {
+  auto* data = static_cast<DistanceData*>(cdata);
+  measure(data, o1 == data->query ? o2 : o1);
   dist = std::max(data->best, kPruneFloor);
+  return false;
+}
+
+/** \brief Broadphase candidate callback of the pruned distance query: the query object is a
+ *  window sphere of radius rho + max(best, 0) around the centre, so the tree hands over
+ *  exactly the objects whose AABB overlaps the window's, a superset of those that can beat the
+ *  best so far; each is measured with the exact probe (data->query). */
+bool candidateCallback(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* cdata) {
+  auto* data = static_cast<DistanceData*>(cdata);
+  measure(data, o1 == data->window ? o2 : o1);
   return false;
 }
 
@@ -128,6 +165,49 @@ void requirePositive(double v, const std::string& what) {
     throw std::invalid_argument(what + " must be > 0 and finite (got " + std::to_string(v) + ")");
 }
 
+/** \brief Contact buffer of the direct sphere-primitive depth queries: one per thread, so it
+ *  allocates once per thread and never again (clear() keeps the capacity). */
+std::vector<fcl::ContactPointd>& contactBuffer() {
+  thread_local std::vector<fcl::ContactPointd> contacts;
+  contacts.clear();
+  return contacts;
+}
+
+/** \brief Signed distance of a sphere to a box or cylinder with FCL's analytic narrowphase
+ *  (the very routines fcl::distance and fcl::collide dispatch to for these pairs): the
+ *  distance when separated, else minus the penetration depth (at least a hair below 0, as
+ *  penetration() does). Touching counts as overlapping, as in fcl::collide. */
+template <typename Shape>
+double sphereShapeSignedDistance(const fcl::Sphered& sphere, const fcl::Transform3d& X_FS, const Shape& shape,
+                                 const fcl::Transform3d& X_FB) {
+  double d = 0.0;
+  bool separated = false;
+  if constexpr (std::is_same_v<Shape, fcl::Boxd>)
+    separated = fcl::detail::sphereBoxDistance<double>(sphere, X_FS, shape, X_FB, &d, nullptr, nullptr);
+  else
+    separated = fcl::detail::sphereCylinderDistance<double>(sphere, X_FS, shape, X_FB, &d, nullptr, nullptr);
+  if (separated) return d;
+  std::vector<fcl::ContactPointd>& contacts = contactBuffer();
+  if constexpr (std::is_same_v<Shape, fcl::Boxd>)
+    fcl::detail::sphereBoxIntersect<double>(sphere, X_FS, shape, X_FB, &contacts);
+  else
+    fcl::detail::sphereCylinderIntersect<double>(sphere, X_FS, shape, X_FB, &contacts);
+  double depth = 0.0;
+  for (const fcl::ContactPointd& c : contacts) depth = std::max(depth, c.penetration_depth);
+  return -std::max(depth, 1e-12);
+}
+
+/** \brief Whether a sphere overlaps (or touches) a box or cylinder: fcl::collide's answer for
+ *  the pair, from the same analytic routine. */
+template <typename Shape>
+bool sphereShapeOverlap(const fcl::Sphered& sphere, const fcl::Transform3d& X_FS, const Shape& shape,
+                        const fcl::Transform3d& X_FB) {
+  if constexpr (std::is_same_v<Shape, fcl::Boxd>)
+    return fcl::detail::sphereBoxIntersect<double>(sphere, X_FS, shape, X_FB, nullptr);
+  else
+    return fcl::detail::sphereCylinderIntersect<double>(sphere, X_FS, shape, X_FB, nullptr);
+}
+
 }  // namespace
 
 struct FclChecker::Impl {
@@ -136,8 +216,20 @@ struct FclChecker::Impl {
   double representationError = 0.0;
   double probeRadius = 0.0;  // rho + d_thr
   std::size_t group = 1;     // FclOptions::sphereGroup
-  std::vector<std::unique_ptr<SceneObject>> objects;
-  std::vector<std::string> names;  // indexed by an object's user data
+  std::vector<std::unique_ptr<SceneObject>> objects;  // conductor, M shell boxes, obstacles
+  std::vector<std::string> names;  // indexed by an object's user data (= its index in objects)
+
+  // The cavity (objects 0 .. M): queried directly, one FCL narrowphase call per sphere and
+  // cavity part (the conductor, and the shell box of the sphere's sector), never through a tree.
+  bool hasCavity = false;
+  Eigen::Vector2d axis = Eigen::Vector2d::Zero();  // O
+  int sides = 0;                                   // M
+  double sector = 0.0;                             // 2 pi / M
+  std::shared_ptr<fcl::Cylinderd> conductor;
+  std::shared_ptr<fcl::Boxd> shellBox;
+  std::size_t firstObstacle = 0;  // objects[firstObstacle ..] are the scene's obstacles
+
+  // The obstacles (objects firstObstacle ..): a dynamic AABB tree, null without obstacles.
   std::unique_ptr<fcl::DynamicAABBTreeCollisionManagerd> manager;
 
   /** \brief Adds an object whose geometry lies in the box [lo, hi] of its own frame. */
@@ -150,32 +242,165 @@ struct FclChecker::Impl {
     objects.push_back(std::move(object));
   }
 
-  /** \brief The minimum signed distance of the inflated spheres (= clearance), the object and
-   *  the sphere that attain it. Every sphere is a distance query against the tree, pruned by
-   *  the best distance so far; the spheres go from the tool to the base because the distal
-   *  ones, which sweep the widest, are usually the nearest to something, and a small bound
-   *  early prunes the rest (measured: 69 instead of 221 narrowphase calls per free
-   *  configuration of the default scene). Group probes as in isValid were tried here and cost
-   *  more than they pruned: a group's bound is rarely above the best so far. */
-  DistanceData query(const BodyModel& body, const Eigen::Ref<const Eigen::VectorXd>& q, int* sphereIndex) const {
-    Probe probe(probeRadius);
-    DistanceData data;
-    data.query = &probe;
-    if (objects.empty()) return data;
+  /** \brief The shell box nearest to a centre p: box k's inner face lies on the line
+   *  n_k . (x - O) = a with n_k at angle k 2 pi / M, so for p inside the polygon the nearest
+   *  face is the one of largest n_k . (p - O), the sector of p's polar angle about O; the
+   *  distance to the union of the boxes is the distance to that box (every other box lies
+   *  beyond its own face line, which is farther from p). A p past the wall in sector k lies
+   *  inside box k (the box covers its whole sector radially out to the reach). */
+  std::size_t shellObject(const Eigen::Vector3d& p) const {
+    const double angle = std::atan2(p.y() - axis.y(), p.x() - axis.x());  // [-pi, pi]
+    long k = std::lround(angle / sector) % sides;
+    if (k < 0) k += sides;
+    return 1 + static_cast<std::size_t>(k);  // objects[0] is the conductor
+  }
+
+  /** \brief Sphere centres of q into a stack buffer (heap only past kMaxStackSpheres). */
+  struct Centres {
     Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::ColMajor, 3, kMaxStackSpheres> onStack;
     Eigen::Matrix3Xd onHeap;
-    const auto n = static_cast<Eigen::Index>(body.numSpheres());
-    const bool small = n <= kMaxStackSpheres;
-    if (small) onStack.resize(3, n); else onHeap.resize(3, n);
-    Eigen::Ref<Eigen::Matrix3Xd> centres = small ? Eigen::Ref<Eigen::Matrix3Xd>(onStack) : Eigen::Ref<Eigen::Matrix3Xd>(onHeap);
-    body.centres(q, centres);
-    for (Eigen::Index i = n - 1; i >= 0; --i) {
-      probe.place(centres.col(i), probeRadius);
-      const double before = data.best;
-      manager->distance(&probe, &data, distanceCallback);
-      if (data.best < before && sphereIndex) *sphereIndex = static_cast<int>(i);
+    Eigen::Index n = 0;
+    Centres(const BodyModel& body, const Eigen::Ref<const Eigen::VectorXd>& q) {
+      n = static_cast<Eigen::Index>(body.numSpheres());
+      if (n <= kMaxStackSpheres) {
+        onStack.resize(3, n);
+        body.centres(q, onStack);
+      } else {
+        onHeap.resize(3, n);
+        body.centres(q, onHeap);
+      }
+    }
+    Eigen::Vector3d operator[](Eigen::Index i) const {
+      if (n <= kMaxStackSpheres) return onStack.col(i);
+      return onHeap.col(i);
+    }
+  };
+
+  /** \brief The minimum signed distance of the inflated spheres (= clearance), the object and
+   *  the sphere that attain it.
+   *
+   *  Cavity first: per sphere one FCL sphere-cylinder and one sphere-box narrowphase call
+   *  (shellObject picks the box), so the whole cavity costs 2 n analytic FCL calls, exact as a
+   *  broadphase query over all M + 1 objects (which this replaced: 18 us per configuration
+   *  in the default scene, most of it traversing the ring's tree; now about 2 us).
+   *
+   *  Then the obstacles, through the broadphase tree, pruned by the best so far: each sphere
+   *  asks the tree only for the objects whose AABB overlaps a window sphere of radius
+   *  rho + max(best, 0) (any object nearer than best has such an AABB), and each of those
+   *  gets an FCL distance query that starts from the best (so a mesh BVH prunes against it).
+   *  The spheres go from the tool to the base: the distal ones, which sweep the widest, are
+   *  usually the nearest to something. */
+  DistanceData query(const BodyModel& body, const Eigen::Ref<const Eigen::VectorXd>& q) const {
+    DistanceData data;
+    if (objects.empty()) return data;
+    const Centres centres(body, q);
+    const double rho = probeRadius;
+    if (options.exhaustive) {
+      Probe exact(rho);
+      for (Eigen::Index i = centres.n - 1; i >= 0; --i) {
+        exact.place(centres[i], rho);
+        for (const auto& o : objects) {
+          DistanceData one;  // no best so far: no pruning
+          one.query = &exact;
+          one.current = static_cast<int>(i);
+          measure(&one, o.get());
+          if (one.best < data.best) data = one;
+        }
+      }
+      data.query = nullptr;
+      return data;
+    }
+    if (hasCavity) {
+      const fcl::Sphered ball(rho);
+      fcl::Transform3d X = fcl::Transform3d::Identity();
+      const fcl::Transform3d& conductorPose = objects[0]->getTransform();
+      for (Eigen::Index i = centres.n - 1; i >= 0; --i) {
+        X.translation() = centres[i];
+        const double dc = sphereShapeSignedDistance(ball, X, *conductor, conductorPose);
+        if (dc < data.best) {
+          data.best = dc;
+          data.object = 0;
+          data.sphere = static_cast<int>(i);
+        }
+        const std::size_t box = shellObject(X.translation());
+        const double ds = sphereShapeSignedDistance(ball, X, *shellBox, objects[box]->getTransform());
+        if (ds < data.best) {
+          data.best = ds;
+          data.object = static_cast<std::intptr_t>(box);
+          data.sphere = static_cast<int>(i);
+        }
+      }
+    }
+    if (manager) {
+      Probe exact(rho), window(rho);
+      data.query = &exact;
+      data.window = &window;
+      for (Eigen::Index i = centres.n - 1; i >= 0; --i) {
+        const Eigen::Vector3d c = centres[i];
+        exact.place(c, rho);
+        data.current = static_cast<int>(i);
+        if (data.best == kInf) {
+          manager->distance(&exact, &data, distanceCallback);
+        } else {
+          window.place(c, rho + std::max(data.best, 0.0) + kPruneFloor);
+          manager->collide(&window, &data, candidateCallback);
+        }
+      }
     }
     return data;
+  }
+
+  /** \brief Whether every sphere is free (clearance >= 0 up to touching, as fcl::collide). */
+  bool free(const BodyModel& body, const Eigen::Ref<const Eigen::VectorXd>& q) const {
+    if (objects.empty()) return true;
+    const Centres centres(body, q);
+    const double rho = probeRadius;
+    if (options.exhaustive) {
+      Probe probe(rho);
+      const fcl::CollisionRequestd request;
+      for (Eigen::Index i = 0; i < centres.n; ++i) {
+        probe.place(centres[i], rho);
+        for (const auto& o : objects) {
+          fcl::CollisionResultd result;
+          if (fcl::collide(&probe, o.get(), request, result) > 0) return false;
+        }
+      }
+      return true;
+    }
+    if (hasCavity) {
+      // The same pairs as query(), with fcl::collide's analytic overlap tests; tool first.
+      const fcl::Sphered ball(rho);
+      fcl::Transform3d X = fcl::Transform3d::Identity();
+      const fcl::Transform3d& conductorPose = objects[0]->getTransform();
+      for (Eigen::Index i = centres.n - 1; i >= 0; --i) {
+        X.translation() = centres[i];
+        if (sphereShapeOverlap(ball, X, *conductor, conductorPose) ||
+            sphereShapeOverlap(ball, X, *shellBox, objects[shellObject(X.translation())]->getTransform()))
+          return false;
+      }
+    }
+    if (!manager) return true;
+    // Two-level test: one probe enclosing `group` consecutive spheres; only if it touches
+    // something are its members tested one by one (FclOptions::sphereGroup).
+    Probe probe(rho);
+    auto hits = [&](const Eigen::Vector3d& c, double r) {
+      probe.place(c, r);
+      CollideData cd;
+      manager->collide(&probe, &cd, collideCallback);
+      return cd.hit;
+    };
+    for (Eigen::Index first = 0; first < centres.n; first += static_cast<Eigen::Index>(group)) {
+      const Eigen::Index last = std::min(centres.n, first + static_cast<Eigen::Index>(group)) - 1;
+      if (last > first) {
+        const Eigen::Vector3d c = 0.5 * (centres[first] + centres[last]);
+        double r = 0.0;
+        for (Eigen::Index i = first; i <= last; ++i) r = std::max(r, (centres[i] - c).norm());
+        if (!hits(c, r + rho)) continue;
+      }
+      for (Eigen::Index i = first; i <= last; ++i)
+        if (hits(centres[i], rho)) return false;
+    }
+    return true;
   }
 };
 
@@ -208,8 +433,8 @@ FclChecker::FclChecker(BodyModel body, const Scene& scene, FclOptions options) :
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.translation() = axis;
     const Eigen::Vector3d conductorHalf(c.conductorRadius, c.conductorRadius, 0.5 * zLength);
-    impl->add(std::make_shared<fcl::Cylinderd>(c.conductorRadius, zLength), T, -conductorHalf, conductorHalf,
-              "conductor");
+    impl->conductor = std::make_shared<fcl::Cylinderd>(c.conductorRadius, zLength);
+    impl->add(impl->conductor, T, -conductorHalf, conductorHalf, "conductor");
 
     // Shell ring (fcl_checker.hpp): inner faces on the inscribed M-gon (apothem a), radially out
     // past the farthest reachable point, each wide enough to cover its sector out there.
@@ -218,15 +443,21 @@ FclChecker::FclChecker(BodyModel body, const Scene& scene, FclOptions options) :
     const double thickness = std::max(outer - a, 0.1 * c.shellRadius) + kReachMargin;
     const double width = 2.0 * ((a + thickness) * std::tan(half) + 1.0);
     const auto box = std::make_shared<fcl::Boxd>(thickness, width, zLength);
+    impl->shellBox = box;
     const Eigen::Vector3d boxHalf(0.5 * thickness, 0.5 * width, 0.5 * zLength);
     for (int i = 0; i < m; ++i) {
       const double angle = 2.0 * half * i;
       const Eigen::Vector3d n(std::cos(angle), std::sin(angle), 0.0);
       T.linear() = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix();
       T.translation() = axis + (a + 0.5 * thickness) * n;
-      impl->add(box, T, -boxHalf, boxHalf, "shell");
+      impl->add(box, T, -boxHalf, boxHalf, "shell");  // objects[1 + i], at angle i 2 pi / M
     }
+    impl->hasCavity = true;
+    impl->axis = c.center;
+    impl->sides = m;
+    impl->sector = 2.0 * half;
   }
+  impl->firstObstacle = impl->objects.size();
 
   for (std::size_t i = 0; i < scene.obstacles.size(); ++i) {
     const Obstacle& o = scene.obstacles[i];
@@ -292,11 +523,13 @@ FclChecker::FclChecker(BodyModel body, const Scene& scene, FclOptions options) :
                                         : o.name);
   }
 
-  impl->manager = std::make_unique<fcl::DynamicAABBTreeCollisionManagerd>();
-  std::vector<fcl::CollisionObjectd*> raw;
-  for (auto& o : impl->objects) raw.push_back(o.get());
-  impl->manager->registerObjects(raw);
-  impl->manager->setup();
+  if (impl->objects.size() > impl->firstObstacle) {
+    impl->manager = std::make_unique<fcl::DynamicAABBTreeCollisionManagerd>();
+    std::vector<fcl::CollisionObjectd*> raw;
+    for (std::size_t i = impl->firstObstacle; i < impl->objects.size(); ++i) raw.push_back(impl->objects[i].get());
+    impl->manager->registerObjects(raw);
+    impl->manager->setup();
+  }
   impl_ = std::move(impl);
 }
 
@@ -304,47 +537,14 @@ FclChecker::~FclChecker() = default;
 
 bool FclChecker::isValid(const Eigen::Ref<const Eigen::VectorXd>& q) const {
   if (!robot().inBounds(q)) return false;
-  if (impl_->objects.empty()) return true;
-  // A local probe per call: the shared tree is only read, so concurrent calls need no lock.
-  const double rho = impl_->probeRadius;
-  const std::size_t group = impl_->group;
-  const fcl::DynamicAABBTreeCollisionManagerd& manager = *impl_->manager;
-  Probe probe(rho);
-  auto hits = [&](const Eigen::Vector3d& c, double r) {
-    probe.place(c, r);
-    CollideData data;
-    manager.collide(&probe, &data, collideCallback);
-    return data.hit;
-  };
-  // Two-level test: one probe enclosing `group` consecutive spheres; only if it touches
-  // something are its members tested one by one (FclOptions::sphereGroup).
-  std::array<Eigen::Vector3d, kMaxGroup> members;
-  std::size_t n = 0;
-  auto groupFree = [&]() {
-    if (n > 1) {
-      const Eigen::Vector3d c = 0.5 * (members[0] + members[n - 1]);
-      double r = 0.0;
-      for (std::size_t i = 0; i < n; ++i) r = std::max(r, (members[i] - c).norm());
-      if (!hits(c, r + rho)) {
-        n = 0;
-        return true;
-      }
-    }
-    for (std::size_t i = 0; i < n; ++i)
-      if (hits(members[i], rho)) return false;
-    n = 0;
-    return true;
-  };
-  const bool free = body().grid().forEachPoint(q, [&](std::size_t, const Eigen::Vector3d& p) {
-    members[n++] = p;
-    return n < group || groupFree();  // early exit at the first group in collision
-  });
-  return free && groupFree();
+  // Local probes per call: the shared geometry and tree are only read, so concurrent calls
+  // need no lock.
+  return impl_->free(body(), q);
 }
 
 double FclChecker::clearance(const Eigen::Ref<const Eigen::VectorXd>& q) const {
   if (!robot().inBounds(q)) return -kInf;
-  return impl_->query(body(), q, nullptr).best;
+  return impl_->query(body(), q).best;
 }
 
 Contact FclChecker::closest(const Eigen::Ref<const Eigen::VectorXd>& q) const {
@@ -354,13 +554,12 @@ Contact FclChecker::closest(const Eigen::Ref<const Eigen::VectorXd>& q) const {
     c.obstacle = "joint limits";
     return c;
   }
-  int sphere = -1;
-  const DistanceData d = impl_->query(body(), q, &sphere);
+  const DistanceData d = impl_->query(body(), q);
   c.clearance = d.best;
-  if (d.object >= 0) {
-    c.sphere = sphere;
+  if (d.object >= 0 && d.sphere >= 0) {
+    c.sphere = d.sphere;
     c.obstacle = impl_->names[static_cast<std::size_t>(d.object)];
-    c.arcLength = body().grid().arcLengths()[static_cast<std::size_t>(sphere)];
+    c.arcLength = body().grid().arcLengths()[static_cast<std::size_t>(d.sphere)];
   }
   return c;
 }

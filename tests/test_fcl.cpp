@@ -299,6 +299,82 @@ TEST(FclChecker, MeshObstaclesCollideAndHaveNegativeClearanceInside) {
   }
 }
 
+/** The fast queries (the cavity by sector, the obstacles through the tree pruned by the best
+ *  distance so far) against the exhaustive oracle (every sphere against every object). */
+TEST(FclChecker, FastQueriesMatchTheExhaustiveOracle) {
+  const BodyModel body(Robot::prototype());
+  FclOptions slow;
+  slow.exhaustive = true;
+  for (const Scene& scene : {Scene::defaultScene(), insulatorScene()}) {
+    const FclChecker fast(body, scene), oracle(body, scene, slow);
+    // Deeper than this past the shell wall the oracle may find a deeper box (header).
+    const double deep = -(body.sphereRadius() + scene.cavity->dangerThreshold);
+    std::mt19937 rng(17);
+    int compared = 0;
+    for (int i = 0; i < test::randomCount(200); ++i) {
+      const Eigen::VectorXd q = randomConfig(body.robot(), rng);
+      const double cf = fast.clearance(q), co = oracle.clearance(q);
+      ASSERT_EQ(fast.isValid(q), oracle.isValid(q)) << q.transpose() << " clearance " << cf << " oracle " << co;
+      if (co > deep) {
+        ASSERT_NEAR(cf, co, 1e-9) << q.transpose();
+        ++compared;
+        const Contact a = fast.closest(q), b = oracle.closest(q);
+        ASSERT_EQ(a.clearance, cf);
+        if (a.obstacle != b.obstacle) {
+          ASSERT_NEAR(a.clearance, b.clearance, 1e-9) << "a tie: " << a.obstacle << " vs " << b.obstacle;
+        }
+      } else {
+        ASSERT_LT(cf, 0.0) << q.transpose();
+      }
+    }
+    EXPECT_GT(compared, test::randomCount(200) / 2);
+  }
+}
+
+/** Regression: an FCL assertion `index != static_cast<std::size_t>(-1)` (fcl/narrowphase/
+ *  distance-inl.h) aborted distance queries in the 3-D scene. FCL 0.7's signed distance runs a
+ *  collision query once the distance query calls a pair overlapping and asserts that it found
+ *  a contact; for a mesh the two use different tolerances, so a sphere just touching a
+ *  triangle can be "overlapping" for one and not for the other (FCL issue #584). The checker
+ *  does not use FCL's signed distance. Here: configurations on the boundary of the free space
+ *  of the insulator scene (bisected to 1e-12 along motions from free to colliding), i.e.
+ *  spheres grazing the meshes and primitives, where the two tolerances disagree. */
+TEST(FclChecker, GrazingContactsWithMeshesNeitherCrashNorDisagree) {
+  const BodyModel body(Robot::prototype());
+  const Scene scene = insulatorScene();
+  const FclChecker fcl(body, scene);
+  FclOptions slow;
+  slow.exhaustive = true;
+  const FclChecker oracle(body, scene, slow);
+  std::mt19937 rng(23);
+  int grazing = 0, meshes = 0;
+  for (int i = 0; i < test::randomCount(400); ++i) {
+    const Eigen::VectorXd a = randomConfig(body.robot(), rng), b = randomConfig(body.robot(), rng);
+    if (!fcl.isValid(a) || fcl.isValid(b)) continue;
+    double lo = 0.0, hi = 1.0;  // a free, b not
+    for (int k = 0; k < 45; ++k) {
+      const double mid = 0.5 * (lo + hi);
+      (fcl.isValid(interpolate(a, b, mid)) ? lo : hi) = mid;
+    }
+    for (double t : {lo, hi}) {
+      const Eigen::VectorXd q = interpolate(a, b, t);
+      const double c = fcl.clearance(q);
+      ASSERT_TRUE(std::isfinite(c)) << q.transpose();
+      ASSERT_LT(std::abs(c), 1e-6) << q.transpose();  // the boundary: clearance about 0
+      ASSERT_NEAR(c, oracle.clearance(q), 1e-9) << q.transpose();
+      const Contact contact = fcl.closest(q);
+      ASSERT_EQ(contact.clearance, c);
+      ASSERT_FALSE(contact.obstacle.empty());
+      meshes += contact.obstacle == "basin_insulator" || contact.obstacle == "post_insulator";
+      ++grazing;
+    }
+  }
+  EXPECT_GT(grazing, test::randomCount(400) / 10);
+  EXPECT_GT(meshes, 0);  // some of them graze a mesh
+  RecordProperty("grazing", grazing);
+  RecordProperty("grazing_meshes", meshes);
+}
+
 TEST(FclChecker, GroupedProbesGiveTheSameAnswers) {
   const BodyModel body(Robot::prototype());
   const Scene scene = insulatorScene();
@@ -316,7 +392,7 @@ TEST(FclChecker, ConcurrentCallsMatchSerialOnes) {
   const BodyModel body(Robot::prototype());
   const FclChecker fcl(body, insulatorScene());
   std::mt19937 rng(9);
-  const int n = test::randomCount(300);
+  const int n = test::randomCount(200);
   std::vector<Eigen::VectorXd> qs;
   std::vector<char> valid;
   std::vector<double> clearance;

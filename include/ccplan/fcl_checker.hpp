@@ -18,16 +18,22 @@ struct FclOptions {
    *  inscribed in the shell circle, so representationError() = R (1 - cos(pi / M)):
    *  0.075 mm for R = 250 mm and M = 128 (0.30 mm at M = 64). */
   int shellSides = 128;
-  /** \brief isValid tests one probe sphere enclosing this many consecutive body spheres and
-   *  tests the members only when the probe touches something (1 = every sphere alone). The
-   *  answer is the same (the probe contains its members); it saves broadphase traversals in
-   *  free space (measured in the default scene, instructions per free configuration: 86 k
+  /** \brief Against the scene's obstacles (the broadphase tree), isValid tests one probe
+   *  sphere enclosing this many consecutive body spheres and tests the members only when the
+   *  probe touches something (1 = every sphere alone). The answer is the same (the probe
+   *  contains its members); it saves broadphase traversals in free space (measured when the
+   *  cavity was in the tree too, instructions per free configuration of the default scene: 86 k
    *  alone, 31 k in groups of 4, 26 k of 6, 26 k of 8). In [1, 16]. */
   int sphereGroup = 6;
+  /** \brief Test oracle: every query tests every sphere against every object (cavity parts
+   *  included) with fcl::distance / fcl::collide, without the sector shortcut, the tree or any
+   *  pruning. Same answers (up to rounding, and deep past the shell wall possibly deeper),
+   *  about (M + obstacles) / 2 times slower. */
+  bool exhaustive = false;
 };
 
 /** \brief Spheres against FCL 0.7 geometry (double precision), with a dynamic AABB tree as the
- *  broadphase.
+ *  broadphase for the scene's obstacles.
  *
  *  Geometry. The conductor is an FCL cylinder of radius r_c on the axis through O. FCL has no
  *  hollow cylinder, so the shell wall is a ring of M boxes whose inner faces form the regular
@@ -39,22 +45,37 @@ struct FclOptions {
  *  through or around the wall unseen. Scene obstacles: box, cylinder and capsule (along their
  *  local z, centred), sphere, and meshes as BVHModel<OBBRSS>.
  *
+ *  Queries. The cavity is not searched: each sphere is tested with FCL's analytic narrowphase
+ *  (sphere-cylinder, sphere-box) against the conductor and against the one shell box of its
+ *  sector about O (box k's face is the nearest face of the polygon for every centre in
+ *  sector k, and a centre past the wall in sector k lies inside box k), which gives, for every
+ *  centre inside the polygon, exactly what a query against all M + 1 objects gives, in 2
+ *  calls per sphere (FclOptions::exhaustive is that query, the tests' oracle). The obstacles are in
+ *  the tree; clearance() asks it, per sphere, only for the objects whose AABB comes within the
+ *  best distance so far (a window sphere), and starts each FCL distance query from that best,
+ *  so a mesh BVH prunes against it too.
+ *
  *  Spheres are inflated by the danger threshold d_thr (that of the cavity, 0 without one), so
  *  "in collision" means "closer than d_thr" and the signed FCL distance of an inflated sphere
  *  is the clearance directly (METHOD.md, "Collision model").
  *
- *  Accuracy of clearance(). Exact for primitives (FCL's analytic sphere-box, -cylinder,
- *  -capsule and -sphere routines, penetration depth when overlapping), within
- *  representationError() for the shell. Two limits, both documented in the tests: a sphere
- *  centre that has gone more than about (reach - R) tan(pi/M) (5 mm by default) beyond the
- *  shell wall gets a shallower depth (the nearest face of its box may be a side face): still
- *  negative, never a false "free". Meshes are surfaces: a penetrating sphere gets the depth of
- *  its deepest triangle contact, and a body wholly inside a closed mesh is not seen.
+ *  Accuracy of clearance(). A true signed distance, never above the exact clearance of the
+ *  model: exact for primitives (FCL's analytic sphere-box, -cylinder, -capsule and -sphere
+ *  routines, penetration depth when overlapping), within representationError() below the
+ *  circle for the shell. Two limits, both documented in the tests: a sphere centre beyond
+ *  the shell wall gets the depth of its sector's box (the nearest face of that box may be a
+ *  side face once the centre is more than about (reach - R) tan(pi/M), 5 mm by default, past
+ *  the wall): still negative, never a false "free". Meshes are surfaces: a penetrating sphere
+ *  gets the depth of its deepest triangle contact, and a body wholly inside a closed mesh is
+ *  not seen. FCL's own signed distance (DistanceRequest::enable_signed_distance) is not
+ *  used: FCL 0.7 asserts in it for meshes (FCL issue #584); overlaps are measured with a
+ *  collision query with contacts instead.
  *
- *  Thread safety. The broadphase tree of the scene is built once and only read afterwards
- *  (FCL's collide/distance of one object against a manager are const traversals); each call
- *  uses its own local sphere object, request and result. So concurrent const calls are safe
- *  without a lock, and none contend on one (test_fcl checks this against serial results). */
+ *  Thread safety. The geometry and the broadphase tree are built once and only read
+ *  afterwards (FCL's collide/distance of one object against a manager are const traversals);
+ *  each call uses its own local sphere objects, request and result, and a thread-local
+ *  contact buffer. So concurrent const calls are safe without a lock, and none contend on one
+ *  (test_fcl checks this against serial results). */
 class FclChecker final : public Checker {
  public:
   /** \brief Throws SceneError for an invalid cavity and std::invalid_argument for an obstacle
@@ -74,7 +95,8 @@ class FclChecker final : public Checker {
 
   const Scene& scene() const;
   const FclOptions& options() const;
-  /** \brief Number of FCL collision objects in the scene tree (conductor + M + obstacles). */
+  /** \brief Number of FCL collision objects: conductor + M shell boxes (queried directly) +
+   *  obstacles (in the broadphase tree). */
   std::size_t numObjects() const;
 
  private:
