@@ -1,0 +1,126 @@
+// Collision-check cost per configuration (issue 3, "Speed": annulus isValid <= 150 ns, FCL
+// isValid <= 20 us in the default scene, Release, median; FCL clearance is what the certified
+// motion check calls, about 600 times per plan of Example 1). Every benchmark's time is per
+// configuration. Run:
+//   bench_collision --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include <random>
+#include <vector>
+
+#include "ccplan/checkers.hpp"
+
+using namespace ccplan;
+
+namespace {
+
+const BodyModel& body() {
+  static const BodyModel b(Robot::prototype());
+  return b;
+}
+
+const Scene& insulators() {
+  static const Scene s = loadScene(std::string(CCPLAN_SOURCE_DIR) + "/scenes/gis550_insulators.json");
+  return s;
+}
+
+const AnnulusChecker& annulus() {
+  static const AnnulusChecker c(body(), *Scene::defaultScene().cavity);
+  return c;
+}
+
+const FclChecker& fclDefault() {
+  static const FclChecker c(body(), Scene::defaultScene());
+  return c;
+}
+
+const FclChecker& fcl3d() {
+  static const FclChecker c(body(), insulators());
+  return c;
+}
+
+/** 1024 configurations, fixed seed: all collision-free in the default scene (the planner's
+ *  common case, where no early exit helps), or uniform over the joint limits. */
+const std::vector<Eigen::VectorXd>& configs(bool validOnly) {
+  static const auto make = [](bool valid) {
+    std::mt19937 rng(20250603);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::vector<Eigen::VectorXd> out;
+    while (out.size() < 1024) {
+      Eigen::VectorXd q(4);
+      q << 2.0944 * u(rng), kTwoPi * u(rng), 2.0944 * u(rng), kTwoPi * u(rng);
+      if (!valid || annulus().isValid(q)) out.push_back(q);
+    }
+    return out;
+  };
+  static const std::vector<Eigen::VectorXd> v = make(true), all = make(false);
+  return validOnly ? v : all;
+}
+
+const Eigen::VectorXd& example1Start() {
+  static const Eigen::VectorXd q = (Eigen::VectorXd(4) << 1.57, 2.36, 1.10, 3.93).finished();
+  return q;
+}
+
+template <typename Query>
+void overConfigs(benchmark::State& state, bool validOnly, Query query) {
+  const auto& qs = configs(validOnly);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(query(qs[i]));
+    i = (i + 1) & 1023;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
+template <typename Query>
+void atExample1(benchmark::State& state, Query query) {
+  const Eigen::VectorXd& q = example1Start();
+  for (auto _ : state) benchmark::DoNotOptimize(query(q));
+  state.SetItemsProcessed(state.iterations());
+}
+
+auto isValidOf(const Checker& c) {
+  return [&c](const Eigen::VectorXd& q) { return c.isValid(q); };
+}
+auto clearanceOf(const Checker& c) {
+  return [&c](const Eigen::VectorXd& q) { return c.clearance(q); };
+}
+
+void BM_AnnulusIsValid_RandomValid(benchmark::State& s) { overConfigs(s, true, isValidOf(annulus())); }
+void BM_AnnulusIsValid_RandomAny(benchmark::State& s) { overConfigs(s, false, isValidOf(annulus())); }
+void BM_AnnulusIsValid_Example1Start(benchmark::State& s) { atExample1(s, isValidOf(annulus())); }
+void BM_AnnulusClearance_RandomValid(benchmark::State& s) { overConfigs(s, true, clearanceOf(annulus())); }
+void BM_AnnulusClearance_Example1Start(benchmark::State& s) { atExample1(s, clearanceOf(annulus())); }
+
+void BM_FclIsValid_RandomValid(benchmark::State& s) { overConfigs(s, true, isValidOf(fclDefault())); }
+void BM_FclIsValid_RandomAny(benchmark::State& s) { overConfigs(s, false, isValidOf(fclDefault())); }
+void BM_FclIsValid_Example1Start(benchmark::State& s) { atExample1(s, isValidOf(fclDefault())); }
+void BM_FclClearance_RandomValid(benchmark::State& s) { overConfigs(s, true, clearanceOf(fclDefault())); }
+void BM_FclClearance_Example1Start(benchmark::State& s) { atExample1(s, clearanceOf(fclDefault())); }
+
+// The 3-D insulator scene (two meshes, three primitives): for information. "RandomValid" are
+// the same configurations (free in the default scene; some touch an obstacle here).
+void BM_Fcl3dIsValid_RandomValid(benchmark::State& s) { overConfigs(s, true, isValidOf(fcl3d())); }
+void BM_Fcl3dIsValid_Example1Start(benchmark::State& s) { atExample1(s, isValidOf(fcl3d())); }
+void BM_Fcl3dClearance_RandomValid(benchmark::State& s) { overConfigs(s, true, clearanceOf(fcl3d())); }
+void BM_Fcl3dClearance_Example1Start(benchmark::State& s) { atExample1(s, clearanceOf(fcl3d())); }
+
+}  // namespace
+
+BENCHMARK(BM_AnnulusIsValid_RandomValid);
+BENCHMARK(BM_AnnulusIsValid_RandomAny);
+BENCHMARK(BM_AnnulusIsValid_Example1Start);
+BENCHMARK(BM_AnnulusClearance_RandomValid);
+BENCHMARK(BM_AnnulusClearance_Example1Start);
+BENCHMARK(BM_FclIsValid_RandomValid);
+BENCHMARK(BM_FclIsValid_RandomAny);
+BENCHMARK(BM_FclIsValid_Example1Start);
+BENCHMARK(BM_FclClearance_RandomValid);
+BENCHMARK(BM_FclClearance_Example1Start);
+BENCHMARK(BM_Fcl3dIsValid_RandomValid);
+BENCHMARK(BM_Fcl3dIsValid_Example1Start);
+BENCHMARK(BM_Fcl3dClearance_RandomValid);
+BENCHMARK(BM_Fcl3dClearance_Example1Start);
+
+BENCHMARK_MAIN();
