@@ -4,8 +4,14 @@
 # This file is two things: included by tests/CMakeLists.txt it registers the tests; run as
 #   cmake -DCMD="exe|arg|arg" -DEXPECT_EXIT=n [-DEXPECT_REGEX=re] -P cli_tests.cmake
 # it is the runner of one case ("|" separates the arguments, which may hold commas).
+# For commands that write files (plan --out DIR): -DCLEAN_DIR=DIR is removed before the run,
+# -DEXPECT_FILE<i>=PATH -DEXPECT_FILE<i>_REGEX=re (i = 1..4) must exist and match, and
+# -DABSENT_FILE=PATH must not exist afterwards.
 
 if(CMAKE_SCRIPT_MODE_FILE)
+  if(DEFINED CLEAN_DIR)
+    file(REMOVE_RECURSE "${CLEAN_DIR}")
+  endif()
   string(REPLACE "|" ";" cmd "${CMD}")
   execute_process(COMMAND ${cmd} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
   if(NOT "${rc}" STREQUAL "${EXPECT_EXIT}")
@@ -13,6 +19,21 @@ if(CMAKE_SCRIPT_MODE_FILE)
   endif()
   if(NOT "${EXPECT_REGEX}" STREQUAL "" AND NOT "${out}${err}" MATCHES "${EXPECT_REGEX}")
     message(FATAL_ERROR "output does not match '${EXPECT_REGEX}'\ncommand: ${cmd}\nstdout: ${out}\nstderr: ${err}")
+  endif()
+  foreach(i 1 2 3 4)
+    if(DEFINED EXPECT_FILE${i})
+      if(NOT EXISTS "${EXPECT_FILE${i}}")
+        message(FATAL_ERROR "${EXPECT_FILE${i}} was not written\ncommand: ${cmd}\nstdout: ${out}\nstderr: ${err}")
+      endif()
+      file(READ "${EXPECT_FILE${i}}" text)
+      if(NOT "${text}" MATCHES "${EXPECT_FILE${i}_REGEX}")
+        string(SUBSTRING "${text}" 0 2000 head)
+        message(FATAL_ERROR "${EXPECT_FILE${i}} does not match '${EXPECT_FILE${i}_REGEX}'\nit begins: ${head}")
+      endif()
+    endif()
+  endforeach()
+  if(DEFINED ABSENT_FILE AND EXISTS "${ABSENT_FILE}")
+    message(FATAL_ERROR "${ABSENT_FILE} should not have been written\ncommand: ${cmd}")
   endif()
   return()
 endif()
@@ -33,6 +54,31 @@ function(ccplan_cli_test name exit regex)
            COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:ccplan_cli>|${args}" "-DEXPECT_EXIT=${exit}"
                    "-DEXPECT_REGEX=${regex}" -P "${CCPLAN_CLI_TEST_RUNNER}")
   set_tests_properties(cli.${name} PROPERTIES LABELS cli TIMEOUT 60)
+endfunction()
+
+# ccplan_cli_out_test(NAME EXIT REGEX [FILES file re ...] [ABSENT file] ARGS ...): runs
+# `ccplan ARGS... --out DIR` with a fresh DIR of its own under the build tree, then checks
+# the FILES (names relative to DIR) against their regular expressions and that ABSENT is not
+# there.
+function(ccplan_cli_out_test name exit regex)
+  cmake_parse_arguments(PARSE_ARGV 3 T "" "ABSENT" "FILES;ARGS")
+  set(dir "${CMAKE_CURRENT_BINARY_DIR}/cli-out/${name}")
+  list(APPEND T_ARGS --out "${dir}")
+  list(JOIN T_ARGS "|" args)
+  set(defs "-DCLEAN_DIR=${dir}")
+  set(i 0)
+  while(T_FILES)
+    math(EXPR i "${i} + 1")
+    list(POP_FRONT T_FILES file re)
+    list(APPEND defs "-DEXPECT_FILE${i}=${dir}/${file}" "-DEXPECT_FILE${i}_REGEX=${re}")
+  endwhile()
+  if(T_ABSENT)
+    list(APPEND defs "-DABSENT_FILE=${dir}/${T_ABSENT}")
+  endif()
+  add_test(NAME cli.${name}
+           COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:ccplan_cli>|${args}" "-DEXPECT_EXIT=${exit}"
+                   "-DEXPECT_REGEX=${regex}" ${defs} -P "${CCPLAN_CLI_TEST_RUNNER}")
+  set_tests_properties(cli.${name} PROPERTIES LABELS cli TIMEOUT 120)
 endfunction()
 
 # check: METHOD.md's Example 1 start is free, its straight segment's midpoint hits the conductor.
@@ -73,3 +119,40 @@ ccplan_cli_test(cables_to_q.example1_start 0 "\"q\":\\[1\\.57"
                 cables-to-q 8.079213772791837,-10.98336007164437,2.904146298852529,4.805288479394292,-13.701395532127208,8.896107052732917 --json)
 ccplan_cli_test(cables_to_q.beyond_limits 1 "outside" cables-to-q 20,20,-40,0,0,0)
 ccplan_cli_test(cables_to_q.wrong_count 2 "expected 6 comma-separated numbers" cables-to-q 1,2,3)
+
+# plan --out DIR: path.csv, trajectory.csv (quintic time scaling, six cable commands per motor
+# period) and summary.json; exit 1 unsolved, 2 bad input (one line, no files written).
+set(_traj_header "^t,theta1,phi1,theta2,phi2,dl1_1,dl1_2,dl1_3,dl2_1,dl2_2,dl2_3[\r\n]+")
+set(_ex1_first_row "${_traj_header}0,1\\.57,2\\.36,1\\.1,3\\.93,8\\.07921377[0-9]*,-10\\.9833600[0-9]*,")
+ccplan_cli_out_test(plan.example1_out 0 "status solved.*wrote .*trajectory\\.csv"
+                    FILES trajectory.csv "${_ex1_first_row}[^\r\n]*[\r\n]+0\\.05,"
+                          path.csv "^theta1,phi1,theta2,phi2[\r\n]+1\\.57"
+                          summary.json "\"status\": \"solved\".*\"trajectory_duration_s\": [1-9][0-9]*\\.[0-9]+,.*\"trajectory_period_s\": 0\\.05"
+                    ARGS plan)
+# The goal is the last row, at the total duration: --duration 30 s ends at t = 30.
+ccplan_cli_out_test(plan.duration_and_period 0 "trajectory 30 s"
+                    FILES trajectory.csv "${_traj_header}0,.*[\r\n]0\\.1,.*[\r\n]29\\.9,.*[\r\n]30,1\\.57,3\\.93,1\\.1,2\\.36,[^\r\n]*[\r\n]$"
+                          summary.json "\"trajectory_duration_s\": 30\\.0,.*\"trajectory_period_s\": 0\\.1,"
+                    ARGS plan --duration 30 --period 0.1)
+ccplan_cli_out_test(plan.blend 0 "blended, 0 fell back"
+                    FILES summary.json "\"trajectory_blended_segments\": [1-9]"
+                          trajectory.csv "${_ex1_first_row}"
+                    ARGS plan --blend)
+# A direct problem (Example 2: the straight motion is free) is one quintic.
+ccplan_cli_out_test(plan.direct_is_one_quintic 0 "\"status\":\"solved\""
+                    FILES summary.json "\"path_nodes\": 2,.*\"trajectory_segments\": 1,"
+                    ARGS plan --goal 1.40,2.20,1.00,3.80 --json)
+ccplan_cli_out_test(plan.duration_too_short 2 "^ccplan: --duration 1 s is shorter than the 1[0-9]\\.[0-9]+ s"
+                    ABSENT summary.json ARGS plan --duration 1)
+ccplan_cli_out_test(plan.unsolved_writes_no_trajectory 1 "status invalid_start"
+                    FILES summary.json "\"status\": \"invalid_start\"" ABSENT trajectory.csv
+                    ARGS plan --start 1.57,3.145,1.10,3.145)
+ccplan_cli_test(plan.zero_duration 2 "--duration must be > 0 and finite \\(got 0\\)" plan --duration 0)
+ccplan_cli_test(plan.negative_duration 2 "--duration must be > 0" plan --duration -1)
+ccplan_cli_test(plan.zero_period 2 "--period must be > 0 and finite \\(got 0\\)" plan --period 0)
+ccplan_cli_test(plan.nan_period 2 "--period must be > 0 and finite \\(got nan\\)" plan --period nan)
+ccplan_cli_test(plan.start_beyond_limits 2 "^ccplan: start: theta1 = 2\\.50* is outside" plan --start 2.5,0,0,0 --json)
+ccplan_cli_test(plan.help 0 "--period FLOAT=0\\.05.*--duration FLOAT.*--blend" plan --help)
+foreach(cmd fk ik cables-to-q check check-motion)
+  ccplan_cli_test(${cmd}.help 0 "Usage: .*${cmd}" ${cmd} --help)
+endforeach()

@@ -4,6 +4,7 @@
 #include <iomanip>
 #include <memory>
 #include <optional>
+#include <sstream>
 
 #include "ccplan/kinematics.hpp"
 #include "ccplan/motion.hpp"
@@ -21,7 +22,8 @@ const char* const kExample1Goal = "1.57,3.93,1.10,2.36";
 struct PlanArgs {
   std::string scene, checker, start = kExample1Start, goal, goalXyz, planner = "irrt", out;
   std::uint32_t seed = 0;
-  double timeLimit = 1.0, period = 0.05, duration = 0.0;
+  double timeLimit = 1.0, period = 0.05;
+  std::optional<double> duration;  ///< --duration; unset: the shortest the limits allow
   bool blend = false;
   bool noPrune = false, simplify = false, json = false;
 };
@@ -67,17 +69,45 @@ void writePathCsv(const std::string& file, const std::vector<Eigen::VectorXd>& p
   }
 }
 
+std::string fmtNum(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+/** The trajectory of a solved path with the command line's options. A --duration shorter
+ *  than the limits allow is bad input, reported with the shortest one. */
+Trajectory planTrajectory(const Robot& robot, const std::vector<Eigen::VectorXd>& path, const PlanArgs& a,
+                          const Checker& checker) {
+  TrajectoryOptions to;
+  to.period = a.period;
+  to.blend = a.blend;
+  try {
+    Trajectory shortest(robot, path, TrajectoryLimits{}, to, &checker);
+    if (!a.duration) return shortest;
+    if (*a.duration < shortest.minimumDuration() * (1.0 - 1e-12))
+      throw InputError("--duration " + fmtNum(*a.duration) + " s is shorter than the " +
+                       fmtNum(shortest.minimumDuration()) +
+                       " s the joint and cable velocity and acceleration limits allow for this path");
+    to.duration = a.duration;
+    return Trajectory(robot, path, TrajectoryLimits{}, to, &checker);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(std::string("trajectory: ") + e.what());
+  }
+}
+
 void printSummary(const PlanResult& r, const PlanProblem& p, const Checker& checker, const PlanArgs& a) {
   const Robot& robot = p.robot;
   const bool example1 = a.start == kExample1Start && a.goal.empty() && a.goalXyz.empty();
   std::cout << "ccplan plan: " << (example1 ? "the paper's Example 1" : "start -> goal") << " in the "
             << (a.scene.empty() ? "default GIS scene" : "scene " + a.scene) << " (" << checker.name()
             << " checker), planner " << r.planner << ", seed " << r.seed << "\n";
-  std::cout << "  start  q = " << fmtVec(p.start) << "  tool at "
-            << fmtVec(toolPose(robot, p.start).translation(), 2) << " mm\n";
+  auto toolAt = [&](const Eigen::VectorXd& q) {
+    return robot.inBounds(q) ? "  tool at " + fmtVec(toolPose(robot, q).translation(), 2) + " mm" : std::string();
+  };
+  std::cout << "  start  q = " << fmtVec(p.start) << toolAt(p.start) << "\n";
   if (p.goal)
-    std::cout << "  goal   q = " << fmtVec(*p.goal) << "  tool at "
-              << fmtVec(toolPose(robot, *p.goal).translation(), 2) << " mm\n";
+    std::cout << "  goal   q = " << fmtVec(*p.goal) << toolAt(*p.goal) << "\n";
   else if (p.goalPosition)
     std::cout << "  goal   tool at " << fmtVec(*p.goalPosition, 2) << " mm (IK2)\n";
   std::cout << "  status " << toString(r.status) << ": " << r.message << "\n";
@@ -110,16 +140,22 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
     auto* xyz = c->add_option("--goal-xyz", a->goalXyz, "goal tool position X,Y,Z in mm (solved by IK)");
     goal->excludes(xyz);
     c->add_option("--planner", a->planner, "irrt, rrtconnect, or an OMPL geometric planner (RRT, PRM, BITstar, ...)");
-    c->add_option("--seed", a->seed, "random seed (same seed, same path)");
-    c->add_option("--time-limit", a->timeLimit, "seconds");
+    c->add_option("--seed", a->seed, "random seed (same seed, same path)")->capture_default_str();
+    c->add_option("--time-limit", a->timeLimit, "seconds")->capture_default_str();
     c->add_flag("--no-prune", a->noPrune, "skip IRRT-Connect's path pruning");
     c->add_flag("--simplify", a->simplify, "also run OMPL's path simplifier");
     c->add_option("--out", a->out, "write path.csv, trajectory.csv and summary.json into this directory");
-    c->add_option("--period", a->period, "trajectory.csv sampling period, s (the motor command period)");
-    c->add_option("--duration", a->duration, "total trajectory duration, s (default: the shortest the limits allow)");
-    c->add_flag("--blend", a->blend, "pass waypoints without stopping where that stays collision-free");
+    c->add_option("--period", a->period, "trajectory.csv sampling period, s (the prototype's motor command period)")
+        ->capture_default_str();
+    auto* duration = c->add_option("--duration", "total trajectory duration, s, > 0 (default: the shortest the "
+                                   "velocity and acceleration limits allow)")
+                         ->type_name("FLOAT");
+    c->add_flag("--blend", a->blend,
+                "pass waypoints without stopping where the blended curve is certified collision-free "
+                "(elsewhere rest-to-rest)");
     c->add_flag("--json", a->json, "one JSON object instead of text");
-    c->callback([a, &exitCode] {
+    c->callback([a, duration, &exitCode] {
+      if (duration->count() > 0) a->duration = duration->as<double>();
       PlanProblem p;
       p.scene = sceneFromArg(a->scene);
       const CheckerPtr checker = checkerFromArgs(p.scene, a->checker, p.robot);
@@ -129,8 +165,10 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
         p.goalPosition = Eigen::Vector3d(parseList(a->goalXyz, 3, "--goal-xyz"));
       else
         p.goal = parseList(a->goal.empty() ? kExample1Goal : a->goal, p.robot.dof(), "--goal");
-      if (!(a->period > 0.0) || !std::isfinite(a->period)) throw InputError("--period must be > 0");
-      if (!(a->duration >= 0.0) || !std::isfinite(a->duration)) throw InputError("--duration must be > 0");
+      if (!(a->period > 0.0) || !std::isfinite(a->period))
+        throw InputError("--period must be > 0 and finite (got " + fmtNum(a->period) + ")");
+      if (a->duration && (!(*a->duration > 0.0) || !std::isfinite(*a->duration)))
+        throw InputError("--duration must be > 0 and finite (got " + fmtNum(*a->duration) + ")");
       PlanOptions o;
       o.planner = a->planner;
       o.seed = a->seed;
@@ -138,8 +176,14 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
       o.prune = !a->noPrune;
       o.simplify = a->simplify;
       const PlanResult r = plan(p, o);
-      if (r.status == PlanStatus::InvalidInput) throw InputError(r.message);
-      const nlohmann::json j = resultJson(r, *a, *checker);
+      // Malformed input and a start or goal beyond the joint limits are bad input (exit 2, one
+      // line on stderr), as for fk and check.
+      if (r.status == PlanStatus::InvalidInput || r.status == PlanStatus::OutOfBounds) throw InputError(r.message);
+      // Section 4.5: quintic time scaling, then the cable-length commands every period. Built
+      // before anything is printed or written, so a bad --duration leaves no partial output.
+      std::optional<Trajectory> trajectory;
+      if (!a->out.empty() && r.solved()) trajectory = planTrajectory(p.robot, r.path, *a, *checker);
+      nlohmann::json j = resultJson(r, *a, *checker);
       if (a->json)
         std::cout << j.dump() << "\n";
       else
@@ -148,28 +192,30 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
         std::error_code ec;
         std::filesystem::create_directories(a->out, ec);
         if (ec) throw InputError("--out: cannot create " + a->out + ": " + ec.message());
-        nlohmann::json summary = j;
         writePathCsv(a->out + "/path.csv", r.path, p.robot.numSegments());
-        if (r.solved()) {
-          // Section 4.5: quintic time scaling, then six cable-length commands per period.
-          TrajectoryOptions to;
-          to.period = a->period;
-          to.blend = a->blend;
-          if (a->duration > 0.0) to.duration = a->duration;
-          std::optional<Trajectory> trajectory;
-          try {
-            trajectory.emplace(p.robot, r.path, TrajectoryLimits{}, to, checker.get());
-          } catch (const std::invalid_argument& e) {
-            throw InputError(std::string("trajectory: ") + e.what());
-          }
-          trajectory->writeCsv(a->out + "/trajectory.csv");
-          summary["trajectory_duration_s"] = trajectory->duration();
-          summary["trajectory_period_s"] = a->period;
+        if (trajectory) {
+          trajectory->writeCsv(a->out + "/trajectory.csv", a->period);
+          j["trajectory_duration_s"] = trajectory->duration();
+          j["trajectory_minimum_duration_s"] = trajectory->minimumDuration();
+          j["trajectory_period_s"] = a->period;
+          j["trajectory_segments"] = trajectory->segments().size();
+          j["trajectory_blended_segments"] = trajectory->numBlendedSegments();
+          j["trajectory_blend_fallbacks"] = trajectory->numBlendFallbacks();
         }
-        std::ofstream(a->out + "/summary.json") << summary.dump(2) << "\n";
-        if (!a->json)
-          std::cout << "  wrote " << a->out << "/path.csv, " << (r.solved() ? a->out + "/trajectory.csv, " : "")
+        std::ofstream summary(a->out + "/summary.json");
+        summary << j.dump(2) << "\n";
+        if (!summary) throw std::runtime_error("cannot write " + a->out + "/summary.json");
+        if (!a->json) {
+          std::cout << "  wrote " << a->out << "/path.csv, " << (trajectory ? a->out + "/trajectory.csv, " : "")
                     << a->out << "/summary.json\n";
+          if (trajectory)
+            std::cout << "  trajectory " << std::setprecision(4) << trajectory->duration() << " s, "
+                      << trajectory->segments().size() << " quintic segment(s)"
+                      << (a->blend ? ", " + std::to_string(trajectory->numBlendedSegments()) + " blended, " +
+                                         std::to_string(trajectory->numBlendFallbacks()) + " fell back to rest-to-rest"
+                                   : std::string())
+                      << ", sampled every " << a->period << " s\n" << std::defaultfloat;
+        }
       }
       exitCode = r.solved() ? kSuccess : kNoSolution;
     });
