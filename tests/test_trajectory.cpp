@@ -15,7 +15,9 @@
 
 #include "ccplan/annulus.hpp"
 #include "ccplan/cables.hpp"
+#include "ccplan/plan.hpp"
 #include "ccplan/trajectory.hpp"
+#include "scenarios.hpp"
 #include "test_util.hpp"
 
 // ---- allocation counting -------------------------------------------------------------------
@@ -497,6 +499,80 @@ TEST(Trajectory, SingleWaypointAndDuplicates) {
   EXPECT_EQ(b.segments()[0].fromWaypoint, 0u);  // the first of the merged run
   EXPECT_EQ(b.segments()[0].toWaypoint, 3u);
   EXPECT_NEAR(a.duration(), b.duration(), 1e-12);
+}
+
+// ---- planned paths ---------------------------------------------------------------------------------
+
+TEST(Trajectory, PlannedExample1IsCollisionFreeEveryMillisecond) {
+  // Paths from the planner itself (both planners, several seeds), timed rest-to-rest and
+  // blended: every configuration sampled every 1 ms passes the checker, and no limit is
+  // exceeded.
+  const Robot robot = Robot::prototype();
+  const auto checker = test::defaultAnnulus();
+  PlanProblem problem;
+  problem.checker = checker;
+  problem.start = test::example1Start();
+  problem.goal = test::example1Goal();
+  TrajectoryOptions blend;
+  blend.blend = true;
+  Eigen::VectorXd q(4), qd(4), qdd(4);
+  for (const char* planner : {"irrt", "rrtconnect"}) {
+    for (int seed = 0; seed < test::randomCount(3); ++seed) {
+      PlanOptions o;
+      o.planner = planner;
+      o.seed = static_cast<std::uint32_t>(seed);
+      const PlanResult r = plan(problem, o);
+      ASSERT_TRUE(r.solved()) << planner << " seed " << seed << ": " << r.message;
+      ASSERT_GE(r.path.size(), 3u);  // Example 1's straight motion is blocked by the conductor
+      for (const Trajectory& tr : {Trajectory(robot, r.path), Trajectory(robot, r.path, {}, blend, checker.get())}) {
+        for (double t = 0; t <= tr.duration() + 1e-3; t += 1e-3) {
+          tr.evaluateJoints(t, q, qd, qdd);
+          ASSERT_TRUE(checker->isValid(q)) << planner << " seed " << seed << " t = " << t << " q = " << q.transpose();
+        }
+        const Peaks p = samplePeaks(tr, 0, tr.duration());
+        EXPECT_LE(std::max({p.jointVelocity, p.jointAcceleration, p.cableVelocity, p.cableAcceleration}), 1 + 1e-9);
+        // Starts at the start, ends at the goal, at rest.
+        tr.evaluateJoints(0.0, q, qd, qdd);
+        EXPECT_LT((q - r.path.front()).cwiseAbs().maxCoeff(), 1e-12);
+        tr.evaluateJoints(tr.duration(), q, qd, qdd);
+        for (Eigen::Index j = 0; j < 4; ++j) EXPECT_NEAR(angleDiff(r.path.back()[j], q[j]), 0.0, 1e-12);
+        EXPECT_LT(qd.cwiseAbs().maxCoeff(), 1e-12);
+      }
+    }
+  }
+}
+
+TEST(Trajectory, DirectProblemIsASingleQuintic) {
+  // Example 2: the straight motion is free, IRRT-Connect (with pruning) returns start and goal,
+  // and the trajectory is one rest-to-rest quintic: every joint peaks at 15/8 dq_j / T in
+  // velocity and 10/sqrt(3) dq_j / T^2 in acceleration (dense sampling, not the formula used
+  // inside).
+  const Robot robot = Robot::prototype();
+  PlanProblem problem;
+  problem.checker = test::defaultAnnulus();
+  problem.start = test::example2Start();
+  problem.goal = test::example2Goal();
+  const PlanResult r = plan(problem, {});
+  ASSERT_TRUE(r.solved()) << r.message;
+  ASSERT_EQ(r.path.size(), 2u);
+  const Trajectory tr(robot, r.path);
+  ASSERT_EQ(tr.segments().size(), 1u);
+  const double T = tr.duration();
+  EXPECT_EQ(tr.segments()[0].duration, T);
+  Eigen::VectorXd dq(4);
+  for (Eigen::Index j = 0; j < 4; ++j)
+    dq[j] = j % 2 == 0 ? r.path[1][j] - r.path[0][j] : angleDiff(r.path[0][j], r.path[1][j]);
+  Eigen::VectorXd q(4), qd(4), qdd(4), vmax = Eigen::VectorXd::Zero(4), amax = Eigen::VectorXd::Zero(4);
+  const int n = 200000;
+  for (int i = 0; i <= n; ++i) {
+    tr.evaluateJoints(T * i / n, q, qd, qdd);
+    vmax = vmax.cwiseMax(qd.cwiseAbs());
+    amax = amax.cwiseMax(qdd.cwiseAbs());
+  }
+  for (Eigen::Index j = 0; j < 4; ++j) {
+    EXPECT_NEAR(vmax[j], 15.0 / 8.0 * std::abs(dq[j]) / T, 1e-9) << "joint " << j;
+    EXPECT_NEAR(amax[j], 10.0 / std::sqrt(3.0) * std::abs(dq[j]) / (T * T), 1e-6) << "joint " << j;
+  }
 }
 
 // ---- blending ----------------------------------------------------------------------------------
