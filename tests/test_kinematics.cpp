@@ -2,13 +2,56 @@
 // independent high-precision series (METHOD.md, "Spaces and maps").
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
+#include <new>
 #include <random>
 
+#include "ccplan/body.hpp"
 #include "ccplan/cables.hpp"
 #include "ccplan/ik.hpp"
 #include "ccplan/kinematics.hpp"
 #include "test_util.hpp"
+
+// ---- allocation counting (as in test_trajectory.cpp) -------------------------------------------
+// BackboneGrid::compute / BodyModel::centres must not touch the heap. Eigen allocates with
+// malloc, so on glibc malloc itself is interposed; elsewhere operator new is counted.
+namespace {
+std::atomic<bool> gCounting{false};
+std::atomic<long> gAllocations{0};
+inline void countAllocation() {
+  if (gCounting.load(std::memory_order_relaxed)) gAllocations.fetch_add(1, std::memory_order_relaxed);
+}
+}  // namespace
+
+#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* malloc(std::size_t n) {
+  countAllocation();
+  return __libc_malloc(n);
+}
+void* calloc(std::size_t n, std::size_t s) {
+  countAllocation();
+  return __libc_calloc(n, s);
+}
+void* realloc(void* p, std::size_t n) {
+  countAllocation();
+  return __libc_realloc(p, n);
+}
+}
+#else
+void* operator new(std::size_t n) {
+  countAllocation();
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#endif
 
 using namespace ccplan;
 
@@ -149,6 +192,79 @@ TEST(Kinematics, BackboneGridMatchesGeneralPoints) {
       }
       ASSERT_NEAR((pts.rightCols<1>() - toolPose(robot, q).translation()).norm(), 0.0, 1e-9);
     }
+  }
+}
+
+TEST(Kinematics, BackbonePointsIntoACallersBufferWithoutAllocating) {
+  // The collision model's hot path: N points (and sphere centres) written into a buffer the
+  // caller owns, no heap allocation, for 1, 2 and 3 segments.
+  for (const Robot& robot : {Robot::prototype(), oneSegmentRobot(), threeSegmentRobot()}) {
+    const BackboneGrid grid(robot, 5.0);
+    const BodyModel body(robot);
+    Eigen::Matrix3Xd pts(3, static_cast<Eigen::Index>(grid.numPoints()));
+    Eigen::Matrix3Xd centres(3, static_cast<Eigen::Index>(body.numSpheres()));
+    std::mt19937 rng(17);
+    std::vector<Eigen::VectorXd> qs;
+    for (int n = 0; n < 100; ++n) qs.push_back(randomConfig(robot, rng));
+    qs[0].setZero();  // straight: the series branch
+    // The counter works.
+    gAllocations = 0;
+    gCounting = true;
+    { Eigen::VectorXd probe(100); probe.setZero(); }
+    gCounting = false;
+    ASSERT_GT(gAllocations.load(), 0);
+    gAllocations = 0;
+    gCounting = true;
+    double sum = 0;
+    for (const Eigen::VectorXd& q : qs) {
+      grid.compute(q, pts);
+      body.centres(q, centres);
+      sum += pts(0, pts.cols() - 1) + centres(2, centres.cols() - 1);
+    }
+    gCounting = false;
+    EXPECT_EQ(gAllocations.load(), 0) << robot.numSegments() << " segments";
+    EXPECT_TRUE(std::isfinite(sum));
+    // And the points are those of the general backbone function.
+    grid.compute(qs[5], pts);
+    for (std::size_t k = 0; k < grid.numPoints(); k += 7)
+      EXPECT_NEAR((pts.col(static_cast<Eigen::Index>(k)) - backbonePoint(robot, qs[5], grid.arcLengths()[k]).position).norm(),
+                  0.0, 1e-9);
+  }
+}
+
+TEST(Kinematics, ToolJacobianNearStraightMatchesFiniteDifferences) {
+  // theta_1 -> 0 through the series branch: the Jacobian stays exact (one-sided second-order
+  // differences in theta_1, which cannot go below 0; central ones in the other joints) and
+  // tends continuously to the straight segment's.
+  const Robot robot = Robot::prototype();
+  const Eigen::MatrixXd J0 = toolJacobian(robot, vec({0.0, 0.7, 0.8, 2.0}));
+  for (const double t : {1e-12, 1e-9, 1e-6, 1e-4}) {
+    const Eigen::VectorXd q = vec({t, 0.7, 0.8, 2.0});
+    const Eigen::MatrixXd J = toolJacobian(robot, q);
+    const double h = 1e-5;
+    for (Eigen::Index j = 0; j < 4; ++j) {
+      auto at = [&](double d) {
+        Eigen::VectorXd x = q;
+        x[j] += d;
+        return toolPose(robot, x);
+      };
+      Eigen::Vector3d v, w;
+      if (j == 0) {
+        const Eigen::Isometry3d T0 = at(0.0), T1 = at(h), T2 = at(2 * h);
+        v = (-3.0 * T0.translation() + 4.0 * T1.translation() - T2.translation()) / (2 * h);
+        const Eigen::AngleAxisd d1(T1.linear() * T0.linear().transpose()), d2(T2.linear() * T0.linear().transpose());
+        w = (4.0 * d1.axis() * d1.angle() - d2.axis() * d2.angle()) / (2 * h);
+      } else {
+        const Eigen::Isometry3d Tp = at(h), Tm = at(-h);
+        v = (Tp.translation() - Tm.translation()) / (2 * h);
+        const Eigen::AngleAxisd d(Tp.linear() * Tm.linear().transpose());
+        w = d.axis() * d.angle() / (2 * h);
+      }
+      EXPECT_NEAR((J.block<3, 1>(0, j) - v).norm(), 0.0, 1e-5 * (1.0 + v.norm())) << "theta1 " << t << " joint " << j;
+      EXPECT_NEAR((J.block<3, 1>(3, j) - w).norm(), 0.0, 1e-6) << "theta1 " << t << " joint " << j;
+    }
+    // Continuity with theta_1 = 0: the difference shrinks linearly with theta_1.
+    EXPECT_LE((J - J0).cwiseAbs().maxCoeff(), 1e3 * t) << "theta1 " << t;
   }
 }
 
