@@ -107,13 +107,60 @@ bool distanceCallback(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void
   return false;
 }
 
+/** \brief Sphere centre to box distance minus the radius: a lower bound of the sphere's
+ *  distance to anything inside the box. */
+double boxBound(const fcl::AABBd& box, const Eigen::Vector3d& c, double rho) {
+  return (box.min_ - c).cwiseMax(c - box.max_).cwiseMax(0.0).norm() - rho;
+}
+
 /** \brief Broadphase candidate callback of the pruned distance query: the query object is a
  *  window sphere of radius rho + max(best, 0) around the centre, so the tree hands over
  *  exactly the objects whose AABB overlaps the window's, a superset of those that can beat the
  *  best so far; each is measured with the exact probe (data->query). */
 bool candidateCallback(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* cdata) {
   auto* data = static_cast<DistanceData*>(cdata);
-  measure(data, o1 == data->window ? o2 : o1);
+  const fcl::CollisionObjectd* scene = o1 == data->window ? o2 : o1;
+  // The object lies in its AABB, so the sphere's distance to that box (cheap) bounds its
+  // distance to the object from below: skip the FCL query when it cannot beat the best (the
+  // window only tells that the AABB overlaps the window's cube).
+  if (data->best > 0.0) {
+    const double radius = static_cast<const fcl::Sphered&>(*data->query->collisionGeometry()).radius;
+    if (boxBound(scene->getAABB(), data->query->getTranslation(), radius) >= data->best) return false;
+  }
+  measure(data, scene);
+  return false;
+}
+
+/** \brief A (sphere, obstacle) pair of the best-first obstacle pass, with the lower bound of
+ *  its distance from the obstacle's AABB. */
+struct Candidate {
+  double bound;
+  int sphere;
+  const fcl::CollisionObjectd* object;
+};
+
+/** \brief Candidate pairs of one query: one buffer per thread, allocation-free once grown. */
+std::vector<Candidate>& candidateBuffer() {
+  thread_local std::vector<Candidate> pairs;
+  pairs.clear();
+  return pairs;
+}
+
+struct GatherData {
+  const fcl::CollisionObjectd* window = nullptr;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  double rho = 0.0;
+  double best = kInf;
+  int sphere = -1;
+  std::vector<Candidate>* pairs = nullptr;
+};
+
+/** \brief Collects the pairs whose AABB bound beats the best so far (no narrowphase). */
+bool gatherCallback(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* cdata) {
+  auto* g = static_cast<GatherData*>(cdata);
+  const fcl::CollisionObjectd* scene = o1 == g->window ? o2 : o1;
+  const double bound = boxBound(scene->getAABB(), g->centre, g->rho);
+  if (bound < g->best) g->pairs->push_back({bound, g->sphere, scene});
   return false;
 }
 
@@ -335,15 +382,41 @@ struct FclChecker::Impl {
       Probe exact(rho), window(rho);
       data.query = &exact;
       data.window = &window;
-      for (Eigen::Index i = centres.n - 1; i >= 0; --i) {
-        const Eigen::Vector3d c = centres[i];
-        exact.place(c, rho);
-        data.current = static_cast<int>(i);
-        if (data.best == kInf) {
-          manager->distance(&exact, &data, distanceCallback);
-        } else {
-          window.place(c, rho + std::max(data.best, 0.0) + kPruneFloor);
-          manager->collide(&window, &data, candidateCallback);
+      if (data.best > 0.0 && data.best < kInf) {
+        // Best first: gather every (sphere, object) pair whose AABB lower bound beats the
+        // cavity's clearance, then measure them in increasing bound until the bound reaches
+        // the best so far (the nearest pairs come first and shrink it for the rest).
+        GatherData gather;
+        gather.window = &window;
+        gather.rho = rho;
+        gather.best = data.best;
+        gather.pairs = &candidateBuffer();
+        for (Eigen::Index i = centres.n - 1; i >= 0; --i) {
+          gather.centre = centres[i];
+          gather.sphere = static_cast<int>(i);
+          window.place(gather.centre, rho + data.best + kPruneFloor);
+          manager->collide(&window, &gather, gatherCallback);
+        }
+        std::vector<Candidate>& pairs = *gather.pairs;
+        std::sort(pairs.begin(), pairs.end(),
+                  [](const Candidate& a, const Candidate& b) { return a.bound < b.bound; });
+        for (const Candidate& p : pairs) {
+          if (p.bound >= data.best) break;
+          exact.place(centres[p.sphere], rho);
+          data.current = p.sphere;
+          measure(&data, p.object);
+        }
+      } else {
+        for (Eigen::Index i = centres.n - 1; i >= 0; --i) {
+          const Eigen::Vector3d c = centres[i];
+          exact.place(c, rho);
+          data.current = static_cast<int>(i);
+          if (data.best == kInf) {
+            manager->distance(&exact, &data, distanceCallback);
+          } else {
+            window.place(c, rho + std::max(data.best, 0.0) + kPruneFloor);
+            manager->collide(&window, &data, candidateCallback);
+          }
         }
       }
     }
