@@ -24,6 +24,11 @@ constexpr double kReachMargin = 10.0;
 constexpr double kPruneFloor = 1e-9;
 /** \brief Largest FclOptions::sphereGroup. */
 constexpr std::size_t kMaxGroup = 16;
+/** \brief Group size of clearance()'s cavity pass. Measured in the default scene, ns per
+ *  clearance of a free configuration: 3670 alone, 2810 in groups of 2, 2470 of 3, 2430 of 4,
+ *  2710 of 6, 3040 of 8 (isValid's cavity pass uses FclOptions::sphereGroup: 2990 ns alone,
+ *  1090 of 4, 870 of 6 and 8). */
+constexpr std::size_t kClearanceGroup = 4;
 /** \brief Sphere centres of one clearance query live on the stack up to this many. */
 constexpr Eigen::Index kMaxStackSpheres = 256;
 
@@ -323,6 +328,27 @@ struct FclChecker::Impl {
     }
   };
 
+  /** \brief Centre and radius of a ball enclosing centres first .. last (the midpoint of the
+   *  two ends, out to the farthest member). */
+  static Eigen::Vector3d enclosing(const Centres& centres, Eigen::Index first, Eigen::Index last, double* radius) {
+    const Eigen::Vector3d c = 0.5 * (centres[first] + centres[last]);
+    double r = 0.0;
+    for (Eigen::Index i = first; i <= last; ++i) r = std::max(r, (centres[i] - c).norm());
+    *radius = r;
+    return c;
+  }
+
+  /** \brief Signed distance of a sphere to the cavity (conductor, and the shell box of the
+   *  centre's sector). */
+  double cavityDistance(const fcl::Sphered& s, const fcl::Transform3d& X, const fcl::Transform3d& conductorPose) const {
+    return std::min(sphereShapeSignedDistance(s, X, *conductor, conductorPose),
+                    sphereShapeSignedDistance(s, X, *shellBox, objects[shellObject(X.translation())]->getTransform()));
+  }
+  bool cavityOverlap(const fcl::Sphered& s, const fcl::Transform3d& X, const fcl::Transform3d& conductorPose) const {
+    return sphereShapeOverlap(s, X, *conductor, conductorPose) ||
+           sphereShapeOverlap(s, X, *shellBox, objects[shellObject(X.translation())]->getTransform());
+  }
+
   /** \brief The minimum signed distance of the inflated spheres (= clearance), the object and
    *  the sphere that attain it.
    *
@@ -358,23 +384,51 @@ struct FclChecker::Impl {
       return data;
     }
     if (hasCavity) {
+      // Best first over groups of kClearanceGroup consecutive spheres: a ball enclosing each group
+      // (radius + rho) is measured first; its distance bounds every member's from below (it
+      // contains them). The groups are then measured sphere by sphere in increasing bound,
+      // until the bound reaches the best so far.
       const fcl::Sphered ball(rho);
       fcl::Transform3d X = fcl::Transform3d::Identity();
       const fcl::Transform3d& conductorPose = objects[0]->getTransform();
-      for (Eigen::Index i = centres.n - 1; i >= 0; --i) {
-        X.translation() = centres[i];
-        const double dc = sphereShapeSignedDistance(ball, X, *conductor, conductorPose);
-        if (dc < data.best) {
-          data.best = dc;
-          data.object = 0;
-          data.sphere = static_cast<int>(i);
+      const auto g = static_cast<Eigen::Index>(kClearanceGroup);
+      const Eigen::Index groups = (centres.n + g - 1) / g;
+      std::array<std::pair<double, Eigen::Index>, kMaxStackSpheres> order;  // (bound, group)
+      const bool sorted = groups <= kMaxStackSpheres && g > 1;
+      if (sorted) {
+        for (Eigen::Index k = 0; k < groups; ++k) {
+          const Eigen::Index first = k * g, last = std::min(centres.n, first + g) - 1;
+          double r = 0.0;
+          X.translation() = enclosing(centres, first, last, &r);
+          order[static_cast<std::size_t>(k)] = {cavityDistance(fcl::Sphered(rho + r), X, conductorPose), k};
         }
-        const std::size_t box = shellObject(X.translation());
-        const double ds = sphereShapeSignedDistance(ball, X, *shellBox, objects[box]->getTransform());
-        if (ds < data.best) {
-          data.best = ds;
-          data.object = static_cast<std::intptr_t>(box);
-          data.sphere = static_cast<int>(i);
+        // Ties (and the unsorted case) go from the tool to the base.
+        std::sort(order.begin(), order.begin() + groups, [](const auto& a, const auto& b) {
+          return a.first < b.first || (a.first == b.first && a.second > b.second);
+        });
+      }
+      for (Eigen::Index j = 0; j < groups; ++j) {
+        Eigen::Index k = groups - 1 - j;
+        if (sorted) {
+          if (order[static_cast<std::size_t>(j)].first >= data.best) break;
+          k = order[static_cast<std::size_t>(j)].second;
+        }
+        const Eigen::Index first = k * g, last = std::min(centres.n, first + g) - 1;
+        for (Eigen::Index i = last; i >= first; --i) {
+          X.translation() = centres[i];
+          const double dc = sphereShapeSignedDistance(ball, X, *conductor, conductorPose);
+          if (dc < data.best) {
+            data.best = dc;
+            data.object = 0;
+            data.sphere = static_cast<int>(i);
+          }
+          const std::size_t box = shellObject(X.translation());
+          const double ds = sphereShapeSignedDistance(ball, X, *shellBox, objects[box]->getTransform());
+          if (ds < data.best) {
+            data.best = ds;
+            data.object = static_cast<std::intptr_t>(box);
+            data.sphere = static_cast<int>(i);
+          }
         }
       }
     }
@@ -441,15 +495,23 @@ struct FclChecker::Impl {
       return true;
     }
     if (hasCavity) {
-      // The same pairs as query(), with fcl::collide's analytic overlap tests; tool first.
+      // The same pairs as query(), with fcl::collide's analytic overlap tests; tool first, in
+      // groups whose enclosing ball, when free, frees its members.
       const fcl::Sphered ball(rho);
       fcl::Transform3d X = fcl::Transform3d::Identity();
       const fcl::Transform3d& conductorPose = objects[0]->getTransform();
-      for (Eigen::Index i = centres.n - 1; i >= 0; --i) {
-        X.translation() = centres[i];
-        if (sphereShapeOverlap(ball, X, *conductor, conductorPose) ||
-            sphereShapeOverlap(ball, X, *shellBox, objects[shellObject(X.translation())]->getTransform()))
-          return false;
+      const auto g = static_cast<Eigen::Index>(group);
+      for (Eigen::Index last = centres.n - 1; last >= 0; last -= g) {
+        const Eigen::Index first = std::max<Eigen::Index>(0, last - g + 1);
+        if (last > first) {
+          double r = 0.0;
+          X.translation() = enclosing(centres, first, last, &r);
+          if (!cavityOverlap(fcl::Sphered(rho + r), X, conductorPose)) continue;
+        }
+        for (Eigen::Index i = last; i >= first; --i) {
+          X.translation() = centres[i];
+          if (cavityOverlap(ball, X, conductorPose)) return false;
+        }
       }
     }
     if (!manager) return true;

@@ -18,12 +18,14 @@ struct FclOptions {
    *  inscribed in the shell circle, so representationError() = R (1 - cos(pi / M)):
    *  0.075 mm for R = 250 mm and M = 128 (0.30 mm at M = 64). */
   int shellSides = 128;
-  /** \brief Against the scene's obstacles (the broadphase tree), isValid tests one probe
-   *  sphere enclosing this many consecutive body spheres and tests the members only when the
-   *  probe touches something (1 = every sphere alone). The answer is the same (the probe
-   *  contains its members); it saves broadphase traversals in free space (measured when the
-   *  cavity was in the tree too, instructions per free configuration of the default scene: 86 k
-   *  alone, 31 k in groups of 4, 26 k of 6, 26 k of 8). In [1, 16]. */
+  /** \brief isValid tests one ball enclosing this many consecutive body spheres and tests the
+   *  members only when the ball touches something (1 = every sphere alone), against the cavity
+   *  and against the obstacle tree. The answer is the same (the ball contains its members); it
+   *  saves narrowphase calls and broadphase traversals in free space (measured in the default
+   *  scene, ns per free configuration: 2990 alone, 1090 in groups of 4, 870 of 6 and of 8; with
+   *  the cavity in the tree, instructions: 86 k alone, 31 k in groups of 4, 26 k of 6 and 8).
+   *  In [1, 16]. (clearance() groups the cavity's spheres by 4 and bounds each group the same
+   *  way, best group first.) */
   int sphereGroup = 6;
   /** \brief Test oracle: every query tests every sphere against every object (cavity parts
    *  included) with fcl::distance / fcl::collide, without the sector shortcut, the tree or any
@@ -50,7 +52,9 @@ struct FclOptions {
  *  sector about O (box k's face is the nearest face of the polygon for every centre in
  *  sector k, and a centre past the wall in sector k lies inside box k), which gives, for every
  *  centre inside the polygon, exactly what a query against all M + 1 objects gives, in 2
- *  calls per sphere (FclOptions::exhaustive is that query, the tests' oracle). The obstacles are in
+ *  calls per sphere (FclOptions::exhaustive is that query, the tests' oracle). Groups of
+ *  consecutive spheres are bounded first by one enclosing ball (its distance bounds its
+ *  members' from below), so most spheres need no call at all. The obstacles are in
  *  the tree; clearance() asks it, per sphere, only for the objects whose AABB comes within the
  *  best distance so far (a window sphere), and starts each FCL distance query from that best,
  *  so a mesh BVH prunes against it too.
