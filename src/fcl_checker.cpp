@@ -393,14 +393,19 @@ struct FclChecker::Impl {
       const fcl::Transform3d& conductorPose = objects[0]->getTransform();
       const auto g = static_cast<Eigen::Index>(kClearanceGroup);
       const Eigen::Index groups = (centres.n + g - 1) / g;
-      std::array<std::pair<double, Eigen::Index>, kMaxStackSpheres> order;  // (bound, group)
-      const bool sorted = groups <= kMaxStackSpheres && g > 1;
+      struct GroupBound {
+        double first;        // the enclosing ball's signed distance
+        Eigen::Index second; // the group
+      };
+      constexpr std::size_t kMaxGroups = kMaxStackSpheres / kClearanceGroup;
+      std::array<GroupBound, kMaxGroups> order;  // trivial: not zeroed per call
+      const bool sorted = groups <= static_cast<Eigen::Index>(kMaxGroups) && g > 1;
       if (sorted) {
         for (Eigen::Index k = 0; k < groups; ++k) {
           const Eigen::Index first = k * g, last = std::min(centres.n, first + g) - 1;
           double r = 0.0;
           X.translation() = enclosing(centres, first, last, &r);
-          order[static_cast<std::size_t>(k)] = {cavityDistance(fcl::Sphered(rho + r), X, conductorPose), k};
+          order[static_cast<std::size_t>(k)] = GroupBound{cavityDistance(fcl::Sphered(rho + r), X, conductorPose), k};
         }
         // Ties (and the unsorted case) go from the tool to the base.
         std::sort(order.begin(), order.begin() + groups, [](const auto& a, const auto& b) {
