@@ -170,8 +170,11 @@ Trajectory makeTrajectory(const RowMatrixXd& path, const Robot* robot,
 py::dict metricsDict(const PlanResult& r) {
   const PlanMetrics& m = r.metrics;
   py::dict d;
+  d["status"] = toString(r.status);
+  d["message"] = r.message;
   d["planner"] = r.planner;
   d["seed"] = r.seed;
+  d["checker"] = r.checker;
   d["iterations"] = m.iterations;
   d["tree_nodes"] = m.treeNodes;
   d["leaf_nodes"] = m.leafNodes;
@@ -843,7 +846,7 @@ PYBIND11_MODULE(_ccplan, m) {
           "(N, dof) waypoints before pruning / simplification")
       .def_readonly("goal", &PlanResult::goal, "the goal configuration reached (the IK branch, for a position goal)")
       .def_property_readonly("metrics", &metricsDict,
-                             "dict with the CLI's JSON keys: planner, seed, iterations, tree_nodes, leaf_nodes, "
+                             "dict with the CLI's JSON keys but the paths: status, message, planner, seed, checker, iterations, tree_nodes, leaf_nodes, "
                              "path_nodes_raw, path_nodes, validity_checks, motion_checks, clearance_evaluations, "
                              "plan_time_s, path_length, step_eps")
       .def_property_readonly("solved", &PlanResult::solved)

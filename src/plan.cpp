@@ -153,6 +153,7 @@ PlanResult plan(const PlanProblem& problem, const PlanOptions& options) {
   PlanResult r;
   r.seed = options.seed;
   r.planner = options.planner;
+  r.checker = problem.checker ? problem.checker->name() : problem.checkerName;
   const Robot& robot = problem.robot;
 
   // Options.

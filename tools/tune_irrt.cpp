@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -25,7 +26,7 @@ int main(int argc, char** argv) {
   CLI::App app{"Grid search of IRRT-Connect's Delta, T1, T2 over random start/goal pairs"};
   int pairs = 60, seeds = 2;
   std::string sceneFile, checkerName = "annulus";
-  double timeLimit = 1.0;
+  double timeLimit = 1.0, maxPathExcess = 0.10;
   std::vector<double> deltas{0.15, 0.25, 0.35, 0.5, 0.7};
   std::vector<double> t1s{2.5, 3.5, 5.0};
   std::vector<double> t2s{0.5, 1.0, 2.0};
@@ -37,6 +38,9 @@ int main(int argc, char** argv) {
   app.add_option("--deltas", deltas, "Delta values")->delimiter(',');
   app.add_option("--t1", t1s, "T1 values")->delimiter(',');
   app.add_option("--t2", t2s, "T2 values")->delimiter(',');
+  app.add_option("--max-path-excess", maxPathExcess,
+                 "the rule: least work among settings that solve every run and whose mean path is at most this "
+                 "fraction longer than the shortest mean path (path length costs execution time at the motors' limits)");
   CLI11_PARSE(app, argc, argv);
 
   PlanProblem base;
@@ -146,5 +150,18 @@ int main(int argc, char** argv) {
     std::printf("| %.2f | %.1f | %.1f | %d/%d | %.0f | %.3f | %.3f | %.1f | %.1f | %.2f | %.0f | %.3f | %.1f |\n", r.delta, r.t1,
                 r.t2, r.solved, r.runs, r.work, r.meanMs, r.medianMs, r.iterations, r.pathNodes, r.pathLength, r.rrtcWork,
                 r.rrtcMeanMs, r.rrtcIterations);
+
+  // The rule that picks the default (README, "Choosing Delta, T1, T2").
+  double shortest = std::numeric_limits<double>::infinity();
+  for (const Row& r : rows)
+    if (r.solved == r.runs) shortest = std::min(shortest, r.pathLength);
+  for (const Row& r : rows)  // sorted by work
+    if (r.solved == r.runs && r.pathLength <= (1.0 + maxPathExcess) * shortest) {
+      std::printf("\nchosen (least work, every run solved, mean path <= %.0f %% over the shortest, %.2f rad): "
+                  "Delta %.2f, T1 %.1f, T2 %.1f (work %.0f, path %.2f rad)\n",
+                  100.0 * maxPathExcess, shortest, r.delta, r.t1, r.t2, r.work, r.pathLength);
+      return 0;
+    }
+  std::printf("\nno setting solved every run\n");
   return 0;
 }

@@ -76,6 +76,7 @@ struct PlanResult {
   PlanStatus status = PlanStatus::InvalidInput;
   std::string message;
   std::string planner;
+  std::string checker;                   ///< the collision checker's name ("annulus", "fcl", ...)
   std::uint32_t seed = 0;
   std::vector<Eigen::VectorXd> path;     ///< returned waypoints (first = start, last = a goal)
   std::vector<Eigen::VectorXd> rawPath;  ///< before pruning / simplification

@@ -941,7 +941,7 @@ class PlanResult:
     @property
     def metrics(self) -> dict:
         """
-        dict with the CLI's JSON keys: planner, seed, iterations, tree_nodes, leaf_nodes, path_nodes_raw, path_nodes, validity_checks, motion_checks, clearance_evaluations, plan_time_s, path_length, step_eps
+        dict with the CLI's JSON keys but the paths: status, message, planner, seed, checker, iterations, tree_nodes, leaf_nodes, path_nodes_raw, path_nodes, validity_checks, motion_checks, clearance_evaluations, plan_time_s, path_length, step_eps
         """
     @property
     def path(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:

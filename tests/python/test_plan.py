@@ -30,6 +30,7 @@ def test_example1_every_seed_solved_and_densely_free(planner, checker):
         m = r.metrics
         assert METRIC_KEYS <= set(m)
         assert m["planner"] == planner and m["seed"] == seed
+        assert m["status"] == "solved" and m["checker"] == "annulus" and m["message"] == r.message
         assert m["path_nodes"] == len(r.path) and m["path_nodes_raw"] == len(r.raw_path)
         assert m["iterations"] > 0 and m["tree_nodes"] >= m["leaf_nodes"] > 0
         assert m["plan_time_s"] > 0 and m["path_length"] > 0
