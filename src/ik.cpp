@@ -143,16 +143,39 @@ IkResult solveIk(const Robot& robot, const IkTarget& target, const IkOptions& o)
     for (int it = 0; it < o.maxIterations; ++it) {
       if (it >= o.maxIterations - polish) nullSpacePhase = false;
       r = evaluate(robot, q, target, axis, w, &J);
-      // Damped least squares: dq = J^T (J J^T + lambda^2 I)^-1 e.
-      const Eigen::MatrixXd JJt =
-          J * J.transpose() + o.damping * o.damping * Eigen::MatrixXd::Identity(J.rows(), J.rows());
-      const Eigen::LDLT<Eigen::MatrixXd> ldlt(JJt);
-      Eigen::VectorXd dq = J.transpose() * ldlt.solve(r.e);
-      if (nullSpacePhase) {
-        // Least-bending descent in the null space: (I - J^+ J) (-grad 1/2 sum theta^2).
-        Eigen::VectorXd g = Eigen::VectorXd::Zero(dof);
-        for (Eigen::Index i = 0; i < dof; i += 2) g[i] = -q[i];
-        dq += o.nullSpaceGain * (g - J.transpose() * ldlt.solve(J * g));
+      // Damped least squares: dq = J^T (J J^T + lambda^2 I)^-1 e, with an active set for the
+      // theta limits: a theta at its limit that the step would push further out is locked
+      // (its column removed) and the step recomputed, so targets reached only at a limit
+      // converge instead of stalling against the clamp. (thetaMin = 0 is not a limit: a
+      // negative theta is the same shape with phi + pi, see normalise.)
+      Eigen::VectorXd dq;
+      std::vector<bool> locked(static_cast<std::size_t>(dof), false);
+      for (Eigen::Index pass = 0; pass <= dof; ++pass) {
+        Eigen::MatrixXd Jl = J;
+        for (Eigen::Index i = 0; i < dof; ++i)
+          if (locked[static_cast<std::size_t>(i)]) Jl.col(i).setZero();
+        const Eigen::MatrixXd JJt =
+            Jl * Jl.transpose() + o.damping * o.damping * Eigen::MatrixXd::Identity(J.rows(), J.rows());
+        const Eigen::LDLT<Eigen::MatrixXd> ldlt(JJt);
+        dq = Jl.transpose() * ldlt.solve(r.e);
+        if (nullSpacePhase) {
+          // Least-bending descent in the null space: (I - J^+ J) (-grad 1/2 sum theta^2).
+          Eigen::VectorXd g = Eigen::VectorXd::Zero(dof);
+          for (Eigen::Index i = 0; i < dof; i += 2)
+            if (!locked[static_cast<std::size_t>(i)]) g[i] = -q[i];
+          dq += o.nullSpaceGain * (g - Jl.transpose() * ldlt.solve(Jl * g));
+        }
+        bool changed = false;
+        for (Eigen::Index i = 0; i < dof; i += 2) {
+          const Segment& seg = robot.segment(static_cast<std::size_t>(i / 2));
+          const bool atMax = q[i] >= seg.thetaMax - 1e-12 && dq[i] > 0.0;
+          const bool atMin = seg.thetaMin > 0.0 && q[i] <= seg.thetaMin + 1e-12 && dq[i] < 0.0;
+          if ((atMax || atMin) && !locked[static_cast<std::size_t>(i)]) {
+            locked[static_cast<std::size_t>(i)] = true;
+            changed = true;
+          }
+        }
+        if (!changed) break;
       }
       const double step = dq.cwiseAbs().maxCoeff();
       if (step > o.maxStep) dq *= o.maxStep / step;

@@ -503,3 +503,29 @@ TEST(Kinematics, AngleWrapAndDifferenceMatchAReference) {
   EXPECT_EQ(angleDiff(1.0, 1.0), 0.0);
   EXPECT_EQ(wrapAngle(-1e-20), 0.0);     // rounds to 2 pi, which is not in [0, 2 pi)
 }
+
+TEST(Ik, SolutionsStayWithinTheThetaLimitsAndReachTheTarget) {
+  // Random reachable targets (FK of random q, also near the limits): every returned solution
+  // is inside [thetaMin, thetaMax], phi in [0, 2 pi), and FK of it hits the target.
+  for (const Robot& robot : {Robot::prototype(), threeSegmentRobot()}) {
+    std::mt19937 rng(17);
+    const int count = test::randomCount(robot.numSegments() == 2 ? 20 : 4);  // 3 segments: 512 seeds each
+    for (int n = 0; n < count; ++n) {
+      Eigen::VectorXd q = randomConfig(robot, rng);
+      if (n % 4 == 0) q[0] = robot.segment(0).thetaMax;  // a target only reachable at the limit
+      IkTarget target;
+      target.position = toolPose(robot, q).translation();
+      const IkResult r = solveIk(robot, target);
+      ASSERT_TRUE(r.found) << r.message << " target " << target.position.transpose();
+      for (const IkSolution& s : r.solutions) {
+        for (std::size_t i = 0; i < robot.numSegments(); ++i) {
+          EXPECT_GE(s.q[2 * i], robot.segment(i).thetaMin - 1e-12);
+          EXPECT_LE(s.q[2 * i], robot.segment(i).thetaMax + 1e-12);
+          EXPECT_GE(s.q[2 * i + 1], 0.0);
+          EXPECT_LT(s.q[2 * i + 1], kTwoPi);
+        }
+        EXPECT_LT((toolPose(robot, s.q).translation() - target.position).norm(), 1e-3);
+      }
+    }
+  }
+}
