@@ -49,12 +49,11 @@ void runPlans(benchmark::State& state, const CheckerPtr& checker, const bench::E
   variant.apply(options);
   double iterations = 0, treeNodes = 0, leafNodes = 0, rawNodes = 0, pathNodes = 0, solveS = 0, solved = 0;
   std::uint32_t seed = 0;
-  const double setupDraws = static_cast<double>(bench::setupSampleDraws());
   for (auto _ : state) {
     options.seed = seed++;
     const PlanResult r = plan(problem, options);
     const PlanMetrics& m = r.metrics;
-    iterations += static_cast<double>(m.iterations) - setupDraws;
+    iterations += static_cast<double>(m.iterations);
     treeNodes += static_cast<double>(m.treeNodes);
     leafNodes += static_cast<double>(m.leafNodes);
     rawNodes += static_cast<double>(m.pathNodesRaw);
@@ -90,7 +89,7 @@ const bool kRegistered = [] {
 #ifdef CCPLAN_SOURCE_DIR
     const std::string scene3d = std::string(CCPLAN_SOURCE_DIR) + "/scenes/gis550_insulators.json";
     if (fileExists(scene3d))
-      checkers.push_back({"fcl_gis550", [scene3d] { return bench::makeBenchChecker("fcl", loadScene(scene3d)); }});
+      checkers.push_back({"fcl_insulators", [scene3d] { return bench::makeBenchChecker("fcl", loadScene(scene3d)); }});
 #endif
   }
   for (const CheckerCase& c : checkers) {

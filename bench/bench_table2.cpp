@@ -59,7 +59,6 @@ struct Cell {
   std::string planner;
   std::size_t runs = 0, solved = 0, denseFailures = 0;
   std::vector<double> iterations, treeNodes, leafNodes, rawNodes, pathNodes, solveMs, callMs, callCpuMs, pathLength;
-  std::vector<double> reportedIterations;  ///< as plan() reports them (bench_util.hpp, setupSampleDraws)
   double eps = 0.0;
   std::string firstFailure;
 
@@ -71,7 +70,6 @@ struct Cell {
     j["solved"] = solved;
     j["iterations_mean"] = bench::mean(iterations);
     j["iterations_median"] = bench::median(iterations);
-    j["iterations_reported_mean"] = bench::mean(reportedIterations);
     j["tree_nodes_mean"] = bench::mean(treeNodes);
     j["leaf_nodes_mean"] = bench::mean(leafNodes);
     j["path_nodes_raw_mean"] = bench::mean(rawNodes);
@@ -221,7 +219,7 @@ int main(int argc, char** argv) {
         Cell& c = row[p];
         const PlanMetrics& m = r.metrics;
         ++c.runs;
-        c.reportedIterations.push_back(static_cast<double>(m.iterations));
+        c.iterations.push_back(static_cast<double>(m.iterations));
         c.treeNodes.push_back(static_cast<double>(m.treeNodes));
         c.leafNodes.push_back(static_cast<double>(m.leafNodes));
         c.solveMs.push_back(m.planTimeS * 1e3);
@@ -248,15 +246,7 @@ int main(int argc, char** argv) {
     cells.insert(cells.end(), row.begin(), row.end());
   }
 
-  // The planner's own iterations (bench_util.hpp, setupSampleDraws).
-  const double offset = static_cast<double>(bench::setupSampleDraws());
-  for (Cell& c : cells)
-    for (double v : c.reportedIterations) c.iterations.push_back(v - offset);
-
   printTable(cells);
-  if (offset > 0.0)
-    std::printf("iterations: the planner's own samples; plan() reported %.0f more per run (drawn by OMPL's set-up)\n",
-                offset);
 
   // Ratios IRRT / RRTConnect per example, and the targets (issue 6).
   Json ratios = Json::array();
@@ -297,7 +287,15 @@ int main(int argc, char** argv) {
   }
   std::size_t failures = 0;
   for (const Cell& c : cells) failures += c.denseFailures;
-  std::printf("\nTargets (issue 6):\n");
+  // The targets are set for METHOD.md's default scene; elsewhere they are not evaluated.
+  const Scene defaults = Scene::defaultScene();
+  const Cavity& d = *defaults.cavity;
+  const bool defaultScene = scene.obstacles.empty() && scene.cavity && scene.cavity->center == d.center &&
+                            scene.cavity->shellRadius == d.shellRadius &&
+                            scene.cavity->conductorRadius == d.conductorRadius &&
+                            scene.cavity->dangerThreshold == d.dangerThreshold;
+  if (!defaultScene) targets = Json::array();
+  std::printf(defaultScene ? "\nTargets (issue 6):\n" : "\nTargets (issue 6): set for the default scene, not evaluated here\n");
   for (const Json& t : targets)
     std::printf("  %-44s %8.3f  %s\n", t["name"].get<std::string>().c_str(), t["value"].get<double>(),
                 t["pass"].get<bool>() ? "pass" : "MISS");
@@ -313,7 +311,7 @@ int main(int argc, char** argv) {
                    {"scene", scene.source}, {"checker", checker->name()},
                    {"time_limit_s", timeLimit}, {"recheck_step_mm", recheckStep},
                    {"delta", irrt.delta},   {"t1", irrt.t1},
-                   {"t2", irrt.t2},         {"setup_draws_subtracted", offset},
+                   {"t2", irrt.t2},
                    {"time", "solve + pruning as plan() reports (planTimeS); plan_call: the whole plan() call"}};
     Json jc = Json::array();
     for (const Cell& c : cells) jc.push_back(c.toJson());

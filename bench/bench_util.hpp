@@ -202,39 +202,6 @@ inline double maxPointSpeedPerRadian(const Robot& robot) {
   return std::sqrt(sq);
 }
 
-/** \brief How many of the samples plan() reports as iterations were drawn by OMPL's set-up,
- *  not by the planner: SpaceInformation::setup() -> ProjectionEvaluator::inferCellSizes()
- *  samples states (100 in OMPL 1.5) to bound the default projection, through the counting
- *  sampler. Found by repeating plan()'s set-up with a counting sampler; then checked against
- *  plan() itself on Example 2 (whose own iterations are a handful): if plan() reports more
- *  than the set-up draws there, it counts them and they are subtracted; once plan() resets its
- *  counters after set-up this returns 0 and nothing is subtracted. Computed once. */
-inline std::uint64_t setupSampleDraws() {
-  static const std::uint64_t draws = [] {
-    namespace ob = ompl::base;
-    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
-    const Robot robot = Robot::prototype();
-    const CheckerPtr checker = std::make_shared<AnnulusChecker>(BodyModel(robot), *Scene::defaultScene().cavity);
-    auto counters = std::make_shared<RunCounters>();
-    auto space = std::make_shared<ConfigSpace>(robot);
-    space->setStateSamplerAllocator([counters](const ob::StateSpace* s) -> ob::StateSamplerPtr {
-      return std::make_shared<CountingSampler>(s, counters, 0);
-    });
-    auto si = std::make_shared<ob::SpaceInformation>(space);
-    si->setStateValidityChecker(std::make_shared<CheckerValidity>(si, checker, counters));
-    si->setMotionValidator(std::make_shared<CertifiedMotionValidator>(si, checker, 0.1, counters));
-    si->setup();
-    const std::uint64_t n = counters->samples;
-    PlanProblem problem;
-    problem.robot = robot;
-    problem.checker = checker;
-    problem.start = paperExamples()[1].start;
-    problem.goal = paperExamples()[1].goal;
-    const PlanResult r = plan(problem, PlanOptions{});
-    return n > 0 && r.metrics.iterations > n ? n : std::uint64_t{0};
-  }();
-  return draws;
-}
 
 /** \brief Median of a copy. */
 inline double median(std::vector<double> v) {
