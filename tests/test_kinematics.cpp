@@ -8,7 +8,10 @@
 #include <new>
 #include <random>
 
+#include "ccplan/annulus.hpp"
 #include "ccplan/body.hpp"
+#include "ccplan/fcl_checker.hpp"
+#include "ccplan/motion.hpp"
 #include "ccplan/cables.hpp"
 #include "ccplan/ik.hpp"
 #include "ccplan/kinematics.hpp"
@@ -528,4 +531,44 @@ TEST(Ik, SolutionsStayWithinTheThetaLimitsAndReachTheTarget) {
       }
     }
   }
+}
+
+TEST(Kinematics, CollisionTestsDoNotAllocate) {
+  // The rest of the hot path: the annulus test (isValid, clearance), the certified motion
+  // check over it, and the FCL checker in the default scene (after one warm-up call per
+  // thread, which may size its per-thread buffers).
+  const Robot robot = Robot::prototype();
+  const BodyModel body(robot);
+  const AnnulusChecker annulus(body, *Scene::defaultScene().cavity);
+  const FclChecker fcl(body, Scene::defaultScene());
+  std::mt19937 rng(23);
+  std::vector<Eigen::VectorXd> qs;
+  for (int n = 0; n < 200; ++n) qs.push_back(randomConfig(robot, rng));
+  const Eigen::VectorXd a = vec({1.57, 2.36, 1.10, 3.93}), b = vec({1.57, 3.93, 1.10, 2.36});
+  const Eigen::VectorXd c = vec({1.2, 2.5, 1.0, 3.5});
+  double sum = fcl.clearance(qs[0]) + static_cast<double>(fcl.isValid(qs[0]));
+  gAllocations = 0;
+  gCounting = true;
+  int free = 0;
+  for (const Eigen::VectorXd& q : qs) {
+    free += annulus.isValid(q) ? 1 : 0;
+    sum += std::max(annulus.clearance(q), -1e3);
+  }
+  const MotionCheck blocked = certifiedMotionCheck(annulus, a, b);
+  const MotionCheck short1 = certifiedMotionCheck(annulus, a, c);
+  gCounting = false;
+  EXPECT_EQ(gAllocations.load(), 0) << "annulus and certified motion check";
+  EXPECT_GT(free, 0);
+  EXPECT_LT(free, 200);
+  EXPECT_FALSE(blocked.valid);  // Example 1's straight motion collides
+  EXPECT_GT(short1.evaluations, 0u);
+  gAllocations = 0;
+  gCounting = true;
+  for (const Eigen::VectorXd& q : qs) {
+    free += fcl.isValid(q) ? 1 : 0;
+    sum += std::max(fcl.clearance(q), -1e3);
+  }
+  gCounting = false;
+  EXPECT_EQ(gAllocations.load(), 0) << "FCL checker";
+  EXPECT_TRUE(std::isfinite(sum));
 }
