@@ -503,7 +503,8 @@ Trajectory::Trajectory(const Robot& robot, const std::vector<Eigen::VectorXd>& p
         throw std::invalid_argument("TrajectoryOptions.duration = " + num(want) +
                                     " s is shorter than the " + num(minimumDuration_) +
                                     " s the velocity and acceleration limits allow (set "
-                                    "enforceLimits = false to exceed the limits)");
+                                    "enforceLimits = false, in Python enforce_limits=False, "
+                                    "to exceed the limits)");
       scale = want / minimumDuration_;
     }
   }

@@ -77,7 +77,7 @@ def test_single_rest_to_rest_quintic_peaks():
 def test_duration_blend_and_exports(planned, checker, tmp_path):
     slow = planned.trajectory(duration=60.0)
     assert slow.duration == 60.0
-    with pytest.raises(ValueError, match="duration"):
+    with pytest.raises(ValueError, match="duration.*enforce_limits=False"):
         planned.trajectory(duration=0.5)
     assert planned.trajectory(duration=0.5, enforce_limits=False).duration == 0.5
     with pytest.raises(ValueError, match="checker"):
