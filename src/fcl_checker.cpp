@@ -46,6 +46,8 @@ bool collideCallback(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void*
   return data->hit;
 }
 
+class PointMeshTree;
+
 /** \brief Minimum signed distance over every sphere of one configuration. */
 struct DistanceData {
   const fcl::CollisionObjectd* query = nullptr;   // the exact probe (radius rho) of the sphere
@@ -54,6 +56,9 @@ struct DistanceData {
   std::intptr_t object = -1;  // user data (index into names) of the object attaining best
   int sphere = -1;            // the sphere attaining best
   int current = -1;           // the sphere being measured
+  /** \brief Per object (user data): its PointMeshTree, null for a primitive; null here (the
+   *  exhaustive oracle) measures meshes with FCL too. */
+  const PointMeshTree* const* meshes = nullptr;
 };
 
 /** \brief Minus the penetration depth of two overlapping objects: the deepest contact of a
@@ -69,10 +74,36 @@ double penetration(const fcl::CollisionObjectd* o1, const fcl::CollisionObjectd*
   fcl::CollisionResultd result;
   if (fcl::collide(o1, o2, request, result) == 0) return 0.0;
   double depth = 0.0;
-  for (std::size_t i = 0; i < result.numContacts(); ++i)
-    depth = std::max(depth, result.getContact(i).penetration_depth);
+  // A mesh contact's depth is recomputed: FCL 0.7's sphere-triangle contact
+  // (sphereTriangleIntersect) reports it negated, -(radius - distance), and off an edge it may
+  // measure to the last edge within reach rather than the nearest. The depth is the radius
+  // minus the centre's distance to the contact's triangle, by FCL's exact point-triangle
+  // distance (sphereTriangleDistance with radius 0; -1 means on the triangle).
+  const auto* mesh = dynamic_cast<const fcl::BVHModel<fcl::OBBRSSd>*>(o2->collisionGeometry().get());
+  const fcl::Sphered point(0.0);
+  fcl::Transform3d local = fcl::Transform3d::Identity();
+  double radius = 0.0;
+  if (mesh) {
+    local.translation() = o2->getTransform().inverse() * o1->getTranslation();
+    radius = static_cast<const fcl::Sphered&>(*o1->collisionGeometry()).radius;
+  }
+  for (std::size_t i = 0; i < result.numContacts(); ++i) {
+    const fcl::Contactd& c = result.getContact(i);
+    if (!mesh) {
+      depth = std::max(depth, c.penetration_depth);
+      continue;
+    }
+    const auto id = static_cast<std::size_t>(c.o1 == mesh ? c.b1 : c.b2);
+    const fcl::Triangle& t = mesh->tri_indices[id];
+    double d = 0.0;
+    fcl::detail::sphereTriangleDistance<double>(point, local, mesh->vertices[t[0]], mesh->vertices[t[1]],
+                                                mesh->vertices[t[2]], &d);
+    depth = std::max(depth, radius - std::max(d, 0.0));
+  }
   return -std::max(depth, 1e-12);
 }
+
+void measureMesh(DistanceData* data, const PointMeshTree& tree, std::intptr_t index);
 
 /** \brief The signed distance of the query sphere to one scene object, if it beats the best so
  *  far. The FCL distance query starts from the best so far: its traversals (a mesh's BVH above
@@ -81,6 +112,13 @@ double penetration(const fcl::CollisionObjectd* o1, const fcl::CollisionObjectd*
  *  exact distance. Overlaps (FCL's unsigned distance says about 0) are measured by
  *  penetration(). */
 void measure(DistanceData* data, const fcl::CollisionObjectd* scene) {
+  if (data->meshes) {
+    const auto index = reinterpret_cast<std::intptr_t>(scene->getUserData());
+    if (const PointMeshTree* tree = data->meshes[index]) {
+      measureMesh(data, *tree, index);
+      return;
+    }
+  }
   const fcl::DistanceRequestd request;  // unsigned: overlaps are measured by penetration()
   fcl::DistanceResultd result;
   const double bound = std::min(result.min_distance, data->best);
@@ -260,6 +298,181 @@ bool sphereShapeOverlap(const fcl::Sphered& sphere, const fcl::Transform3d& X_FS
     return fcl::detail::sphereCylinderIntersect<double>(sphere, X_FS, shape, X_FB, nullptr);
 }
 
+/** \brief Exact point-to-triangle-mesh distance, for the sphere-mesh pairs of clearance().
+ *  A sphere's signed distance to a mesh (a surface) is the distance of its centre to the
+ *  nearest triangle minus its radius: what FCL's sphere-triangle distance gives when apart
+ *  and its deepest sphere-triangle contact gives when overlapping (radius minus the centre's
+ *  distance to the triangle), so one query covers both. FCL's own sphere-BVH distance fits a
+ *  bounding volume to the probe on every call (an icosahedron's 12 vertices in a heap vector
+ *  and an eigen decomposition) before it traverses; this is an AABB tree over the triangles
+ *  in the mesh frame, traversed nearest child first and pruned against the best so far. */
+class PointMeshTree {
+ public:
+  PointMeshTree(const Mesh& mesh, const Eigen::Isometry3d& pose) : toLocal_(pose.inverse()) {
+    const std::size_t n = mesh.triangles.size();
+    tris_.reserve(n);
+    for (const auto& t : mesh.triangles)
+      tris_.push_back({mesh.vertices[static_cast<std::size_t>(t[0])], mesh.vertices[static_cast<std::size_t>(t[1])],
+                       mesh.vertices[static_cast<std::size_t>(t[2])]});
+    std::vector<int> order(n);
+    for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<int>(i);
+    nodes_.reserve(2 * n);
+    build(order, 0, static_cast<int>(n), 0);
+    std::vector<Triangle> sorted;
+    sorted.reserve(n);
+    for (int i : order) sorted.push_back(tris_[static_cast<std::size_t>(i)]);
+    tris_ = std::move(sorted);
+  }
+
+  /** \brief The world point p's distance to the mesh, if below `limit` (then true and *d is
+   *  it); false when no triangle comes nearer than limit. */
+  bool distance(const Eigen::Vector3d& world, double limit, double* d) const {
+    if (!(limit > 0.0)) return false;
+    const Eigen::Vector3d p = toLocal_ * world;
+    double bestSq = limit * limit;  // inf stays inf
+    bool found = false;
+    std::array<int, kMaxDepth> stack;
+    std::size_t top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+      const Node& node = nodes_[static_cast<std::size_t>(stack[--top])];
+      if (boxSq(node, p) >= bestSq) continue;
+      if (node.count > 0) {
+        for (int i = node.first; i < node.first + node.count; ++i) {
+          const double sq = triangleSq(tris_[static_cast<std::size_t>(i)], p);
+          if (sq < bestSq) {
+            bestSq = sq;
+            found = true;
+          }
+        }
+        continue;
+      }
+      const int a = node.first, b = node.first + 1;  // children are adjacent
+      const double da = boxSq(nodes_[static_cast<std::size_t>(a)], p);
+      const double db = boxSq(nodes_[static_cast<std::size_t>(b)], p);
+      // Nearer child on top of the stack.
+      if (da <= db) {
+        if (db < bestSq) stack[top++] = b;
+        if (da < bestSq) stack[top++] = a;
+      } else {
+        if (da < bestSq) stack[top++] = a;
+        if (db < bestSq) stack[top++] = b;
+      }
+    }
+    if (found) *d = std::sqrt(bestSq);
+    return found;
+  }
+
+ private:
+  struct Triangle {
+    Eigen::Vector3d a, b, c;
+  };
+  struct Node {
+    Eigen::Vector3d lo, hi;
+    int first = 0;  // leaf: first triangle; inner: first of its two adjacent children
+    int count = 0;  // leaf: triangles (> 0); inner: 0
+  };
+  /** \brief Stack bound: the tree splits at the median, so its depth is about log2(n / kLeaf),
+   *  and the stack holds at most one pending sibling per level. */
+  static constexpr std::size_t kMaxDepth = 128;
+  static constexpr int kLeaf = 4;
+
+  static double boxSq(const Node& n, const Eigen::Vector3d& p) {
+    return (n.lo - p).cwiseMax(p - n.hi).cwiseMax(0.0).squaredNorm();
+  }
+
+  /** \brief Squared distance of p to the triangle (Ericson, Real-Time Collision Detection,
+   *  5.1.5, ClosestPtPointTriangle). */
+  static double triangleSq(const Triangle& t, const Eigen::Vector3d& p) {
+    const Eigen::Vector3d ab = t.b - t.a, ac = t.c - t.a, ap = p - t.a;
+    const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+    if (d1 <= 0.0 && d2 <= 0.0) return ap.squaredNorm();
+    const Eigen::Vector3d bp = p - t.b;
+    const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+    if (d3 >= 0.0 && d4 <= d3) return bp.squaredNorm();
+    const double vc = d1 * d4 - d3 * d2;
+    if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
+      const double v = d1 / (d1 - d3);
+      return (ap - v * ab).squaredNorm();
+    }
+    const Eigen::Vector3d cp = p - t.c;
+    const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+    if (d6 >= 0.0 && d5 <= d6) return cp.squaredNorm();
+    const double vb = d5 * d2 - d1 * d6;
+    if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
+      const double w = d2 / (d2 - d6);
+      return (ap - w * ac).squaredNorm();
+    }
+    const double va = d3 * d6 - d5 * d4;
+    if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {
+      const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+      return (bp - w * (t.c - t.b)).squaredNorm();
+    }
+    const double denom = 1.0 / (va + vb + vc);
+    const double v = vb * denom, w = vc * denom;
+    return (ap - ab * v - ac * w).squaredNorm();
+  }
+
+  /** \brief Builds the node of order[first, last) at nodes_[index] (index == nodes_.size()
+   *  for the root; children are appended in pairs). */
+  void build(std::vector<int>& order, int first, int last, int depth) {
+    if (nodes_.empty()) nodes_.emplace_back();
+    buildAt(order, 0, first, last, depth);
+  }
+  void buildAt(std::vector<int>& order, std::size_t index, int first, int last, int depth) {
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(kInf), hi = Eigen::Vector3d::Constant(-kInf);
+    Eigen::Vector3d clo = lo, chi = hi;
+    for (int i = first; i < last; ++i) {
+      const Triangle& t = tris_[static_cast<std::size_t>(order[static_cast<std::size_t>(i)])];
+      lo = lo.cwiseMin(t.a).cwiseMin(t.b).cwiseMin(t.c);
+      hi = hi.cwiseMax(t.a).cwiseMax(t.b).cwiseMax(t.c);
+      const Eigen::Vector3d m = (t.a + t.b + t.c) / 3.0;
+      clo = clo.cwiseMin(m);
+      chi = chi.cwiseMax(m);
+    }
+    nodes_[index].lo = lo;
+    nodes_[index].hi = hi;
+    if (last - first <= kLeaf || depth + 2 >= static_cast<int>(kMaxDepth)) {
+      nodes_[index].first = first;
+      nodes_[index].count = last - first;
+      return;
+    }
+    int axis = 0;
+    (chi - clo).maxCoeff(&axis);
+    const int mid = first + (last - first) / 2;
+    std::nth_element(order.begin() + first, order.begin() + mid, order.begin() + last, [&](int x, int y) {
+      const Triangle& s = tris_[static_cast<std::size_t>(x)];
+      const Triangle& t = tris_[static_cast<std::size_t>(y)];
+      return s.a[axis] + s.b[axis] + s.c[axis] < t.a[axis] + t.b[axis] + t.c[axis];
+    });
+    const std::size_t child = nodes_.size();
+    nodes_.emplace_back();
+    nodes_.emplace_back();
+    nodes_[index].first = static_cast<int>(child);
+    nodes_[index].count = 0;
+    buildAt(order, child, first, mid, depth + 1);
+    buildAt(order, child + 1, mid, last, depth + 1);
+  }
+
+  Eigen::Isometry3d toLocal_;
+  std::vector<Triangle> tris_;
+  std::vector<Node> nodes_;
+};
+
+/** \brief measure() for a mesh: the probe centre's distance to the nearest triangle minus the
+ *  probe radius, if below the best so far (the tree prunes against best + radius). */
+void measureMesh(DistanceData* data, const PointMeshTree& tree, std::intptr_t index) {
+  const double radius = static_cast<const fcl::Sphered&>(*data->query->collisionGeometry()).radius;
+  double d = 0.0;
+  if (!tree.distance(data->query->getTranslation(), data->best + radius, &d)) return;
+  d -= radius;
+  if (d < data->best) {
+    data->best = d;
+    data->object = index;
+    data->sphere = data->current;
+  }
+}
+
 }  // namespace
 
 struct FclChecker::Impl {
@@ -283,6 +496,10 @@ struct FclChecker::Impl {
 
   // The obstacles (objects firstObstacle ..): a dynamic AABB tree, null without obstacles.
   std::unique_ptr<fcl::DynamicAABBTreeCollisionManagerd> manager;
+  // Per object (index = user data): the point-mesh tree of a mesh obstacle, null otherwise;
+  // the trees themselves in meshTrees.
+  std::vector<const PointMeshTree*> meshOf;
+  std::vector<std::unique_ptr<PointMeshTree>> meshTrees;
 
   /** \brief Adds an object whose geometry lies in the box [lo, hi] of its own frame. */
   void add(std::shared_ptr<fcl::CollisionGeometryd> geometry, const Eigen::Isometry3d& pose,
@@ -441,6 +658,7 @@ struct FclChecker::Impl {
       Probe exact(rho), window(rho);
       data.query = &exact;
       data.window = &window;
+      data.meshes = meshOf.data();
       if (data.best > 0.0 && data.best < kInf) {
         // Best first: gather every (sphere, object) pair whose AABB lower bound beats the
         // cavity's clearance, then measure them in increasing bound until the bound reaches
@@ -655,6 +873,9 @@ FclChecker::FclChecker(BodyModel body, const Scene& scene, FclOptions options) :
         model->addSubModel(mesh->vertices, tris);
         model->endModel();
         g = model;
+        impl->meshTrees.push_back(std::make_unique<PointMeshTree>(*mesh, o.pose));
+        impl->meshOf.resize(impl->objects.size() + 1, nullptr);
+        impl->meshOf.back() = impl->meshTrees.back().get();
         break;
       }
     }
@@ -663,6 +884,7 @@ FclChecker::FclChecker(BodyModel body, const Scene& scene, FclOptions options) :
                                         : o.name);
   }
 
+  impl->meshOf.resize(impl->objects.size(), nullptr);
   if (impl->objects.size() > impl->firstObstacle) {
     impl->manager = std::make_unique<fcl::DynamicAABBTreeCollisionManagerd>();
     std::vector<fcl::CollisionObjectd*> raw;

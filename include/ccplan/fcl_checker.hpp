@@ -56,8 +56,12 @@ struct FclOptions {
  *  consecutive spheres are bounded first by one enclosing ball (its distance bounds its
  *  members' from below), so most spheres need no call at all. The obstacles are in
  *  the tree; clearance() asks it, per sphere, only for the objects whose AABB comes within the
- *  best distance so far (a window sphere), and starts each FCL distance query from that best,
- *  so a mesh BVH prunes against it too.
+ *  best distance so far (a window sphere), and starts each FCL distance query from that best.
+ *  A sphere-mesh pair is not an FCL query there: the centre's exact distance to the nearest
+ *  triangle (minus the radius) comes from an AABB tree over the mesh's triangles, pruned
+ *  against the best so far (FCL's sphere-BVH distance fits a bounding volume to the sphere on
+ *  every call, in a heap vector: most of the time in the insulator scene). The oracle
+ *  (FclOptions::exhaustive) still measures meshes with FCL.
  *
  *  Spheres are inflated by the danger threshold d_thr (that of the cavity, 0 without one), so
  *  "in collision" means "closer than d_thr" and the signed FCL distance of an inflated sphere
