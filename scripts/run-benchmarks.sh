@@ -4,11 +4,11 @@
 # Markdown table, then the paper's Table 2 (bench_table2, 100 runs per cell) in the default
 # scene (annulus and FCL checkers) and in the 3-D scene (FCL). Assumes a Release build in
 # $BUILD_DIR (scripts/test.sh or scripts/run-example.sh makes one; this adds the benchmarks).
-#   bash scripts/run-benchmarks.sh            # REPS=5 RUNS=100 OUT=bench-results
+#   bash scripts/run-benchmarks.sh            # REPS=10 RUNS=100 OUT=bench-results
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR="${BUILD_DIR:-build}"
-REPS="${REPS:-5}"
+REPS="${REPS:-10}"
 RUNS="${RUNS:-100}"
 OUT="${OUT:-bench-results}"
 mkdir -p "$OUT"
