@@ -18,50 +18,8 @@
 #include "ccplan/plan.hpp"
 #include "ccplan/trajectory.hpp"
 #include "scenarios.hpp"
+#include "alloc_counter.hpp"
 #include "test_util.hpp"
-
-// ---- allocation counting -------------------------------------------------------------------
-// evaluate() must not touch the heap. Eigen allocates with malloc (not operator new), so on
-// glibc malloc itself is interposed (forwarding to __libc_malloc); operator new is counted too.
-namespace {
-std::atomic<bool> gCounting{false};
-std::atomic<long> gAllocations{0};
-inline void countAllocation() {
-  if (gCounting.load(std::memory_order_relaxed)) gAllocations.fetch_add(1, std::memory_order_relaxed);
-}
-}  // namespace
-
-#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
-#define CCPLAN_COUNT_MALLOC 1
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* malloc(std::size_t n) {
-  countAllocation();
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t n, std::size_t s) {
-  countAllocation();
-  return __libc_calloc(n, s);
-}
-void* realloc(void* p, std::size_t n) {
-  countAllocation();
-  return __libc_realloc(p, n);
-}
-}
-#endif
-
-#ifndef CCPLAN_COUNT_MALLOC
-// Elsewhere count operator new at least (Eigen's own malloc calls are then not seen).
-void* operator new(std::size_t n) {
-  countAllocation();
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-#endif
 
 using namespace ccplan;
 
