@@ -301,8 +301,8 @@ PlanResult plan(const PlanProblem& problem, const PlanOptions& options) {
   }
 
   // Solve (+ pruning inside IRRT-Connect, + optional simplification), timed together.
-  // Set-up samples too (OMPL's default projection estimates its cell sizes from 100
-  // samples): only what solve() does counts.
+  // Only what solve() draws and checks counts: set-up may sample and check too (an OMPL
+  // projection without cell sizes estimates them from 100 samples).
   counters->reset();
   const auto t0 = std::chrono::steady_clock::now();
   const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(options.timeLimit));

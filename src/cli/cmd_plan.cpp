@@ -82,15 +82,16 @@ Trajectory planTrajectory(const Robot& robot, const std::vector<Eigen::VectorXd>
   TrajectoryOptions to;
   to.period = a.period;
   to.blend = a.blend;
+  to.duration = a.duration;
+  // Built once; the limit check is ours, so the message can name the option.
+  to.enforceLimits = false;
   try {
-    Trajectory shortest(robot, path, TrajectoryLimits{}, to, &checker);
-    if (!a.duration) return shortest;
-    if (*a.duration < shortest.minimumDuration() * (1.0 - 1e-12))
+    Trajectory trajectory(robot, path, TrajectoryLimits{}, to, &checker);
+    if (a.duration && *a.duration < trajectory.minimumDuration() * (1.0 - 1e-12))
       throw InputError("--duration " + fmtNum(*a.duration) + " s is shorter than the " +
-                       fmtNum(shortest.minimumDuration()) +
+                       fmtNum(trajectory.minimumDuration()) +
                        " s the joint and cable velocity and acceleration limits allow for this path");
-    to.duration = a.duration;
-    return Trajectory(robot, path, TrajectoryLimits{}, to, &checker);
+    return trajectory;
   } catch (const std::invalid_argument& e) {
     throw InputError(std::string("trajectory: ") + e.what());
   }
