@@ -139,13 +139,13 @@ int main(int argc, char** argv) {
   CLI::App app{"ccplan: the paper's Table 2 (IRRT-Connect vs RRT-Connect) from N seeded runs per cell"};
   std::size_t runs = 100;
   std::uint32_t seed = 0;
-  std::string scenePath, checkerName = "annulus", jsonPath, planners = "irrt,rrtconnect", examples = "1,2";
+  std::string scenePath, checkerName, jsonPath, planners = "irrt,rrtconnect", examples = "1,2";
   double timeLimit = 1.0, recheckStep = 0.1;
   IRRTSettings irrt;
   app.add_option("--runs", runs, "runs per cell (seeds seed .. seed + runs - 1)")->check(CLI::PositiveNumber);
   app.add_option("--seed", seed, "first seed");
   app.add_option("--scene", scenePath, "scene JSON (default: METHOD.md's default scene)");
-  app.add_option("--checker", checkerName, "annulus|fcl");
+  app.add_option("--checker", checkerName, "annulus|fcl (default: the one that sees the whole scene)");
   app.add_option("--json", jsonPath, "also write the numbers as one JSON object to this file");
   app.add_option("--planners", planners, "comma list of plan() planner names");
   app.add_option("--examples", examples, "comma list of example ids (1 = large change, 2 = small change)");

@@ -61,15 +61,7 @@ constexpr bool haveFcl() { return CCPLAN_BENCH_HAVE_MAKE_CHECKER != 0; }
  *  checker is the scene's state, not per-plan work. Throws std::invalid_argument. */
 inline CheckerPtr makeBenchChecker(const std::string& name, const Scene& scene,
                                    const Robot& robot = Robot::prototype()) {
-  const BodyModel body(robot);
-#if CCPLAN_BENCH_HAVE_MAKE_CHECKER
-  return ccplan::makeChecker(name, scene, body);
-#else
-  if (name != "annulus")
-    throw std::invalid_argument("checker '" + name + "' is not available in this tree (known: annulus)");
-  if (!scene.cavity) throw std::invalid_argument("the annulus checker needs a scene with a cavity");
-  return std::make_shared<AnnulusChecker>(body, *scene.cavity);
-#endif
+  return ccplan::makeChecker(name, scene, BodyModel(robot));  // "" = the scene's default
 }
 
 /** \brief The scene file, or METHOD.md's default scene for an empty path. Relative paths

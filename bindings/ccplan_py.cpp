@@ -33,10 +33,7 @@
 #include "ccplan/scene.hpp"
 #include "ccplan/trajectory.hpp"
 #include "ccplan/version.hpp"
-#if __has_include("ccplan/checkers.hpp")
 #include "ccplan/checkers.hpp"
-#define CCPLAN_PY_HAS_MAKE_CHECKER 1
-#endif
 
 namespace py = pybind11;
 using namespace pybind11::literals;
@@ -124,21 +121,11 @@ Obstacle::Type pyObstacleType(const std::string& s) {
   throw std::invalid_argument("unknown obstacle type '" + s + "' (known: box, cylinder, sphere, capsule, mesh)");
 }
 
-std::shared_ptr<Checker> makeCheckerFor(const py::object& scene, const std::string& name, const Robot* robot,
-                                        double sphereSpacing, double bodyMargin) {
-#ifdef CCPLAN_PY_HAS_MAKE_CHECKER
+std::shared_ptr<Checker> makeCheckerFor(const py::object& scene, const std::optional<std::string>& name,
+                                        const Robot* robot, double sphereSpacing, double bodyMargin,
+                                        bool ignoreObstacles) {
   const BodyModel body(robotOr(robot), sphereSpacing, bodyMargin);
-  return std::const_pointer_cast<Checker>(makeChecker(name, toScene(scene), body));
-#else
-  PlanProblem problem;
-  problem.robot = robotOr(robot);
-  problem.scene = toScene(scene);
-  problem.checkerName = name;
-  PlanOptions options;
-  options.sphereSpacing = sphereSpacing;
-  options.bodyMargin = bodyMargin;
-  return std::const_pointer_cast<Checker>(problemChecker(problem, options));
-#endif
+  return std::const_pointer_cast<Checker>(makeChecker(name.value_or(""), toScene(scene), body, ignoreObstacles));
 }
 
 /** Rows of an (N, dof) array as a path. */
@@ -149,7 +136,7 @@ std::vector<Eigen::VectorXd> pathFrom(const RowMatrixXd& path) {
   return out;
 }
 
-Trajectory makeTrajectory(const RowMatrixXd& path, const Robot* robot,
+Trajectory trajectoryFromRows(const RowMatrixXd& path, const Robot* robot,
                           const TrajectoryLimits* limits, std::optional<double> duration, bool blend,
                           double period, const Checker* checker, bool enforceLimits) {
   const Robot& r = robotOr(robot);
@@ -175,6 +162,7 @@ py::dict metricsDict(const PlanResult& r) {
   d["planner"] = r.planner;
   d["seed"] = r.seed;
   d["checker"] = r.checker;
+  d["obstacles_ignored"] = r.obstaclesIgnored;
   d["iterations"] = m.iterations;
   d["tree_nodes"] = m.treeNodes;
   d["leaf_nodes"] = m.leafNodes;
@@ -201,16 +189,21 @@ std::string fmtVector(const Eigen::VectorXd& v) {
 /** ccplan.plan's core: the goal as q (dof values) or as a tool position (3 values). */
 PlanResult planFor(const Eigen::VectorXd& start, const Eigen::VectorXd& goal, const py::object& scene,
                    const std::string& planner, const py::object& checker, std::uint32_t seed, double timeLimit,
-                   bool prune, const Robot* robot, const PlanOptions* options) {
+                   bool prune, const Robot* robot, const PlanOptions* options, bool ignoreObstacles) {
   PlanProblem problem;
-  problem.robot = robotOr(robot);
-  problem.scene = toScene(scene);
-  if (py::isinstance<py::str>(checker)) {
+  if (robot) problem.robot = *robot;
+  // A ready checker carries its scene: a scene given beside it is a conflict plan() reports.
+  if (!scene.is_none() || !py::isinstance<Checker>(checker)) problem.scene = toScene(scene);
+  problem.ignoreObstacles = ignoreObstacles;
+  if (checker.is_none()) {
+    // the checker that sees the whole scene
+  } else if (py::isinstance<py::str>(checker)) {
     problem.checkerName = checker.cast<std::string>();
   } else if (py::isinstance<Checker>(checker)) {
     problem.checker = checker.cast<std::shared_ptr<Checker>>();
   } else {
-    throw py::type_error("checker must be a name ('annulus', 'fcl') or a ccplan.Checker");
+    throw py::type_error("checker must be None (the one that sees the whole scene), a name ('annulus', 'fcl') "
+                         "or a ccplan.Checker");
   }
   problem.start = start;
   // The dof is even (2 per segment), so 3 values are never a configuration.
@@ -245,7 +238,8 @@ PYBIND11_MODULE(_ccplan, m) {
   // ---------------------------------------------------------------- robot.hpp
   py::class_<Segment>(m, "Segment",
                       "One bending (constant-curvature) section and the rigid section after it "
-                      "(C++ ccplan::Segment). Lengths in mm, angles in rad.")
+                      "(C++ ccplan::Segment). Lengths in mm, angles in rad. Read-only: a Robot "
+                      "validates its segments when it is built, so they cannot change afterwards.")
       .def(py::init([](double bendingLength, double rigidLength, std::vector<double> holeAngles, double cableRadius,
                        double thetaMin, double thetaMax) {
              return Segment{bendingLength, rigidLength, cableRadius, std::move(holeAngles), thetaMin, thetaMax};
@@ -254,12 +248,12 @@ PYBIND11_MODULE(_ccplan, m) {
            "hole_angles"_a = std::vector<double>{0.0, 2.0 * kPi / 3.0, 4.0 * kPi / 3.0}, "cable_radius"_a = 7.25,
            "theta_min"_a = 0.0, "theta_max"_a = 2.0 * kPi / 3.0,
            "A segment; hole_angles are the angles psi of the cables that end at this segment.")
-      .def_readwrite("bending_length", &Segment::bendingLength, "l_i, mm (C++ bendingLength)")
-      .def_readwrite("rigid_length", &Segment::rigidLength, "L_i, mm (C++ rigidLength)")
-      .def_readwrite("cable_radius", &Segment::cableRadius, "r, mm: backbone axis to cable hole")
-      .def_readwrite("hole_angles", &Segment::holeAngles, "rad, one per cable ending at this segment")
-      .def_readwrite("theta_min", &Segment::thetaMin, "rad, lower bending limit (>= 0)")
-      .def_readwrite("theta_max", &Segment::thetaMax, "rad, upper bending limit")
+      .def_readonly("bending_length", &Segment::bendingLength, "l_i, mm (C++ bendingLength)")
+      .def_readonly("rigid_length", &Segment::rigidLength, "L_i, mm (C++ rigidLength)")
+      .def_readonly("cable_radius", &Segment::cableRadius, "r, mm: backbone axis to cable hole")
+      .def_readonly("hole_angles", &Segment::holeAngles, "rad, one per cable ending at this segment")
+      .def_readonly("theta_min", &Segment::thetaMin, "rad, lower bending limit (>= 0)")
+      .def_readonly("theta_max", &Segment::thetaMax, "rad, upper bending limit")
       .def("__repr__", [](const Segment& s) {
         std::ostringstream os;
         os << "Segment(bending_length=" << s.bendingLength << ", rigid_length=" << s.rigidLength
@@ -277,7 +271,9 @@ PYBIND11_MODULE(_ccplan, m) {
       .def_property_readonly("num_segments", &Robot::numSegments)
       .def_property_readonly("dof", &Robot::dof, "2 per segment")
       .def_property_readonly("num_cables", &Robot::numCables)
-      .def_property_readonly("segments", &Robot::segments, "copies of the segments")
+      .def_property_readonly(
+          "segments", [](const Robot& r) { return py::tuple(py::cast(r.segments())); },
+          "the segments, a tuple of read-only copies (a Robot is immutable: build a new one to change it)")
       .def_property_readonly("total_length", &Robot::totalLength, "backbone length (bending + rigid), mm")
       .def_property_readonly("body_radius", &Robot::bodyRadius, "outer radius of the body tube, mm")
       .def("check_config", &Robot::checkConfig, "q"_a,
@@ -470,12 +466,11 @@ PYBIND11_MODULE(_ccplan, m) {
            }),
            "center"_a = Eigen::Vector2d(-150.0, 0.0), "shell_radius"_a = 250.0, "conductor_radius"_a = 50.0,
            "danger_threshold"_a = 10.0)
-      .def_property(
-          "center", [](const Cavity& c) { return Eigen::Vector2d(c.center); },
-          [](Cavity& c, const Eigen::Vector2d& v) { c.center = v; }, "O = (Ox, Oy), mm")
-      .def_readwrite("shell_radius", &Cavity::shellRadius, "R, mm")
-      .def_readwrite("conductor_radius", &Cavity::conductorRadius, "r_c, mm")
-      .def_readwrite("danger_threshold", &Cavity::dangerThreshold, "d_thr, mm")
+      .def_property_readonly(
+          "center", [](const Cavity& c) { return Eigen::Vector2d(c.center); }, "O = (Ox, Oy), mm")
+      .def_readonly("shell_radius", &Cavity::shellRadius, "R, mm")
+      .def_readonly("conductor_radius", &Cavity::conductorRadius, "r_c, mm")
+      .def_readonly("danger_threshold", &Cavity::dangerThreshold, "d_thr, mm")
       .def("validate", [](const Cavity& c) { validateCavity(c); }, "Raises SceneError for bad numbers.")
       .def("__repr__", [](const Cavity& c) {
         std::ostringstream os;
@@ -484,23 +479,19 @@ PYBIND11_MODULE(_ccplan, m) {
         return os.str();
       });
 
-  py::class_<Obstacle>(m, "Obstacle", "A 3-D obstacle of a scene (C++ Obstacle). mm; pose in the base frame.")
-      .def(py::init<>())
-      .def_property(
-          "type", [](const Obstacle& o) { return pyObstacleTypeName(o.type); },
-          [](Obstacle& o, const std::string& s) { o.type = pyObstacleType(s); },
-          "'box', 'cylinder', 'sphere', 'capsule' or 'mesh'")
-      .def_readwrite("name", &Obstacle::name)
-      .def_property(
-          "size", [](const Obstacle& o) { return Eigen::Vector3d(o.size); },
-          [](Obstacle& o, const Eigen::Vector3d& v) { o.size = v; }, "box edge lengths")
-      .def_readwrite("radius", &Obstacle::radius)
-      .def_readwrite("length", &Obstacle::length)
-      .def_readwrite("mesh_file", &Obstacle::meshFile)
-      .def_readwrite("scale", &Obstacle::scale)
-      .def_property(
-          "pose", [](const Obstacle& o) { return Matrix4(o.pose.matrix()); },
-          [](Obstacle& o, const Eigen::Ref<const Matrix4>& T) { o.pose = isometryFrom(T); }, "4x4 frame")
+  py::class_<Obstacle>(m, "Obstacle",
+                       "A 3-D obstacle of a scene (C++ Obstacle). mm; pose in the base frame. Read-only: "
+                       "scenes are built from their JSON schema (Scene.from_dict / from_json / from_file), "
+                       "which validates every obstacle.")
+      .def_property_readonly("type", [](const Obstacle& o) { return pyObstacleTypeName(o.type); },
+                             "'box', 'cylinder', 'sphere', 'capsule' or 'mesh'")
+      .def_readonly("name", &Obstacle::name)
+      .def_property_readonly("size", [](const Obstacle& o) { return Eigen::Vector3d(o.size); }, "box edge lengths")
+      .def_readonly("radius", &Obstacle::radius)
+      .def_readonly("length", &Obstacle::length)
+      .def_readonly("mesh_file", &Obstacle::meshFile)
+      .def_readonly("scale", &Obstacle::scale)
+      .def_property_readonly("pose", [](const Obstacle& o) { return Matrix4(o.pose.matrix()); }, "4x4 frame")
       .def("__repr__", [](const Obstacle& o) { return "Obstacle(type='" + pyObstacleTypeName(o.type) + "', name='" + o.name + "')"; });
 
   py::class_<Scene>(m, "Scene",
@@ -515,9 +506,11 @@ PYBIND11_MODULE(_ccplan, m) {
       .def_static("from_dict", &sceneFromDict, "d"_a, "base_dir"_a = ".",
                   "A scene from a dict with the JSON file's schema (json.dumps, then C++ parseScene); numpy "
                   "arrays are allowed as values. Raises SceneError.")
-      .def_readwrite("cavity", &Scene::cavity, "Cavity or None")
-      .def_readwrite("obstacles", &Scene::obstacles, "list of Obstacle (a copy: assign to change)")
-      .def_readwrite("source", &Scene::source, "the file it came from, or 'default'")
+      .def_readonly("cavity", &Scene::cavity, "Cavity or None")
+      .def_property_readonly(
+          "obstacles", [](const Scene& sc) { return py::tuple(py::cast(sc.obstacles)); },
+          "tuple of Obstacle (a Scene is immutable: build a new one from a dict to change it)")
+      .def_readonly("source", &Scene::source, "the file it came from, or 'default'")
       .def("__repr__", [](const Scene& s) {
         return "Scene(source='" + s.source + "', cavity=" + (s.cavity ? "yes" : "None") +
                ", obstacles=" + std::to_string(s.obstacles.size()) + ")";
@@ -633,10 +626,13 @@ PYBIND11_MODULE(_ccplan, m) {
       .def_property_readonly("min_radius", &AnnulusChecker::minRadius, "R_min = r_c + d_thr + rho, mm")
       .def_property_readonly("max_radius", &AnnulusChecker::maxRadius, "R_max = R - d_thr - rho, mm");
 
-  m.def("make_checker", &makeCheckerFor, "scene"_a = py::none(), "name"_a = "annulus", "robot"_a = nullptr,
-        "sphere_spacing"_a = 10.0, "body_margin"_a = 0.0,
-        "A checker by name ('annulus', 'fcl') for a scene (None, Scene, dict or path) and robot "
-        "(None = prototype) (C++ problemChecker). Unknown name -> ValueError.");
+  m.def("make_checker", &makeCheckerFor, "scene"_a = py::none(), "name"_a = py::none(), "robot"_a = nullptr,
+        "sphere_spacing"_a = BodyModel::kDefaultSpacing, "body_margin"_a = 0.0, py::kw_only(),
+        "ignore_obstacles"_a = false,
+        "A checker for a scene (None = the default scene, Scene, dict or path) and robot (None = prototype) "
+        "(C++ makeChecker). name None: the one that sees the whole scene ('annulus' for a cavity alone, "
+        "'fcl' with 3-D obstacles); 'annulus' or 'fcl' to choose. ValueError for an unknown name, and for "
+        "'annulus' on a scene with 3-D obstacles unless ignore_obstacles=True (it cannot see them).");
 
   // ---------------------------------------------------------------- motion.hpp
   m.def(
@@ -689,7 +685,7 @@ PYBIND11_MODULE(_ccplan, m) {
                          "A timed path: quintic time scaling per straight C-space segment (the paper's Eq. "
                          "7-8) and the cable-length trajectories through IK1 (C++ Trajectory). Build with "
                          "ccplan.trajectory(path) or PlanResult.trajectory().")
-      .def(py::init(&makeTrajectory), "path"_a, "robot"_a = nullptr, "limits"_a = nullptr,
+      .def(py::init(&trajectoryFromRows), "path"_a, "robot"_a = nullptr, "limits"_a = nullptr,
            "duration"_a = py::none(), "blend"_a = false, "period"_a = 0.05, "checker"_a = nullptr,
            "enforce_limits"_a = true)
       .def_property_readonly("duration", &Trajectory::duration, "s")
@@ -785,7 +781,7 @@ PYBIND11_MODULE(_ccplan, m) {
         return os.str();
       });
 
-  m.def("trajectory", &makeTrajectory, "path"_a, "robot"_a = nullptr, "limits"_a = nullptr, "duration"_a = py::none(),
+  m.def("trajectory", &trajectoryFromRows, "path"_a, "robot"_a = nullptr, "limits"_a = nullptr, "duration"_a = py::none(),
         "blend"_a = false, "period"_a = 0.05, "checker"_a = nullptr, "enforce_limits"_a = true,
         "Times an (N, dof) path (C++ Trajectory(robot, path, limits, options, checker)): rest-to-rest quintics "
         "along the straight segments, each as short as the limits allow, or stretched to duration (s). blend "
@@ -813,19 +809,22 @@ PYBIND11_MODULE(_ccplan, m) {
       .def_readwrite("simplify", &PlanOptions::simplify, "OMPL's PathSimplifier afterwards")
       .def_readwrite("irrt", &PlanOptions::irrt)
       .def_readwrite("range", &PlanOptions::range, "step of rrtconnect and others; 0 = irrt.delta")
-      .def_readwrite("sphere_spacing", &PlanOptions::sphereSpacing, "mm")
-      .def_readwrite("body_margin", &PlanOptions::bodyMargin, "mm")
+      .def_readwrite("sphere_spacing", &PlanOptions::sphereSpacing,
+                     "mm, or None (10 mm); only for a checker built from the scene")
+      .def_readwrite("body_margin", &PlanOptions::bodyMargin, "mm, or None (0); only for a checker built from the scene")
       .def_readwrite("clearance_floor", &PlanOptions::clearanceFloor, "mm");
 
   py::class_<PlanProblem>(m, "PlanProblem", "What to plan (C++ PlanProblem).")
       .def(py::init<>())
-      .def_readwrite("robot", &PlanProblem::robot)
-      .def_readwrite("scene", &PlanProblem::scene)
-      .def_readwrite("checker_name", &PlanProblem::checkerName)
+      .def_readwrite("robot", &PlanProblem::robot, "Robot or None (the checker's, else the prototype)")
+      .def_readwrite("scene", &PlanProblem::scene, "Scene or None (the default scene); not with a checker")
+      .def_readwrite("checker_name", &PlanProblem::checkerName, "'' (the one that sees the whole scene), 'annulus', 'fcl'")
+      .def_readwrite("ignore_obstacles", &PlanProblem::ignoreObstacles,
+                     "allow checker_name 'annulus' on a scene with 3-D obstacles (they are then not checked)")
       .def_property(
           "checker", [](const PlanProblem& p) { return std::const_pointer_cast<Checker>(p.checker); },
           [](PlanProblem& p, std::shared_ptr<Checker> c) { p.checker = std::move(c); },
-          "overrides scene + checker_name when set")
+          "a ready Checker instead of scene + checker_name (then those must stay unset)")
       .def_readwrite("start", &PlanProblem::start)
       .def_readwrite("goal", &PlanProblem::goal, "q_goal or None")
       .def_readwrite("goal_position", &PlanProblem::goalPosition, "tool position (mm) or None");
@@ -837,6 +836,14 @@ PYBIND11_MODULE(_ccplan, m) {
       .def_readonly("message", &PlanResult::message)
       .def_readonly("planner", &PlanResult::planner)
       .def_readonly("seed", &PlanResult::seed)
+      .def_readonly("checker", &PlanResult::checker, "the collision checker's name ('annulus', 'fcl')")
+      .def_readonly("obstacles_ignored", &PlanResult::obstaclesIgnored,
+                    "True when the checker could not see the scene's 3-D obstacles (asked for with ignore_obstacles)")
+      .def_readonly("robot", &PlanResult::robot, "the Robot planned for (None if the input was rejected early)")
+      .def_property_readonly(
+          "collision_checker",
+          [](const PlanResult& r) { return std::const_pointer_cast<Checker>(r.collisionChecker); },
+          "the Checker that certified the path (None if the input was rejected early)")
       .def_property_readonly(
           "path", [](const PlanResult& r) { return rows(r.path, static_cast<Eigen::Index>(r.path.empty() ? 4 : r.path.front().size())); },
           "(N, dof) waypoints, first = start, last = the goal reached; (0, dof) unless solved")
@@ -852,15 +859,21 @@ PYBIND11_MODULE(_ccplan, m) {
       .def_property_readonly("solved", &PlanResult::solved)
       .def(
           "trajectory",
-          [](const PlanResult& r, const Robot* robot, const TrajectoryLimits* limits, std::optional<double> duration,
-             bool blend, double period, const Checker* checker, bool enforceLimits) {
-            if (!r.solved()) throw std::invalid_argument("no trajectory: the plan ended with '" + toString(r.status) + "'");
-            return makeTrajectory(rows(r.path, r.path.front().size()), robot, limits, duration, blend,
-                                  period, checker, enforceLimits);
+          [](const PlanResult& r, const TrajectoryLimits* limits, std::optional<double> duration, bool blend,
+             double period, bool enforceLimits) {
+            TrajectoryOptions o;
+            o.duration = duration;
+            o.blend = blend;
+            o.period = period;
+            o.enforceLimits = enforceLimits;
+            const TrajectoryLimits l = limits ? *limits : TrajectoryLimits{};
+            py::gil_scoped_release release;
+            return makeTrajectory(r, l, o);
           },
-          "robot"_a = nullptr, "limits"_a = nullptr, "duration"_a = py::none(), "blend"_a = false, "period"_a = 0.05,
-          "checker"_a = nullptr, "enforce_limits"_a = true,
-          "ccplan.trajectory(self.path, ...): the timed path. robot must be the planned robot (None = prototype).")
+          "limits"_a = nullptr, "duration"_a = py::none(), "blend"_a = false, "period"_a = 0.05,
+          "enforce_limits"_a = true,
+          "The timed path with the plan's own robot and checker (C++ makeTrajectory(result, ...)): cable "
+          "columns of the robot that was planned for, blends certified by the checker that certified the path.")
       .def("__bool__", &PlanResult::solved)
       .def("__repr__", [](const PlanResult& r) {
         return "PlanResult(status='" + toString(r.status) + "', path_nodes=" + std::to_string(r.path.size()) +
@@ -877,16 +890,20 @@ PYBIND11_MODULE(_ccplan, m) {
       "Plans a PlanProblem (C++ ccplan::plan). Never raises for bad input: see .status. Releases the GIL.");
 
   m.def("plan", &planFor, "start"_a, "goal"_a, "scene"_a = py::none(), "planner"_a = "irrt",
-        "checker"_a = "annulus", "seed"_a = 0u, "time_limit"_a = 1.0, "prune"_a = true, py::kw_only(),
-        "robot"_a = nullptr, "options"_a = nullptr,
+        "checker"_a = py::none(), "seed"_a = 0u, "time_limit"_a = 1.0, "prune"_a = true, py::kw_only(),
+        "robot"_a = nullptr, "options"_a = nullptr, "ignore_obstacles"_a = false,
         R"doc(Plans a collision-free C-space path from start to goal (C++ ccplan::plan).
 
 start: q_init (dof values). goal: q_goal (dof values) or a tool position (3 values, mm; every
 IK branch is tried). scene: None (the default scene), a Scene, a dict (the JSON schema) or a
 path to a JSON file. planner: 'irrt' (IRRT-Connect), 'rrtconnect', or an OMPL planner name.
-checker: 'annulus', 'fcl' or a Checker. seed: same seed, same path. time_limit: s.
-prune: IRRT-Connect's pruning. robot: None = prototype. options: a PlanOptions for the other
-settings (the named arguments above override its fields).
+checker: None (the one that sees the whole scene: 'annulus' for a cavity alone, 'fcl' with
+3-D obstacles), 'annulus', 'fcl', or a ready Checker (then scene must be None: the checker
+carries its scene). 'annulus' on a scene with 3-D obstacles is refused ('invalid_input')
+unless ignore_obstacles=True. seed: same seed, same path. time_limit: s. prune:
+IRRT-Connect's pruning. robot: None = the checker's robot, else the prototype. options: a
+PlanOptions for the other settings (the named arguments above override its fields). The
+result carries its robot and checker: result.trajectory() uses them.
 
 Bad input is a status, not an exception ('invalid_input', 'out_of_bounds', 'invalid_start',
 ...), except a scene that cannot be loaded (SceneError) or a wrong argument type (TypeError).

@@ -22,7 +22,7 @@ FIXES = [
     (r": (Robot|Checker|TrajectoryLimits|IkOptions|PlanOptions) = None", r": \1 | None = None"),
     (r"scene: typing\.Any = None", f"scene: {SCENE_LIKE} = None"),
     (r"def to_scene\(scene: typing\.Any\)", f"def to_scene(scene: {SCENE_LIKE})"),
-    (r"checker: typing\.Any = 'annulus'", "checker: str | Checker = 'annulus'"),
+    (r"checker: typing\.Any = None", "checker: str | Checker | None = None"),
     (r"def write_csv\(self, path: typing\.Any", "def write_csv(self, path: str | os.PathLike[str]"),
     (r"^import collections\.abc$", "import collections.abc\nimport os"),
 ]

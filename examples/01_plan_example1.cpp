@@ -13,7 +13,8 @@
 
 int main() {
   using namespace ccplan;
-  PlanProblem problem;  // prototype robot, default scene, annulus checker
+  PlanProblem problem;  // prototype robot, default scene, the checker that sees it (annulus)
+  const Robot robot = Robot::prototype();
   problem.start = Eigen::Vector4d(1.57, 2.36, 1.10, 3.93);
   problem.goal = Eigen::VectorXd(Eigen::Vector4d(1.57, 3.93, 1.10, 2.36));
 
@@ -33,8 +34,8 @@ int main() {
                 "z", "cable changes dl1_1 .. dl2_3 (mm)");
     for (std::size_t i = 0; i < r.path.size(); ++i) {
       const Eigen::VectorXd& q = r.path[i];
-      const Eigen::Vector3d p = toolPose(problem.robot, q).translation();
-      const Eigen::VectorXd dl = cableChanges(problem.robot, q);
+      const Eigen::Vector3d p = toolPose(robot, q).translation();
+      const Eigen::VectorXd dl = cableChanges(robot, q);
       std::printf("  %-3zu %7.3f %7.3f %7.3f %7.3f | %8.2f %8.2f %8.2f |", i, q[0], q[1], q[2], q[3], p.x(), p.y(),
                   p.z());
       for (Eigen::Index k = 0; k < dl.size(); ++k) std::printf(" %6.2f", dl[k]);

@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
-# Installs every dependency of ccplan on Debian 12 (bookworm). Idempotent: re-running
-# it only re-checks what is already there. Needs root (or sudo).
+# Installs every dependency of ccplan on Debian 12 (bookworm): Debian's packages for the C++
+# core and the tools, and a Python virtual environment (.venv) for the Python module and its
+# tests. Idempotent: re-running it only re-checks what is already there. Needs root (or sudo)
+# for apt-get.
 set -euo pipefail
+cd "$(dirname "$0")/.."
 
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
@@ -26,7 +29,23 @@ if [ "${#missing[@]}" -gt 0 ]; then
   $SUDO apt-get install -y --no-install-recommends "${missing[@]}"
 fi
 
-# Python build and test tools for the bindings (scikit-build-core builds `pip install .`).
-PY="${PYTHON:-python3}"
-"$PY" -m pip install --quiet --upgrade \
-  "scikit-build-core>=0.8" "pybind11>=2.10" numpy pytest matplotlib
+# Python: a virtual environment of Debian's own python3 (PEP 668 forbids pip outside one), with
+# everything pyproject.toml names: the build tools of [build-system] (for `pip install
+# --no-build-isolation .`), the package's dependencies and those of every optional extra (test,
+# viz, sim, dask, ...). pyproject.toml is the one list; scripts/test-python.sh then installs
+# ccplan itself into the same environment. The C++ build also reads plotly.min.js from it (the
+# CLI's view.html). Env: PYTHON (default /usr/bin/python3), VENV_DIR (default .venv).
+PY="${PYTHON:-/usr/bin/python3}"
+VENV="${VENV_DIR:-.venv}"
+if [ ! -x "$VENV/bin/python" ]; then
+  "$PY" -m venv "$VENV"
+fi
+mapfile -t PY_REQUIRES < <("$VENV/bin/python" -c '
+import tomllib
+with open("pyproject.toml", "rb") as f:
+    t = tomllib.load(f)
+req = t["build-system"]["requires"] + t["project"].get("dependencies", [])
+for extra in t["project"].get("optional-dependencies", {}).values():
+    req += extra
+print("\n".join(dict.fromkeys(req)))')
+"$VENV/bin/python" -m pip install --quiet --disable-pip-version-check "${PY_REQUIRES[@]}"

@@ -490,6 +490,8 @@ struct FclChecker::Impl {
   Eigen::Vector2d axis = Eigen::Vector2d::Zero();  // O
   int sides = 0;                                   // M
   double sector = 0.0;                             // 2 pi / M
+  double apothem = 0.0;                            // a: the polygon's inner face lines n_k . (x - O) = a
+  double halfEdge = 0.0;                           // a tan(pi / M)
   std::shared_ptr<fcl::Cylinderd> conductor;
   std::shared_ptr<fcl::Boxd> shellBox;
   std::size_t firstObstacle = 0;  // objects[firstObstacle ..] are the scene's obstacles
@@ -555,11 +557,41 @@ struct FclChecker::Impl {
     return c;
   }
 
-  /** \brief Signed distance of a sphere to the cavity (conductor, and the shell box of the
-   *  centre's sector). */
+  /** \brief Signed distance of a sphere to the conductor: FCL's sphere-cylinder distance while
+   *  they are apart; once they overlap, the depth of the centre in the cylinder (its caps lie
+   *  beyond reach) plus the radius. FCL's penetration depth is the nearest-face depth of its
+   *  contact routine, which is not a signed distance that keeps growing with the overlap. */
+  double conductorDistance(const fcl::Sphered& s, const fcl::Transform3d& X, const fcl::Transform3d& pose) const {
+    const double d = sphereShapeSignedDistance(s, X, *conductor, pose);
+    if (d > 0.0) return d;
+    const Eigen::Vector3d p = X.translation();
+    return std::hypot(p.x() - axis.x(), p.y() - axis.y()) - conductor->radius - s.radius;
+  }
+
+  /** \brief Signed distance of a sphere to the shell (the inscribed M-gon's outside): FCL's
+   *  sphere-box distance to the box of the centre's sector while apart; once they overlap, the
+   *  signed distance of the centre to the polygon minus the radius: a - n_k . (p - O) inside
+   *  (the nearest face of a convex polygon is its nearest face line), and minus the distance to
+   *  edge k (its face line, or its nearer end vertex) past the wall. The shell boxes are only a
+   *  sector wide, so FCL's depth would stop growing at about half a box width. */
+  double shellDistance(const fcl::Sphered& s, const fcl::Transform3d& X) const {
+    const std::size_t box = shellObject(X.translation());
+    const double d = sphereShapeSignedDistance(s, X, *shellBox, objects[box]->getTransform());
+    if (d > 0.0) return d;
+    const Eigen::Vector3d p = X.translation();
+    const double angle = sector * static_cast<double>(box - 1);
+    const double dx = p.x() - axis.x(), dy = p.y() - axis.y();
+    const double normal = std::cos(angle) * dx + std::sin(angle) * dy;    // along n_k
+    const double along = -std::sin(angle) * dx + std::cos(angle) * dy;    // along edge k
+    const double beyond = normal - apothem;
+    if (beyond <= 0.0) return -beyond - s.radius;  // centre inside the polygon
+    const double pastEnd = std::max(std::abs(along) - halfEdge, 0.0);
+    return -std::hypot(beyond, pastEnd) - s.radius;
+  }
+
+  /** \brief Signed distance of a sphere to the cavity (conductor and shell). */
   double cavityDistance(const fcl::Sphered& s, const fcl::Transform3d& X, const fcl::Transform3d& conductorPose) const {
-    return std::min(sphereShapeSignedDistance(s, X, *conductor, conductorPose),
-                    sphereShapeSignedDistance(s, X, *shellBox, objects[shellObject(X.translation())]->getTransform()));
+    return std::min(conductorDistance(s, X, conductorPose), shellDistance(s, X));
   }
   bool cavityOverlap(const fcl::Sphered& s, const fcl::Transform3d& X, const fcl::Transform3d& conductorPose) const {
     return sphereShapeOverlap(s, X, *conductor, conductorPose) ||
@@ -638,14 +670,14 @@ struct FclChecker::Impl {
         const Eigen::Index first = k * g, last = std::min(centres.n, first + g) - 1;
         for (Eigen::Index i = last; i >= first; --i) {
           X.translation() = centres[i];
-          const double dc = sphereShapeSignedDistance(ball, X, *conductor, conductorPose);
+          const double dc = conductorDistance(ball, X, conductorPose);
           if (dc < data.best) {
             data.best = dc;
             data.object = 0;
             data.sphere = static_cast<int>(i);
           }
           const std::size_t box = shellObject(X.translation());
-          const double ds = sphereShapeSignedDistance(ball, X, *shellBox, objects[box]->getTransform());
+          const double ds = shellDistance(ball, X);
           if (ds < data.best) {
             data.best = ds;
             data.object = static_cast<std::intptr_t>(box);
@@ -811,6 +843,8 @@ FclChecker::FclChecker(BodyModel body, const Scene& scene, FclOptions options) :
       impl->add(box, T, -boxHalf, boxHalf, "shell");  // objects[1 + i], at angle i 2 pi / M
     }
     impl->hasCavity = true;
+    impl->apothem = a;
+    impl->halfEdge = a * std::tan(half);
     impl->axis = c.center;
     impl->sides = m;
     impl->sector = 2.0 * half;

@@ -143,9 +143,28 @@ void setOmplLogLevel() {
 }  // namespace
 
 CheckerPtr problemChecker(const PlanProblem& problem, const PlanOptions& options) {
-  if (problem.checker) return problem.checker;
-  const BodyModel body(problem.robot, options.sphereSpacing, options.bodyMargin);
-  return makeChecker(problem.checkerName, problem.scene, body);
+  if (problem.checker) {
+    std::string conflict;
+    if (problem.scene) conflict = "scene";
+    else if (!problem.checkerName.empty()) conflict = "checker name '" + problem.checkerName + "'";
+    else if (problem.ignoreObstacles) conflict = "ignoreObstacles";
+    else if (options.sphereSpacing) conflict = "sphereSpacing";
+    else if (options.bodyMargin) conflict = "bodyMargin";
+    if (!conflict.empty())
+      throw std::invalid_argument("a ready checker was given together with a " + conflict +
+                                  " it would ignore: give either a checker, or a scene with the checker's name and "
+                                  "body options");
+    if (problem.robot && *problem.robot != problem.checker->robot())
+      throw std::invalid_argument(
+          "the checker was built for another robot than the problem's: its spheres would not follow the planned "
+          "robot (build the checker with the problem's robot, or leave the problem's robot unset)");
+    return problem.checker;
+  }
+  const Robot robot = problem.robot.value_or(Robot::prototype());
+  const BodyModel body(robot, options.sphereSpacing.value_or(BodyModel::kDefaultSpacing),
+                       options.bodyMargin.value_or(0.0));
+  return makeChecker(problem.checkerName, problem.scene ? *problem.scene : Scene::defaultScene(), body,
+                     problem.ignoreObstacles);
 }
 
 PlanResult plan(const PlanProblem& problem, const PlanOptions& options) {
@@ -153,8 +172,6 @@ PlanResult plan(const PlanProblem& problem, const PlanOptions& options) {
   PlanResult r;
   r.seed = options.seed;
   r.planner = options.planner;
-  r.checker = problem.checker ? problem.checker->name() : problem.checkerName;
-  const Robot& robot = problem.robot;
 
   // Options.
   const bool isIrrt = options.planner == "irrt" || options.planner == "IRRTConnect";
@@ -183,11 +200,12 @@ PlanResult plan(const PlanProblem& problem, const PlanOptions& options) {
     r.message = e.what();
     return r;
   }
-  if (checker->robot().dof() != robot.dof()) {
-    r.message = "the checker's robot has " + std::to_string(checker->robot().dof()) + " joints, the problem's " +
-                std::to_string(robot.dof());
-    return r;
-  }
+  r.checker = checker->name();
+  r.collisionChecker = checker;
+  r.robot = checker->robot();
+  r.obstaclesIgnored =
+      !problem.checker && checkerIgnoresObstacles(r.checker, problem.scene ? *problem.scene : Scene::defaultScene());
+  const Robot& robot = *r.robot;
 
   // Start.
   if (!checkInput(robot, problem.start, "start", r)) return r;
@@ -367,7 +385,14 @@ PlanResult plan(const PlanProblem& problem, const PlanOptions& options) {
   r.goal = r.path.back();
   r.status = PlanStatus::Solved;
   r.message = "solved in " + fmt(m.planTimeS * 1e3, 3) + " ms: " + std::to_string(m.pathNodes) + " waypoints";
+  if (r.obstaclesIgnored) r.message += " (3-D obstacles ignored as asked: the path is not checked against them)";
   return r;
+}
+
+Trajectory makeTrajectory(const PlanResult& result, const TrajectoryLimits& limits, const TrajectoryOptions& options) {
+  if (!result.solved() || !result.robot || !result.collisionChecker)
+    throw std::invalid_argument("no trajectory: the plan ended with '" + toString(result.status) + "'");
+  return Trajectory(*result.robot, result.path, limits, options, result.collisionChecker.get());
 }
 
 }  // namespace ccplan

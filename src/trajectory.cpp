@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ccplan/checker.hpp"
+#include "ccplan/motion.hpp"
 
 namespace ccplan {
 
@@ -203,7 +204,7 @@ bool bernsteinWithin(const std::array<double, 6>& b, double lo, double hi, int d
 /** Certifies a blended segment against checker: every theta stays within its limits (Bernstein
  *  range test) and the clearance stays >= 0. Clearance is 1-Lipschitz in sphere-centre motion
  *  (checker.hpp), and every centre moves at most M = sum_j K_j V_j mm per second (K_j:
- *  detail::pointMotionGains, V_j >= |qdot_j| from the Bernstein hull of the derivative). From a
+ *  pointSpeedGains of motion.hpp, the motion check's bound, V_j >= |qdot_j| from the Bernstein hull of the derivative). From a
  *  configuration of clearance c the next c / M seconds are therefore free: the walk below is a
  *  certified (not sampled) check. */
 bool certifySegment(const Checker& checker, const Robot& robot, const Quintic* qs,
@@ -220,7 +221,7 @@ bool certifySegment(const Checker& checker, const Robot& robot, const Quintic* q
     thetaUpper[static_cast<Eigen::Index>(i)] =
         std::min(*std::max_element(b.begin(), b.end()), s.thetaMax);
   }
-  const Eigen::VectorXd gains = detail::pointMotionGains(robot, thetaUpper);
+  const Eigen::VectorXd gains = pointSpeedGains(robot, thetaUpper);
   double speed = 0.0;  // mm/s bound on every sphere centre
   for (std::size_t j = 0; j < dof; ++j) {
     const auto b = toBernstein(qs[j].normalizedCoefficients());
@@ -322,26 +323,6 @@ detail::CableTable::CableTable(const Robot& robot) {
   }
 }
 
-Eigen::VectorXd detail::pointMotionGains(const Robot& robot,
-                                         const Eigen::Ref<const Eigen::VectorXd>& thetaUpper) {
-  const std::size_t n = robot.numSegments();
-  if (static_cast<std::size_t>(thetaUpper.size()) != n)
-    throw std::invalid_argument("pointMotionGains: thetaUpper needs one value per segment");
-  Eigen::VectorXd k(static_cast<Eigen::Index>(2 * n));
-  double distal = 0.0;  // D_i, accumulated from the tip
-  for (std::size_t ii = n; ii-- > 0;) {
-    const Segment& s = robot.segment(ii);
-    distal += s.rigidLength;
-    const double l = s.bendingLength;
-    const double th = std::min(std::max(thetaUpper[static_cast<Eigen::Index>(ii)], 0.0), kPi);
-    const double h = std::sin(0.5 * th);
-    const double inBend = th > 0.0 ? l * 2.0 * h * h / th : 0.0;  // l (1 - cos th) / th
-    k[static_cast<Eigen::Index>(2 * ii)] = 0.5 * l + distal;
-    k[static_cast<Eigen::Index>(2 * ii + 1)] = inBend + 2.0 * h * distal;
-    distal += l;
-  }
-  return k;
-}
 
 // ---------------------------------------------------------------------------------------------
 
@@ -367,11 +348,12 @@ Trajectory::Trajectory(const Robot& robot, const std::vector<Eigen::VectorXd>& p
       throw std::invalid_argument(
           "TrajectoryOptions.blend needs a collision checker: blended curves leave the "
           "certified straight segments and must be re-certified");
-    if (checker->robot().dof() != dof || checker->robot().numSegments() != robot_.numSegments())
-      throw std::invalid_argument("the checker models a robot with " +
-                                  std::to_string(checker->robot().dof()) + " joints, the trajectory's has " +
-                                  std::to_string(dof));
   }
+  // A checker of another robot would certify blends of a body that is not the one moving.
+  if (checker && checker->robot() != robot_)
+    throw std::invalid_argument("the checker models another robot than the trajectory's (" +
+                                std::to_string(checker->robot().dof()) + " vs " + std::to_string(dof) +
+                                " joints, or other lengths, cable radii or limits): build both for the same robot");
   hold_ = path.front();
   for (std::size_t i = 0; i < robot_.numSegments(); ++i)
     hold_[static_cast<Eigen::Index>(2 * i + 1)] = wrapAngle(hold_[static_cast<Eigen::Index>(2 * i + 1)]);

@@ -151,7 +151,26 @@ ccplan_cli_test(plan.zero_duration 2 "--duration must be > 0 and finite \\(got 0
 ccplan_cli_test(plan.negative_duration 2 "--duration must be > 0" plan --duration -1)
 ccplan_cli_test(plan.zero_period 2 "--period must be > 0 and finite \\(got 0\\)" plan --period 0)
 ccplan_cli_test(plan.nan_period 2 "--period must be > 0 and finite \\(got nan\\)" plan --period nan)
-ccplan_cli_test(plan.start_beyond_limits 2 "^ccplan: start: theta1 = 2\\.50* is outside" plan --start 2.5,0,0,0 --json)
+# With --json every outcome is one JSON object on stdout (keys sorted), bad input included.
+ccplan_cli_test(plan.start_beyond_limits 2 "^\\{\"message\":\"start: theta1 = 2\\.50* is outside[^\n]*\"status\":\"out_of_bounds\"\\}\nccplan: start: theta1"
+                plan --start 2.5,0,0,0 --json)
+ccplan_cli_test(plan.json_parse_error 2 "^\\{\"message\":\"--start: 'abc' is not a number\",\"status\":\"invalid_input\"\\}"
+                plan --start abc --json)
+ccplan_cli_test(check.json_bad_input 2 "^\\{\"message\":\"configuration: .*\"status\":\"invalid_input\"\\}"
+                check 1,2 --json)
+# Options that shape only the --out files are refused without it, never ignored.
+ccplan_cli_test(plan.duration_needs_out 2 "--duration shapes the trajectory files: it needs --out" plan --duration 30)
+ccplan_cli_test(plan.blend_needs_out 2 "--blend shapes the trajectory files: it needs --out" plan --blend)
+# Safe by default: the checker sees the whole scene; annulus on 3-D obstacles only on request.
+ccplan_cli_test(plan.insulators_default_checker_sees_obstacles 0 "\"checker\":\"fcl\".*\"obstacles_ignored\":false"
+                plan --goal 1.40,2.20,1.00,3.80 --scene ${CCPLAN_SCENES}/gis550_insulators.json --json)
+ccplan_cli_test(plan.insulators_annulus_refused 2 "cannot see the 5 3-D obstacle\\(s\\).*--ignore-obstacles"
+                plan --goal 1.40,2.20,1.00,3.80 --scene ${CCPLAN_SCENES}/gis550_insulators.json --checker annulus)
+ccplan_cli_test(plan.insulators_annulus_ignored_on_request 0 "\"checker\":\"annulus\".*\"obstacles_ignored\":true"
+                plan --goal 1.40,2.20,1.00,3.80 --scene ${CCPLAN_SCENES}/gis550_insulators.json --checker annulus
+                --ignore-obstacles --json)
+ccplan_cli_test(check.insulators_annulus_refused 2 "cannot see"
+                check 1.40,2.20,1.00,3.80 --scene ${CCPLAN_SCENES}/gis550_insulators.json --checker annulus)
 ccplan_cli_test(plan.help 0 "--period FLOAT=0\\.05.*--duration FLOAT.*--blend" plan --help)
 foreach(cmd fk ik cables-to-q check check-motion)
   ccplan_cli_test(${cmd}.help 0 "Usage: .*${cmd}" ${cmd} --help)

@@ -40,7 +40,11 @@ TEST(MotionBound, HoldsAgainstDenseFiniteDifferences) {
   const double d = kPi / 180.0;
   const Robot three({Segment{120, 10, 7.25, {0, 120 * d, 240 * d}}, Segment{100, 8, 7.0, {40 * d, 160 * d, 280 * d}},
                      Segment{80, 6, 6.5, {80 * d, 200 * d, 320 * d}}});
-  for (const Robot& robot : {Robot::prototype(), three}) {
+  // Bends up to pi: past theta = 2.33 rad the radial factor (1 - cos t)/t falls, so only its
+  // running maximum bounds the speed at the bends an interpolated motion passes through.
+  const Robot wide({Segment{173, 18, 7.25, {0, 120 * d, 240 * d}, 0.0, kPi},
+                    Segment{101, 12, 7.25, {60 * d, 180 * d, 300 * d}, 0.0, kPi}});
+  for (const Robot& robot : {Robot::prototype(), three, wide}) {
     const BackboneGrid grid(robot, 1.0);  // every mm of the backbone
     Eigen::Matrix3Xd p0(3, static_cast<Eigen::Index>(grid.numPoints())), p1 = p0;
     std::mt19937 rng(42);

@@ -16,6 +16,7 @@
 #include "ccplan/annulus.hpp"
 #include "ccplan/cables.hpp"
 #include "ccplan/plan.hpp"
+#include "ccplan/motion.hpp"
 #include "ccplan/trajectory.hpp"
 #include "scenarios.hpp"
 #include "alloc_counter.hpp"
@@ -642,8 +643,15 @@ TEST(Trajectory, BlendWithoutCheckerIsRefused) {
             std::string::npos);
 }
 
+/** The prototype with bends allowed up to pi (Robot allows it; the prototype stops at 2 pi / 3). */
+Robot wideBendRobot() {
+  const double d = kPi / 180.0;
+  return Robot({Segment{173, 18, 7.25, {0, 120 * d, 240 * d}, 0.0, kPi},
+                Segment{101, 12, 7.25, {60 * d, 180 * d, 300 * d}, 0.0, kPi}});
+}
+
 TEST(Trajectory, PointMotionGainsBoundSphereMotion) {
-  const Robot robot = Robot::prototype();
+  for (const Robot& robot : {Robot::prototype(), wideBendRobot()}) {
   const BodyModel body(robot);
   std::mt19937 rng(3);
   // Small steps (the derivative bound) and large ones (its integral along a straight motion,
@@ -656,12 +664,48 @@ TEST(Trajectory, PointMotionGainsBoundSphereMotion) {
     for (Eigen::Index j = 0; j < 4; ++j) q2[j] += i % 2 ? small(rng) : large(rng);
     if (!robot.inBounds(q2)) continue;
     const Eigen::VectorXd upper = vec({std::max(q[0], q2[0]), std::max(q[2], q2[2])});
-    const Eigen::VectorXd k = detail::pointMotionGains(robot, upper);
+    const Eigen::VectorXd k = pointSpeedGains(robot, upper);
     body.centres(q, a);
     body.centres(q2, b);
     const double moved = (a - b).colwise().norm().maxCoeff();
     EXPECT_LE(moved, k.dot((q2 - q).cwiseAbs()) * (1 + 1e-6) + 1e-12);
   }
+  }
+}
+
+TEST(Trajectory, BlendOfAWideBendRobotIsCollisionFreeWhenReCheckedDensely) {
+  // Planned paths of a robot whose bends reach pi, blended, then re-checked every 0.2 ms by
+  // isValid (independent of the blend certificate and its speed bound).
+  const Robot robot = wideBendRobot();
+  const auto checker = std::make_shared<AnnulusChecker>(BodyModel(robot), *Scene::defaultScene().cavity);
+  std::mt19937 rng(11);
+  int checked = 0, blended = 0;
+  for (int attempt = 0; attempt < 200 && checked < test::randomCount(4); ++attempt) {
+    Eigen::VectorXd a = randomConfig(robot, rng), b = randomConfig(robot, rng);
+    a[0] = 2.4 + 0.7 * std::uniform_real_distribution<double>(0, 1)(rng);  // past the radial factor's peak
+    if (!checker->isValid(a) || !checker->isValid(b)) continue;
+    PlanProblem problem;
+    problem.robot = robot;
+    problem.checker = checker;
+    problem.start = a;
+    problem.goal = b;
+    PlanOptions po;
+    po.seed = static_cast<std::uint32_t>(attempt);
+    const PlanResult r = plan(problem, po);
+    if (!r.solved() || r.path.size() < 3) continue;
+    TrajectoryOptions opt;
+    opt.blend = true;
+    const Trajectory tr(robot, r.path, {}, opt, checker.get());
+    blended += static_cast<int>(tr.numBlendedSegments());
+    Eigen::VectorXd q(4), qd(4), qdd(4);
+    for (double t = 0; t <= tr.duration() + 2e-4; t += 2e-4) {
+      tr.evaluateJoints(std::min(t, tr.duration()), q, qd, qdd);
+      ASSERT_TRUE(checker->isValid(q)) << "attempt " << attempt << " t = " << t;
+    }
+    ++checked;
+  }
+  EXPECT_EQ(checked, test::randomCount(4));
+  EXPECT_GT(blended, 0);
 }
 
 // ---- real-time evaluation -----------------------------------------------------------------------
@@ -753,7 +797,7 @@ TEST(Trajectory, BadInputThrowsNamingTheProblem) {
   TrajectoryOptions blend;
   blend.blend = true;
   EXPECT_TRUE(has(thrownMessage([&] { Trajectory(three, {vec({0.1, 0, 0.1, 0, 0.1, 0})}, {}, blend, &checker); }),
-                  "checker models a robot with 4 joints"));
+                  "checker models another robot than the trajectory's (4 vs 6 joints"));
 
   const Trajectory tr(robot, path);
   EXPECT_TRUE(has(thrownMessage([&] { tr.sample(0.0); }), "period must be > 0"));

@@ -25,7 +25,7 @@ using namespace ccplan;
 int main(int argc, char** argv) {
   CLI::App app{"Grid search of IRRT-Connect's Delta, T1, T2 over random start/goal pairs"};
   int pairs = 60, seeds = 2;
-  std::string sceneFile, checkerName = "annulus";
+  std::string sceneFile, checkerName;  // "": the checker that sees the whole scene
   double timeLimit = 1.0, maxPathExcess = 0.10;
   std::vector<double> deltas{0.15, 0.25, 0.35, 0.5, 0.7};
   std::vector<double> t1s{2.5, 3.5, 5.0};
@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
   app.add_option("--pairs", pairs, "random start/goal pairs");
   app.add_option("--seeds", seeds, "planner seeds per pair");
   app.add_option("--scene", sceneFile, "scene file (default: the default GIS scene)");
-  app.add_option("--checker", checkerName, "annulus or fcl");
+  app.add_option("--checker", checkerName, "annulus or fcl (default: the one that sees the whole scene)");
   app.add_option("--time-limit", timeLimit, "s per plan");
   app.add_option("--deltas", deltas, "Delta values")->delimiter(',');
   app.add_option("--t1", t1s, "T1 values")->delimiter(',');
@@ -47,7 +47,9 @@ int main(int argc, char** argv) {
   base.scene = sceneFile.empty() ? Scene::defaultScene() : loadScene(sceneFile);
   base.checkerName = checkerName;
   base.checker = problemChecker(base);
-  const Robot& robot = base.robot;
+  base.scene.reset();  // the checker carries it now
+  base.checkerName.clear();
+  const Robot robot = base.checker->robot();
 
   // Random valid pairs, fixed seed.
   std::mt19937 rng(12345);
@@ -142,7 +144,7 @@ int main(int argc, char** argv) {
     return a.work < b.work;
   });
   std::printf("%d random pairs (straight motion in collision) x %d seeds, scene %s, checker %s, time limit %.2f s\n\n", pairs, seeds,
-              sceneFile.empty() ? "default" : sceneFile.c_str(), checkerName.c_str(), timeLimit);
+              sceneFile.empty() ? "default" : sceneFile.c_str(), base.checker->name().c_str(), timeLimit);
   std::printf("| Delta | T1 | T2 | solved | work | mean ms | median ms | iterations | path nodes | path length rad |"
               " RRTConnect work | RRTConnect mean ms | RRTConnect iterations |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");

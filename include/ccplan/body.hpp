@@ -23,7 +23,10 @@ namespace ccplan {
  *  s = 10 mm, against 11.18 mm for a straight tube). */
 class BodyModel {
  public:
-  explicit BodyModel(const Robot& robot, double spacing = 10.0, double margin = 0.0)
+  /** \brief Default largest arc-length gap between sphere centres, mm. */
+  static constexpr double kDefaultSpacing = 10.0;
+
+  explicit BodyModel(const Robot& robot, double spacing = kDefaultSpacing, double margin = 0.0)
       : grid_(robot, spacing), margin_(margin) {
     if (!(margin >= 0.0) || !std::isfinite(margin))
       throw std::invalid_argument("body margin must be >= 0 and finite");

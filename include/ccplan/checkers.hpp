@@ -18,20 +18,36 @@ inline std::string defaultCheckerName(const Scene& scene) {
   return scene.cavity && scene.obstacles.empty() ? "annulus" : "fcl";
 }
 
-/** \brief "annulus": AnnulusChecker on the scene's cavity (it does not see 3-D obstacles: the
- *  paper's dimension-reduced test). "fcl": FclChecker on the whole scene. Throws
- *  std::invalid_argument for an unknown name, and for "annulus" on a scene without a cavity:
- *  the annulus test has nothing to test against there, and treating it as free space would let
- *  a scene file that forgot its cavity pass every check silently. */
-inline CheckerPtr makeChecker(const std::string& name, const Scene& scene, const BodyModel& body) {
-  if (name == "annulus") {
+/** \brief "annulus": AnnulusChecker on the scene's cavity (the paper's dimension-reduced
+ *  test). "fcl": FclChecker on the whole scene. "" (no name): defaultCheckerName(scene), the
+ *  one that sees the whole scene.
+ *
+ *  Throws std::invalid_argument for an unknown name; for "annulus" on a scene without a
+ *  cavity (a scene file that forgot its cavity must not pass every check); and for "annulus"
+ *  on a scene with 3-D obstacles unless ignoreObstacles is set: the annulus test cannot see
+ *  them, so a path it accepts may pass through them. */
+inline CheckerPtr makeChecker(const std::string& name, const Scene& scene, const BodyModel& body,
+                              bool ignoreObstacles = false) {
+  const std::string chosen = name.empty() ? defaultCheckerName(scene) : name;
+  if (chosen == "annulus") {
     if (!scene.cavity)
       throw std::invalid_argument("the annulus checker needs a scene with a cavity (scene '" + scene.source +
                                   "' has none; use the fcl checker)");
+    if (!scene.obstacles.empty() && !ignoreObstacles)
+      throw std::invalid_argument(
+          "the annulus checker cannot see the " + std::to_string(scene.obstacles.size()) +
+          " 3-D obstacle(s) of scene '" + scene.source +
+          "': use the fcl checker (the default for this scene), or ask explicitly to ignore them "
+          "(C++ ignoreObstacles, CLI --ignore-obstacles, Python ignore_obstacles=True)");
     return std::make_shared<AnnulusChecker>(body, *scene.cavity);
   }
-  if (name == "fcl") return std::make_shared<FclChecker>(body, scene);
-  throw std::invalid_argument("unknown checker '" + name + "' (expected annulus or fcl)");
+  if (chosen == "fcl") return std::make_shared<FclChecker>(body, scene);
+  throw std::invalid_argument("unknown checker '" + chosen + "' (expected annulus or fcl)");
+}
+
+/** \brief True when a checker of this name, on this scene, misses 3-D obstacles. */
+inline bool checkerIgnoresObstacles(const std::string& name, const Scene& scene) {
+  return name == "annulus" && !scene.obstacles.empty();
 }
 
 }  // namespace ccplan

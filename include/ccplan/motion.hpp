@@ -27,6 +27,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <stdexcept>
 
 #include <Eigen/Core>
 
@@ -73,22 +74,46 @@ inline double radialFactor(double t) {
 }
 }  // namespace detail
 
-/** \brief Speed bound (mm per unit t) of every backbone point along q(t) = a + t dq, t in
- *  [0, 1], where dq is the motionDelta. See the file comment for the derivation. */
-inline double pointSpeedBound(const Robot& robot, const Eigen::Ref<const Eigen::VectorXd>& a,
-                              const Eigen::Ref<const Eigen::VectorXd>& dq) {
+/** \brief Per-joint speed gains K of the backbone (see the file comment): every backbone point
+ *  moves at most sum_j K_j |dq_j / dt| while each segment's |theta_i| stays at most
+ *  thetaUpper(i). thetaUpper(i) is a callable giving segment i's bound; out gets 2 values per
+ *  segment (K_theta_i, K_phi_i). The one bound behind the certified motion check and the
+ *  certification of blended trajectories. No heap allocation. */
+template <class ThetaUpper, class Out>
+inline void pointSpeedGains(const Robot& robot, ThetaUpper&& thetaUpper, Out&& out) {
   double distal = robot.totalLength();
-  double speed = 0.0;
   for (std::size_t i = 0; i < robot.numSegments(); ++i) {
     const Segment& s = robot.segment(i);
     distal -= s.bendingLength;  // now: arc length from the end of bend i to the tool
-    const double thetaMax = std::max(std::abs(a[2 * i]), std::abs(a[2 * i] + dq[2 * i]));
-    const double lTheta = 0.5 * s.bendingLength + distal;
-    const double lPhi = s.bendingLength * detail::radialFactor(thetaMax) +
-                        2.0 * std::sin(0.5 * std::min(thetaMax, kPi)) * distal;
-    speed += lTheta * std::abs(dq[2 * i]) + lPhi * std::abs(dq[2 * i + 1]);
+    const double th = std::abs(static_cast<double>(thetaUpper(i)));
+    const auto j = static_cast<Eigen::Index>(2 * i);
+    out[j] = 0.5 * s.bendingLength + distal;
+    out[j + 1] = s.bendingLength * detail::radialFactor(th) + 2.0 * std::sin(0.5 * std::min(th, kPi)) * distal;
     distal -= s.rigidLength;
   }
+}
+
+/** \brief pointSpeedGains for segment bounds given as a vector (one value per segment). Throws
+ *  std::invalid_argument for a wrong size. */
+inline Eigen::VectorXd pointSpeedGains(const Robot& robot, const Eigen::Ref<const Eigen::VectorXd>& thetaUpper) {
+  if (static_cast<std::size_t>(thetaUpper.size()) != robot.numSegments())
+    throw std::invalid_argument("pointSpeedGains: thetaUpper needs one value per segment");
+  Eigen::VectorXd k(static_cast<Eigen::Index>(robot.dof()));
+  pointSpeedGains(robot, [&](std::size_t i) { return thetaUpper[static_cast<Eigen::Index>(i)]; }, k);
+  return k;
+}
+
+/** \brief Speed bound (mm per unit t) of every backbone point along q(t) = a + t dq, t in
+ *  [0, 1], where dq is the motionDelta: pointSpeedGains at the larger |theta| of each segment's
+ *  two end values (theta is linear along the motion). */
+inline double pointSpeedBound(const Robot& robot, const Eigen::Ref<const Eigen::VectorXd>& a,
+                              const Eigen::Ref<const Eigen::VectorXd>& dq) {
+  using Buffer = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 16, 1>;
+  Buffer k(static_cast<Eigen::Index>(robot.dof()));
+  pointSpeedGains(
+      robot, [&](std::size_t i) { return std::max(std::abs(a[2 * i]), std::abs(a[2 * i] + dq[2 * i])); }, k);
+  double speed = 0.0;
+  for (Eigen::Index j = 0; j < k.size(); ++j) speed += k[j] * std::abs(dq[j]);
   return speed;
 }
 

@@ -14,6 +14,7 @@
 #include "ccplan/checker.hpp"
 #include "ccplan/irrt_connect.hpp"
 #include "ccplan/scene.hpp"
+#include "ccplan/trajectory.hpp"
 
 namespace ccplan {
 
@@ -31,15 +32,26 @@ enum class PlanStatus {
 /** \brief "solved", "invalid_start", ... (the CLI's and Python's status strings). */
 std::string toString(PlanStatus status);
 
-/** \brief What to plan. Leave checker empty to build one from scene + checkerName. */
+/** \brief What to plan. The collision checker is built from scene + checkerName unless a
+ *  ready one is given in checker; then scene, checkerName, ignoreObstacles and the body-model
+ *  options (PlanOptions::sphereSpacing, bodyMargin) must stay unset: a checker already has its
+ *  scene and body, and a second, different description of them would be silently ignored. */
 struct PlanProblem {
-  Robot robot = Robot::prototype();
-  Scene scene = Scene::defaultScene();
-  std::string checkerName = "annulus";        ///< "annulus" or "fcl"
-  CheckerPtr checker;                         ///< overrides scene + checkerName when set
+  /** The robot; unset: the checker's robot when a checker is given, else the prototype. When
+   *  both are given they must be equal (a checker's spheres follow its own robot). */
+  std::optional<Robot> robot;
+  /** The chamber; unset: Scene::defaultScene() (without a checker). */
+  std::optional<Scene> scene;
+  /** "": the checker that sees the whole scene (defaultCheckerName: "annulus" for a cavity
+   *  alone, "fcl" with 3-D obstacles); "annulus" or "fcl" to choose. */
+  std::string checkerName;
+  /** Lets checkerName "annulus" plan in a scene with 3-D obstacles, which it cannot see; the
+   *  result then says so (PlanResult::obstaclesIgnored). Off: such a request is InvalidInput. */
+  bool ignoreObstacles = false;
+  CheckerPtr checker;                         ///< a ready checker instead of scene + checkerName
   Eigen::VectorXd start;                      ///< q_init
   std::optional<Eigen::VectorXd> goal;        ///< q_goal, or:
-  std::optional<Eigen::Vector3d> goalPosition;  ///< tool position, mm (solved by IK2, every branch tried)
+  std::optional<Eigen::Vector3d> goalPosition;  ///< tool position (mm; solved by IK2, every branch tried)
 };
 
 /** \brief How to plan (plain struct, defaulted). */
@@ -51,8 +63,12 @@ struct PlanOptions {
   bool simplify = false;          ///< OMPL's PathSimplifier afterwards (any planner)
   IRRTSettings irrt;              ///< IRRT-Connect's settings (prune above overrides irrt.prune)
   double range = 0.0;             ///< step of rrtconnect and other planners with "range"; 0 = irrt.delta
-  double sphereSpacing = 10.0;    ///< mm, body model (when the checker is built here)
-  double bodyMargin = 0.0;        ///< mm, added to the sphere radius
+  /** mm, body model of a checker built from the scene (unset: BodyModel's default, 10 mm).
+   *  Must stay unset when PlanProblem::checker is given. */
+  std::optional<double> sphereSpacing;
+  /** mm, added to the sphere radius of a checker built from the scene (unset: 0). Must stay
+   *  unset when PlanProblem::checker is given. */
+  std::optional<double> bodyMargin;
   double clearanceFloor = 0.1;    ///< mm, certified motion check: less counts as collision
 };
 
@@ -77,6 +93,12 @@ struct PlanResult {
   std::string message;
   std::string planner;
   std::string checker;                   ///< the collision checker's name ("annulus", "fcl", ...)
+  bool obstaclesIgnored = false;         ///< the checker could not see the scene's 3-D obstacles (asked for)
+  /** The robot planned for, and the checker that certified the path: whatever is derived from
+   *  the result (trajectories, cable commands, re-checks) must use these (makeTrajectory). The
+   *  checker is null only when the input was rejected before one was built. */
+  std::optional<Robot> robot;
+  CheckerPtr collisionChecker;
   std::uint32_t seed = 0;
   std::vector<Eigen::VectorXd> path;     ///< returned waypoints (first = start, last = a goal)
   std::vector<Eigen::VectorXd> rawPath;  ///< before pruning / simplification
@@ -85,9 +107,17 @@ struct PlanResult {
   bool solved() const { return status == PlanStatus::Solved; }
 };
 
-/** \brief Builds the checker a problem describes (its own or from scene + name). Throws
- *  std::invalid_argument for an unknown checker name. */
+/** \brief Builds the checker a problem describes (its own or from scene + name, see
+ *  PlanProblem). Throws std::invalid_argument naming the conflict for an unknown checker name,
+ *  "annulus" on 3-D obstacles without ignoreObstacles, a checker given together with
+ *  scene/checkerName/body options, or a checker of another robot than problem.robot. */
 CheckerPtr problemChecker(const PlanProblem& problem, const PlanOptions& options = {});
+
+/** \brief The timed path of a solved plan, built with the plan's own robot and checker (the
+ *  checker certifies blends): cable commands for the robot that was planned for. Throws
+ *  std::invalid_argument for an unsolved result or bad limits/options. */
+Trajectory makeTrajectory(const PlanResult& result, const TrajectoryLimits& limits = TrajectoryLimits{},
+                          const TrajectoryOptions& options = TrajectoryOptions{});
 
 /** \brief Plans. Never throws for bad input: that is a status with a message. Thread-safe:
  *  concurrent calls share nothing mutable (OMPL's log level is set once, to warnings). */

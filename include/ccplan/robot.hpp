@@ -15,6 +15,9 @@ namespace ccplan {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kTwoPi = 2.0 * kPi;
+/** \brief Most segments a Robot may have: the allocation-free hot paths keep per-joint values
+ *  in fixed-capacity buffers of 2 * kMaxSegments. */
+constexpr std::size_t kMaxSegments = 8;
 
 /** \brief One bending ("continuous") section and the rigid ("translational") section after it. */
 struct Segment {
@@ -24,6 +27,12 @@ struct Segment {
   std::vector<double> holeAngles; ///< rad, angle psi of each cable that ends at this segment
   double thetaMin = 0.0;          ///< rad, lower bending limit (>= 0)
   double thetaMax = 2.0 * kPi / 3.0; ///< rad, upper bending limit
+
+  friend bool operator==(const Segment& a, const Segment& b) {
+    return a.bendingLength == b.bendingLength && a.rigidLength == b.rigidLength && a.cableRadius == b.cableRadius &&
+           a.holeAngles == b.holeAngles && a.thetaMin == b.thetaMin && a.thetaMax == b.thetaMax;
+  }
+  friend bool operator!=(const Segment& a, const Segment& b) { return !(a == b); }
 };
 
 /** \brief Wraps an angle to [0, 2 pi). */
@@ -84,6 +93,12 @@ class Robot {
   /** \brief Outer radius of the body tube, mm. */
   double bodyRadius() const { return bodyRadius_; }
 
+  /** \brief Same geometry and limits (what a checker, a trajectory and a plan must agree on). */
+  friend bool operator==(const Robot& a, const Robot& b) {
+    return a.bodyRadius_ == b.bodyRadius_ && a.segments_ == b.segments_;
+  }
+  friend bool operator!=(const Robot& a, const Robot& b) { return !(a == b); }
+
   /** \brief Throws std::invalid_argument when q has the wrong size, a non-finite entry or a
    *  theta outside its limits; the message names the joint. phi may be any finite angle. */
   void checkConfig(const Eigen::Ref<const Eigen::VectorXd>& q) const {
@@ -118,6 +133,9 @@ class Robot {
  private:
   void validate() const {
     if (segments_.empty()) throw std::invalid_argument("robot model has no segments");
+    if (segments_.size() > kMaxSegments)
+      throw std::invalid_argument("robot model has " + std::to_string(segments_.size()) + " segments, at most " +
+                                  std::to_string(kMaxSegments) + " are supported");
     if (!(bodyRadius_ > 0.0) || !std::isfinite(bodyRadius_))
       throw std::invalid_argument("body radius must be positive and finite");
     for (std::size_t i = 0; i < segments_.size(); ++i) {

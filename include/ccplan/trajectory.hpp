@@ -181,7 +181,7 @@ struct TrajectoryOptions {
    *  adjacent segments' mean velocities when the joint keeps its direction there (else 0);
    *  each run between stops gets one time scale, the smallest within the limits. Every
    *  blended segment is certified against the Checker (theta limits by a Bernstein range
-   *  bound, clearance by a Lipschitz walk: detail::pointMotionGains); one that fails falls
+   *  bound, clearance by a Lipschitz walk: pointSpeedGains (motion.hpp)); one that fails falls
    *  back to rest-to-rest and its neighbours are re-timed and re-certified. Needs a Checker
    *  (blended curves leave the planner's certified segments); refused without one. */
   bool blend = false;
@@ -238,8 +238,9 @@ struct CableTable {
  *  duration 0 (or a hold of TrajectoryOptions::duration if that is set). */
 class Trajectory {
  public:
-  /** \brief Times path for robot. checker is needed only when options.blend is set (it must
-   *  model the same robot); it is not stored. Throws std::invalid_argument naming the
+  /** \brief Times path for robot. checker is needed only when options.blend is set; it must
+   *  model the same robot (else std::invalid_argument) and is not stored. For a plan's path use
+   *  makeTrajectory(const PlanResult&, ...) (plan.hpp): it takes the plan's robot and checker. Throws std::invalid_argument naming the
    *  problem: empty path, a waypoint of the wrong size, not finite or outside the theta
    *  limits, a bad limit or option, blend without a checker, or a duration shorter than the
    *  limits allow. */
@@ -336,20 +337,5 @@ class Trajectory {
   std::size_t blendFallbacks_ = 0;
   std::size_t blendChecks_ = 0;
 };
-
-namespace detail {
-
-/** \brief Bounds on how fast any backbone point (so any sphere centre) moves per unit change
- *  of each joint, mm/rad, valid wherever theta_i <= thetaUpper[i] (size numSegments).
- *  A point at arc length s is p(s) = int_0^s t(w) dw. Changing theta_i turns the tangent at
- *  arc w of segment i at rate w / l_i and every distal tangent at rate 1, so
- *      |dp/dtheta_i| <= l_i / 2 + D_i   (D_i: body length after bend i);
- *  changing phi_i turns the tangent at w of segment i by sin(theta_i w / l_i) and the distal
- *  part by |z - R_i z| = 2 sin(theta_i / 2), so
- *      |dp/dphi_i| <= l_i (1 - cos Theta_i) / Theta_i + 2 sin(Theta_i / 2) D_i.
- *  The blend certification multiplies these by bounds on |qdot_j| to bound sphere-centre speed. */
-Eigen::VectorXd pointMotionGains(const Robot& robot, const Eigen::Ref<const Eigen::VectorXd>& thetaUpper);
-
-}  // namespace detail
 
 }  // namespace ccplan

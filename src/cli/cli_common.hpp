@@ -20,9 +20,12 @@ namespace ccplan::cli {
 /// Exit codes of every command (README, "Command line").
 enum ExitCode : int { kSuccess = 0, kNoSolution = 1, kBadInput = 2 };
 
-/// Bad input: main() prints "ccplan: <what>" on one line and exits with kBadInput.
+/// Bad input: main() prints "ccplan: <what>" on one line and exits with kBadInput (with
+/// --json, also {"status": status, "message": what} on stdout).
 struct InputError : std::runtime_error {
-  using std::runtime_error::runtime_error;
+  explicit InputError(const std::string& what, std::string statusName = "invalid_input")
+      : std::runtime_error(what), status(std::move(statusName)) {}
+  std::string status;  ///< a plan status string: "invalid_input", "out_of_bounds", ...
 };
 
 /// Parses "a,b,c" into exactly `count` finite numbers (count 0: any number >= 1).
@@ -75,13 +78,29 @@ inline Scene sceneFromArg(const std::string& file) {
 }
 
 /// The checker of --checker NAME on a scene; empty NAME picks the one that sees the whole
-/// scene (annulus without 3-D obstacles, fcl with them).
-inline CheckerPtr checkerFromArgs(const Scene& scene, const std::string& name, const Robot& robot = Robot::prototype()) {
+/// scene (annulus without 3-D obstacles, fcl with them). "annulus" on a scene with 3-D
+/// obstacles is bad input unless --ignore-obstacles was given.
+inline CheckerPtr checkerFromArgs(const Scene& scene, const std::string& name, bool ignoreObstacles,
+                                  const Robot& robot = Robot::prototype()) {
   try {
-    return makeChecker(name.empty() ? defaultCheckerName(scene) : name, scene, BodyModel(robot));
+    return makeChecker(name, scene, BodyModel(robot), ignoreObstacles);
   } catch (const std::invalid_argument& e) {
-    throw InputError(e.what());
+    throw InputError(std::string("--checker: ") + e.what());
   }
+}
+
+/// The --checker and --ignore-obstacles options of every command that checks collisions.
+inline void addCheckerOptions(CLI::App* c, std::string& checker, bool& ignoreObstacles) {
+  c->add_option("--checker", checker,
+                "annulus or fcl (default: the one that sees the whole scene: annulus for a cavity alone, fcl "
+                "with 3-D obstacles)");
+  c->add_flag("--ignore-obstacles", ignoreObstacles,
+              "allow --checker annulus in a scene with 3-D obstacles, which it cannot see (the output says so)");
+}
+
+/// A --json output's "obstacles_ignored" (true only when 3-D obstacles went unchecked).
+inline bool ignoresObstacles(const Checker& checker, const Scene& scene) {
+  return checkerIgnoresObstacles(checker.name(), scene);
 }
 
 /// Each command module adds its subcommands; the callback it sets stores the exit code.

@@ -1,5 +1,5 @@
 // ccplan check: is one configuration collision-free, how far from the danger zone, and what is
-// closest (issue 3, "Command line"; METHOD.md, "Collision model").
+// closest (the paper's Fig. 7 test or the 3-D model).
 #include <cmath>
 #include <iomanip>
 #include <memory>
@@ -10,48 +10,28 @@
 
 namespace ccplan::cli {
 
-namespace {
-
-/** The scene of --scene (the default 550 kV chamber without it); a bad file is bad input. */
-Scene checkScene(const std::string& file) {
-  if (file.empty()) return Scene::defaultScene();
-  try {
-    return loadScene(file);
-  } catch (const SceneError& e) {
-    throw InputError(e.what());
-  }
-}
-
-}  // namespace
-
 void addCheckCommands(CLI::App& app, int& exitCode) {
   const Robot robot = Robot::prototype();
   auto q = std::make_shared<std::string>();
   auto sceneFile = std::make_shared<std::string>();
   auto checkerName = std::make_shared<std::string>();
-  auto json = std::make_shared<bool>(false);
+  auto json = std::make_shared<bool>(false), ignore = std::make_shared<bool>(false);
   CLI::App* c = app.add_subcommand(
       "check", "Whether a configuration is collision-free, its clearance and the closest obstacle "
                "(exit 0 free, 1 in collision, 2 bad input)");
   c->add_option("q", *q, "theta1,phi1,theta2,phi2 in rad")->required();
   c->add_option("--scene", *sceneFile, "scene JSON file (default: the 550 kV chamber of scenes/gis550.json)");
-  c->add_option("--checker", *checkerName,
-                "annulus or fcl (default: annulus for a scene without 3-D obstacles, else fcl)");
+  addCheckerOptions(c, *checkerName, *ignore);
   c->add_flag("--json", *json, "one JSON object instead of text");
-  c->callback([robot, q, sceneFile, checkerName, json, &exitCode] {
+  c->callback([robot, q, sceneFile, checkerName, json, ignore, &exitCode] {
     const Eigen::VectorXd qv = parseList(*q, robot.dof(), "configuration");
     try {
       robot.checkConfig(qv);
     } catch (const std::invalid_argument& e) {
       throw InputError(std::string("configuration: ") + e.what());
     }
-    const Scene scene = checkScene(*sceneFile);
-    CheckerPtr checker;
-    try {
-      checker = makeChecker(checkerName->empty() ? defaultCheckerName(scene) : *checkerName, scene, BodyModel(robot));
-    } catch (const std::invalid_argument& e) {
-      throw InputError(std::string("--checker: ") + e.what());
-    }
+    const Scene scene = sceneFromArg(*sceneFile);
+    const CheckerPtr checker = checkerFromArgs(scene, *checkerName, *ignore, robot);
     const bool valid = checker->isValid(qv);
     const Contact contact = checker->closest(qv);
     const std::string closest = contact.obstacle.empty() ? "none" : contact.obstacle;
@@ -65,12 +45,14 @@ void addCheckCommands(CLI::App& app, int& exitCode) {
                        {"sphere", contact.sphere},
                        {"arc_length_mm", contact.arcLength},
                        {"representation_error_mm", checker->representationError()},
-                       {"scene", scene.source}};
+                       {"scene", scene.source},
+                       {"obstacles_ignored", ignoresObstacles(*checker, scene)}};
       std::cout << j.dump() << "\n";
     } else {
       std::cout << std::fixed << std::setprecision(3) << "valid      " << (valid ? "yes" : "no, in collision") << "\n"
                 << "clearance  " << contact.clearance << " mm (" << checker->name() << " checker, scene "
-                << scene.source << ")\n"
+                << scene.source << (ignoresObstacles(*checker, scene) ? ", its 3-D obstacles ignored as asked" : "")
+                << ")\n"
                 << "closest    " << closest;
       if (contact.sphere >= 0)
         std::cout << " (sphere " << contact.sphere << " at arc length " << std::setprecision(1) << contact.arcLength

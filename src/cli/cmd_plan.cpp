@@ -25,7 +25,7 @@ struct PlanArgs {
   double timeLimit = 1.0, period = 0.05;
   std::optional<double> duration;  ///< --duration; unset: the shortest the limits allow
   bool blend = false;
-  bool noPrune = false, simplify = false, json = false;
+  bool noPrune = false, simplify = false, json = false, ignoreObstacles = false;
 };
 
 nlohmann::json pathJson(const std::vector<Eigen::VectorXd>& path) {
@@ -34,13 +34,14 @@ nlohmann::json pathJson(const std::vector<Eigen::VectorXd>& path) {
   return a;
 }
 
-nlohmann::json resultJson(const PlanResult& r, const PlanArgs& a, const Checker& checker) {
+nlohmann::json resultJson(const PlanResult& r, const PlanArgs& a) {
   const PlanMetrics& m = r.metrics;
   return nlohmann::json{{"status", toString(r.status)},
                         {"message", r.message},
                         {"planner", r.planner},
                         {"seed", r.seed},
-                        {"checker", checker.name()},
+                        {"checker", r.checker},
+                        {"obstacles_ignored", r.obstaclesIgnored},
                         {"scene", a.scene.empty() ? "default" : a.scene},
                         {"iterations", m.iterations},
                         {"tree_nodes", m.treeNodes},
@@ -77,8 +78,7 @@ std::string fmtNum(double v) {
 
 /** The trajectory of a solved path with the command line's options. A --duration shorter
  *  than the limits allow is bad input, reported with the shortest one. */
-Trajectory planTrajectory(const Robot& robot, const std::vector<Eigen::VectorXd>& path, const PlanArgs& a,
-                          const Checker& checker) {
+Trajectory planTrajectory(const PlanResult& r, const PlanArgs& a) {
   TrajectoryOptions to;
   to.period = a.period;
   to.blend = a.blend;
@@ -86,7 +86,7 @@ Trajectory planTrajectory(const Robot& robot, const std::vector<Eigen::VectorXd>
   // Built once; the limit check is ours, so the message can name the option.
   to.enforceLimits = false;
   try {
-    Trajectory trajectory(robot, path, TrajectoryLimits{}, to, &checker);
+    Trajectory trajectory = makeTrajectory(r, TrajectoryLimits{}, to);
     if (a.duration && *a.duration < trajectory.minimumDuration() * (1.0 - 1e-12))
       throw InputError("--duration " + fmtNum(*a.duration) + " s is shorter than the " +
                        fmtNum(trajectory.minimumDuration()) +
@@ -97,12 +97,13 @@ Trajectory planTrajectory(const Robot& robot, const std::vector<Eigen::VectorXd>
   }
 }
 
-void printSummary(const PlanResult& r, const PlanProblem& p, const Checker& checker, const PlanArgs& a) {
-  const Robot& robot = p.robot;
+void printSummary(const PlanResult& r, const PlanProblem& p, const PlanArgs& a) {
+  const Robot& robot = *r.robot;
+  const Checker& checker = *r.collisionChecker;
   const bool example1 = a.start == kExample1Start && a.goal.empty() && a.goalXyz.empty();
   std::cout << "ccplan plan: " << (example1 ? "the paper's Example 1" : "start -> goal") << " in the "
             << (a.scene.empty() ? "default GIS scene" : "scene " + a.scene) << " (" << checker.name()
-            << " checker), planner " << r.planner << ", seed " << r.seed << "\n";
+            << " checker" << (r.obstaclesIgnored ? ", its 3-D obstacles IGNORED as asked" : "") << "), planner " << r.planner << ", seed " << r.seed << "\n";
   auto toolAt = [&](const Eigen::VectorXd& q) {
     return robot.inBounds(q) ? "  tool at " + fmtVec(toolPose(robot, q).translation(), 2) + " mm" : std::string();
   };
@@ -135,7 +136,7 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
     CLI::App* c = app.add_subcommand(
         "plan", "Plan a collision-free path (no arguments: the paper's Example 1 in the default GIS scene)");
     c->add_option("--scene", a->scene, "scene file (JSON); default: the default GIS scene");
-    c->add_option("--checker", a->checker, "annulus or fcl (default: annulus, or fcl when the scene has 3-D obstacles)");
+    addCheckerOptions(c, a->checker, a->ignoreObstacles);
     c->add_option("--start", a->start, "start T1,P1,T2,P2 in rad (default: Example 1's)");
     auto* goal = c->add_option("--goal", a->goal, "goal T1,P1,T2,P2 in rad (default: Example 1's)");
     auto* xyz = c->add_option("--goal-xyz", a->goalXyz, "goal tool position X,Y,Z in mm (solved by IK)");
@@ -146,30 +147,35 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
     c->add_flag("--no-prune", a->noPrune, "skip IRRT-Connect's path pruning");
     c->add_flag("--simplify", a->simplify, "also run OMPL's path simplifier");
     c->add_option("--out", a->out, "write path.csv, trajectory.csv and summary.json into this directory");
-    c->add_option("--period", a->period, "trajectory.csv sampling period, s (the prototype's motor command period)")
+    auto* period = c->add_option("--period", a->period, "trajectory.csv sampling period, s (the prototype's motor command period)")
         ->capture_default_str();
     auto* duration = c->add_option("--duration", "total trajectory duration, s, > 0 (default: the shortest the "
                                    "velocity and acceleration limits allow)")
                          ->type_name("FLOAT");
-    c->add_flag("--blend", a->blend,
+    auto* blend = c->add_flag("--blend", a->blend,
                 "pass waypoints without stopping where the blended curve is certified collision-free "
                 "(elsewhere rest-to-rest)");
     c->add_flag("--json", a->json, "one JSON object instead of text");
-    c->callback([a, duration, &exitCode] {
+    c->callback([a, duration, period, blend, &exitCode] {
       if (duration->count() > 0) a->duration = duration->as<double>();
-      PlanProblem p;
-      p.scene = sceneFromArg(a->scene);
-      const CheckerPtr checker = checkerFromArgs(p.scene, a->checker, p.robot);
-      p.checker = checker;
-      p.start = parseList(a->start, p.robot.dof(), "--start");
-      if (!a->goalXyz.empty())
-        p.goalPosition = Eigen::Vector3d(parseList(a->goalXyz, 3, "--goal-xyz"));
-      else
-        p.goal = parseList(a->goal.empty() ? kExample1Goal : a->goal, p.robot.dof(), "--goal");
       if (!(a->period > 0.0) || !std::isfinite(a->period))
         throw InputError("--period must be > 0 and finite (got " + fmtNum(a->period) + ")");
       if (a->duration && (!(*a->duration > 0.0) || !std::isfinite(*a->duration)))
         throw InputError("--duration must be > 0 and finite (got " + fmtNum(*a->duration) + ")");
+      // The trajectory options shape only the files of --out: without it they would be ignored.
+      if (a->out.empty())
+        for (const CLI::Option* o : {duration, period, blend})
+          if (o->count() > 0) throw InputError(o->get_name() + " shapes the trajectory files: it needs --out DIR");
+      PlanProblem p;
+      p.scene = sceneFromArg(a->scene);
+      p.checkerName = a->checker;
+      p.ignoreObstacles = a->ignoreObstacles;
+      const Robot robot = Robot::prototype();
+      p.start = parseList(a->start, robot.dof(), "--start");
+      if (!a->goalXyz.empty())
+        p.goalPosition = Eigen::Vector3d(parseList(a->goalXyz, 3, "--goal-xyz"));
+      else
+        p.goal = parseList(a->goal.empty() ? kExample1Goal : a->goal, robot.dof(), "--goal");
       PlanOptions o;
       o.planner = a->planner;
       o.seed = a->seed;
@@ -178,22 +184,23 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
       o.simplify = a->simplify;
       const PlanResult r = plan(p, o);
       // Malformed input and a start or goal beyond the joint limits are bad input (exit 2, one
-      // line on stderr), as for fk and check.
-      if (r.status == PlanStatus::InvalidInput || r.status == PlanStatus::OutOfBounds) throw InputError(r.message);
+      // line on stderr; with --json the status object on stdout), as for fk and check.
+      if (r.status == PlanStatus::InvalidInput || r.status == PlanStatus::OutOfBounds)
+        throw InputError(r.message, toString(r.status));
       // Section 4.5: quintic time scaling, then the cable-length commands every period. Built
       // before anything is printed or written, so a bad --duration leaves no partial output.
       std::optional<Trajectory> trajectory;
-      if (!a->out.empty() && r.solved()) trajectory = planTrajectory(p.robot, r.path, *a, *checker);
-      nlohmann::json j = resultJson(r, *a, *checker);
+      if (!a->out.empty() && r.solved()) trajectory = planTrajectory(r, *a);
+      nlohmann::json j = resultJson(r, *a);
       if (a->json)
         std::cout << j.dump() << "\n";
       else
-        printSummary(r, p, *checker, *a);
+        printSummary(r, p, *a);
       if (!a->out.empty()) {
         std::error_code ec;
         std::filesystem::create_directories(a->out, ec);
         if (ec) throw InputError("--out: cannot create " + a->out + ": " + ec.message());
-        writePathCsv(a->out + "/path.csv", r.path, p.robot.numSegments());
+        writePathCsv(a->out + "/path.csv", r.path, robot.numSegments());
         if (trajectory) {
           trajectory->writeCsv(a->out + "/trajectory.csv", a->period);
           j["trajectory_duration_s"] = trajectory->duration();
@@ -225,17 +232,17 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
     auto qa = std::make_shared<std::string>(), qb = std::make_shared<std::string>();
     auto scene = std::make_shared<std::string>(), checkerName = std::make_shared<std::string>();
     auto floor = std::make_shared<double>(0.1);
-    auto json = std::make_shared<bool>(false);
+    auto json = std::make_shared<bool>(false), ignore = std::make_shared<bool>(false);
     CLI::App* c = app.add_subcommand("check-motion", "Certified check of the straight C-space motion QA -> QB");
     c->add_option("qa", *qa, "T1,P1,T2,P2 in rad")->required();
     c->add_option("qb", *qb, "T1,P1,T2,P2 in rad")->required();
     c->add_option("--scene", *scene, "scene file (JSON); default: the default GIS scene");
-    c->add_option("--checker", *checkerName, "annulus or fcl");
+    addCheckerOptions(c, *checkerName, *ignore);
     c->add_option("--floor", *floor, "clearance below this (mm) counts as collision");
     c->add_flag("--json", *json, "one JSON object instead of text");
     c->callback([=, &exitCode] {
       const Scene s = sceneFromArg(*scene);
-      const CheckerPtr checker = checkerFromArgs(s, *checkerName);
+      const CheckerPtr checker = checkerFromArgs(s, *checkerName, *ignore);
       const Robot& robot = checker->robot();
       const Eigen::VectorXd a = parseList(*qa, robot.dof(), "qa"), b = parseList(*qb, robot.dof(), "qb");
       for (const auto* q : {&a, &b}) {
@@ -251,7 +258,8 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
         std::cout << nlohmann::json{{"valid", m.valid},
                                     {"last_valid_fraction", m.lastValidFraction},
                                     {"evaluations", m.evaluations},
-                                    {"checker", checker->name()}}
+                                    {"checker", checker->name()},
+                                    {"obstacles_ignored", ignoresObstacles(*checker, s)}}
                          .dump()
                   << "\n";
       else

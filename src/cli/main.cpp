@@ -1,6 +1,7 @@
 // The ccplan command line. Exit codes: 0 success, 1 no solution, 2 bad input (one line on
 // stderr saying what is wrong).
 #include <iostream>
+#include <string>
 
 #include "ccplan/version.hpp"
 #include "cli_common.hpp"
@@ -14,6 +15,15 @@ int main(int argc, char** argv) {
   addKinematicsCommands(app, exitCode);
   addCheckCommands(app, exitCode);
   addPlanCommands(app, exitCode);
+  // With --json every outcome is one JSON object on stdout, bad input included: a script
+  // reading the output never has to parse stderr.
+  bool json = false;
+  for (int i = 1; i < argc; ++i) json = json || std::string(argv[i]) == "--json";
+  auto badInput = [&](const std::string& what, const std::string& status) {
+    std::cerr << "ccplan: " << what << "\n";
+    if (json) std::cout << nlohmann::json{{"status", status}, {"message", what}}.dump() << "\n";
+    return kBadInput;
+  };
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -23,17 +33,11 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::cerr << "ccplan: " << e.what() << "\n";
-    return kBadInput;
+    return badInput(e.what(), "invalid_input");
   } catch (const InputError& e) {
-    std::cerr << "ccplan: " << e.what() << "\n";
-    return kBadInput;
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "ccplan: " << e.what() << "\n";
-    return kBadInput;
+    return badInput(e.what(), e.status);
   } catch (const std::exception& e) {
-    std::cerr << "ccplan: " << e.what() << "\n";
-    return kBadInput;
+    return badInput(e.what(), "invalid_input");
   }
   return exitCode;
 }

@@ -21,7 +21,7 @@ def same_cavity(a, b):
 
 def test_default_scene_is_method_md():
     s = ccplan.Scene.default()
-    assert s.source == "default" and s.obstacles == []
+    assert s.source == "default" and s.obstacles == ()
     c = s.cavity
     np.testing.assert_allclose(c.center, [-150, 0])
     assert (c.shell_radius, c.conductor_radius, c.danger_threshold) == (250, 50, 10)

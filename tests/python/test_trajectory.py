@@ -81,8 +81,9 @@ def test_duration_blend_and_exports(planned, checker, tmp_path):
         planned.trajectory(duration=0.5)
     assert planned.trajectory(duration=0.5, enforce_limits=False).duration == 0.5
     with pytest.raises(ValueError, match="checker"):
-        planned.trajectory(blend=True)
-    blended = planned.trajectory(blend=True, checker=checker)
+        ccplan.trajectory(planned.path, blend=True)  # a bare path has no checker to certify blends
+    blended = planned.trajectory(blend=True)  # the plan's own checker
+    assert ccplan.trajectory(planned.path, blend=True, checker=checker).duration == blended.duration
     assert blended.duration <= planned.trajectory().duration + 1e-9
     assert checker.is_valid_batch(blended.evaluate(np.arange(0, blended.duration, 1e-3))["q"]).all()
     csv = planned.trajectory().to_csv()
