@@ -122,8 +122,11 @@ IkResult solveIk(const Robot& robot, const IkTarget& target, const IkOptions& o)
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
   if (target.axis) {
     if (!target.axis->allFinite()) throw std::invalid_argument("IK target axis is not finite");
-    if (target.axis->norm() < 1e-12) throw std::invalid_argument("IK target axis has zero length");
-    axis = target.axis->normalized();
+    // Scaled by its largest component first: the norm of (1e200, 1e200, 0) overflows to
+    // infinity and normalized() then gives a zero vector.
+    const double scale = target.axis->cwiseAbs().maxCoeff();
+    if (!(scale > 0.0)) throw std::invalid_argument("IK target axis has zero length");
+    axis = (*target.axis / scale).normalized();
   }
   if (!(o.maxIterations > 0) || !(o.tolerance > 0.0) || !(o.damping >= 0.0))
     throw std::invalid_argument("IK options: maxIterations, tolerance must be > 0, damping >= 0");

@@ -1,8 +1,11 @@
 #include "ccplan/plan.hpp"
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <iterator>
 #include <map>
 #include <mutex>
 #include <sstream>
@@ -53,36 +56,54 @@ std::string toString(PlanStatus s) {
     case PlanStatus::UnreachableTarget: return "unreachable_target";
     case PlanStatus::Timeout: return "timeout";
     case PlanStatus::InvalidInput: return "invalid_input";
+    case PlanStatus::Interrupted: return "interrupted";
   }
   return "invalid_input";
 }
 
 namespace {
 
-using PlannerFactory = std::function<ob::PlannerPtr(const ob::SpaceInformationPtr&)>;
+using PlannerFactory = std::function<ob::PlannerPtr(const ob::SpaceInformationPtr&, std::uint32_t)>;
+
+/** An OMPL planner whose own random generator (a protected member) is seeded too: OMPL seeds
+ *  every generator from one process-wide sequence, so without this the path depends on how
+ *  many generators the process made before. */
+template <class P>
+class Seeded : public P {
+ public:
+  Seeded(const ob::SpaceInformationPtr& si, std::uint32_t seed) : P(si) { this->rng_.setLocalSeed(seed); }
+};
+
+/** OMPL's path simplifier with its generator seeded (shortcuts pick random points). */
+class SeededSimplifier : public og::PathSimplifier {
+ public:
+  SeededSimplifier(const ob::SpaceInformationPtr& si, std::uint32_t seed) : og::PathSimplifier(si) {
+    rng_.setLocalSeed(seed);
+  }
+};
 
 /** OMPL geometric planners by name (OMPL itself has no such registry outside OMPL.app). */
 const std::map<std::string, PlannerFactory>& plannerRegistry() {
   static const std::map<std::string, PlannerFactory> r = {
-      {"RRT", [](auto si) { return std::make_shared<og::RRT>(si); }},
-      {"RRTConnect", [](auto si) { return std::make_shared<og::RRTConnect>(si); }},
-      {"RRTstar", [](auto si) { return std::make_shared<og::RRTstar>(si); }},
-      {"BiTRRT", [](auto si) { return std::make_shared<og::BiTRRT>(si); }},
-      {"TRRT", [](auto si) { return std::make_shared<og::TRRT>(si); }},
-      {"LazyRRT", [](auto si) { return std::make_shared<og::LazyRRT>(si); }},
-      {"PRM", [](auto si) { return std::make_shared<og::PRM>(si); }},
-      {"PRMstar", [](auto si) { return std::make_shared<og::PRMstar>(si); }},
-      {"LazyPRM", [](auto si) { return std::make_shared<og::LazyPRM>(si); }},
-      {"EST", [](auto si) { return std::make_shared<og::EST>(si); }},
-      {"BiEST", [](auto si) { return std::make_shared<og::BiEST>(si); }},
-      {"SBL", [](auto si) { return std::make_shared<og::SBL>(si); }},
-      {"KPIECE1", [](auto si) { return std::make_shared<og::KPIECE1>(si); }},
-      {"BKPIECE1", [](auto si) { return std::make_shared<og::BKPIECE1>(si); }},
-      {"LBKPIECE1", [](auto si) { return std::make_shared<og::LBKPIECE1>(si); }},
-      {"STRIDE", [](auto si) { return std::make_shared<og::STRIDE>(si); }},
-      {"FMT", [](auto si) { return std::make_shared<og::FMT>(si); }},
-      {"BFMT", [](auto si) { return std::make_shared<og::BFMT>(si); }},
-      {"BITstar", [](auto si) { return std::make_shared<og::BITstar>(si); }},
+      {"RRT", [](auto si, auto seed) { return std::make_shared<Seeded<og::RRT>>(si, seed); }},
+      {"RRTConnect", [](auto si, auto seed) { return std::make_shared<Seeded<og::RRTConnect>>(si, seed); }},
+      {"RRTstar", [](auto si, auto seed) { return std::make_shared<Seeded<og::RRTstar>>(si, seed); }},
+      {"BiTRRT", [](auto si, auto) { return std::make_shared<og::BiTRRT>(si); }},
+      {"TRRT", [](auto si, auto seed) { return std::make_shared<Seeded<og::TRRT>>(si, seed); }},
+      {"LazyRRT", [](auto si, auto seed) { return std::make_shared<Seeded<og::LazyRRT>>(si, seed); }},
+      {"PRM", [](auto si, auto) { return std::make_shared<og::PRM>(si); }},
+      {"PRMstar", [](auto si, auto) { return std::make_shared<og::PRMstar>(si); }},
+      {"LazyPRM", [](auto si, auto) { return std::make_shared<og::LazyPRM>(si); }},
+      {"EST", [](auto si, auto seed) { return std::make_shared<Seeded<og::EST>>(si, seed); }},
+      {"BiEST", [](auto si, auto seed) { return std::make_shared<Seeded<og::BiEST>>(si, seed); }},
+      {"SBL", [](auto si, auto seed) { return std::make_shared<Seeded<og::SBL>>(si, seed); }},
+      {"KPIECE1", [](auto si, auto) { return std::make_shared<og::KPIECE1>(si); }},
+      {"BKPIECE1", [](auto si, auto) { return std::make_shared<og::BKPIECE1>(si); }},
+      {"LBKPIECE1", [](auto si, auto) { return std::make_shared<og::LBKPIECE1>(si); }},
+      {"STRIDE", [](auto si, auto) { return std::make_shared<og::STRIDE>(si); }},
+      {"FMT", [](auto si, auto) { return std::make_shared<og::FMT>(si); }},
+      {"BFMT", [](auto si, auto) { return std::make_shared<og::BFMT>(si); }},
+      {"BITstar", [](auto si, auto) { return std::make_shared<og::BITstar>(si); }},
   };
   return r;
 }
@@ -135,12 +156,31 @@ bool checkInput(const Robot& robot, const Eigen::VectorXd& q, const std::string&
   return true;
 }
 
+/** The input boundary of phi: every angle wrapped once (accurately at any magnitude), so the
+ *  path, FK and the checkers all see the same configuration. */
+Eigen::VectorXd wrapPhi(Eigen::VectorXd q) {
+  for (Eigen::Index i = 1; i < q.size(); i += 2) q[i] = wrapAngle(q[i]);
+  return q;
+}
+
+/** "start" below the motion floor: free by the checker's test but no motion can leave it. */
+std::string belowFloor(const std::string& what, double clearance, double floor) {
+  return what + " has clearance " + fmt(clearance, 3) + " mm, below the certified motion check's floor of " +
+         fmt(floor, 3) + " mm: no certified motion can leave it";
+}
+
 void setOmplLogLevel() {
   static std::once_flag once;
   std::call_once(once, [] { ompl::msg::setLogLevel(ompl::msg::LOG_WARN); });
 }
 
 }  // namespace
+
+bool isReproducible(const std::string& planner, bool /*simplify*/) {
+  // The simplifier is seeded (SeededSimplifier), so only the planner decides.
+  static const char* const kUnseeded[] = {"PRM", "PRMstar", "KPIECE1", "BKPIECE1", "LBKPIECE1", "STRIDE"};
+  return std::none_of(std::begin(kUnseeded), std::end(kUnseeded), [&](const char* p) { return planner == p; });
+}
 
 CheckerPtr problemChecker(const PlanProblem& problem, const PlanOptions& options) {
   if (problem.checker) return problem.checker;
@@ -163,12 +203,15 @@ PlanResult plan(const PlanProblem& problem, const PlanOptions& options) {
     r.message = "unknown planner '" + options.planner + "' (known: " + plannerNames() + ")";
     return r;
   }
-  if (!(options.timeLimit > 0.0) || !std::isfinite(options.timeLimit)) {
-    r.message = "time limit must be a positive number of seconds";
+  r.reproducible = isReproducible(options.planner, options.simplify);
+  if (!(options.timeLimit > 0.0)) {  // also NaN; infinity is allowed: until solved or interrupted
+    r.message = "time limit must be > 0 s (or infinity), got " + fmt(options.timeLimit, 6);
     return r;
   }
-  if (!(options.clearanceFloor > 0.0) || !std::isfinite(options.clearanceFloor)) {
-    r.message = "clearance floor must be > 0";
+  try {
+    validateClearanceFloor(options.clearanceFloor);
+  } catch (const std::invalid_argument& e) {
+    r.message = e.what();
     return r;
   }
   if (!(options.range >= 0.0) || !std::isfinite(options.range)) {
@@ -191,9 +234,15 @@ PlanResult plan(const PlanProblem& problem, const PlanOptions& options) {
 
   // Start.
   if (!checkInput(robot, problem.start, "start", r)) return r;
-  if (!checker->isValid(problem.start)) {
+  const Eigen::VectorXd start = wrapPhi(problem.start);
+  if (!checker->isValid(start)) {
     r.status = PlanStatus::InvalidStart;
-    r.message = "start is in collision: " + describeContact(checker->closest(problem.start));
+    r.message = "start is in collision: " + describeContact(checker->closest(start));
+    return r;
+  }
+  if (!isFree(*checker, start, options.clearanceFloor)) {
+    r.status = PlanStatus::InvalidStart;
+    r.message = belowFloor("start", checker->clearance(start), options.clearanceFloor);
     return r;
   }
 
@@ -205,12 +254,18 @@ PlanResult plan(const PlanProblem& problem, const PlanOptions& options) {
   }
   if (problem.goal) {
     if (!checkInput(robot, *problem.goal, "goal", r)) return r;
-    if (!checker->isValid(*problem.goal)) {
+    const Eigen::VectorXd goal = wrapPhi(*problem.goal);
+    if (!checker->isValid(goal)) {
       r.status = PlanStatus::InvalidGoal;
-      r.message = "goal is in collision: " + describeContact(checker->closest(*problem.goal));
+      r.message = "goal is in collision: " + describeContact(checker->closest(goal));
       return r;
     }
-    goals.push_back(*problem.goal);
+    if (!isFree(*checker, goal, options.clearanceFloor)) {
+      r.status = PlanStatus::InvalidGoal;
+      r.message = belowFloor("goal", checker->clearance(goal), options.clearanceFloor);
+      return r;
+    }
+    goals.push_back(goal);
   } else if (problem.goalPosition) {
     if (!problem.goalPosition->allFinite()) {
       r.message = "goal position is not finite";
@@ -226,10 +281,11 @@ PlanResult plan(const PlanProblem& problem, const PlanOptions& options) {
     }
     std::string why;
     for (const IkSolution& s : ik.solutions) {
-      if (checker->isValid(s.q))
+      if (isFree(*checker, s.q, options.clearanceFloor))
         goals.push_back(s.q);
       else if (why.empty())
-        why = describeContact(checker->closest(s.q));
+        why = checker->isValid(s.q) ? belowFloor("it", checker->clearance(s.q), options.clearanceFloor)
+                                    : describeContact(checker->closest(s.q));
     }
     if (goals.empty()) {
       r.status = PlanStatus::InvalidGoal;
@@ -257,7 +313,7 @@ PlanResult plan(const PlanProblem& problem, const PlanOptions& options) {
   auto pdef = std::make_shared<ob::ProblemDefinition>(si);
   {
     ob::ScopedState<> s(space);
-    space->fromEigen(problem.start, s.get());
+    space->fromEigen(start, s.get());
     pdef->addStartState(s);
   }
   if (goals.size() == 1) {
@@ -287,10 +343,10 @@ PlanResult plan(const PlanProblem& problem, const PlanOptions& options) {
       planner = irrt;
       r.planner = "irrt";
     } else if (isRrtc) {
-      planner = std::make_shared<og::RRTConnect>(si);
+      planner = std::make_shared<Seeded<og::RRTConnect>>(si, seed);
       r.planner = "rrtconnect";
     } else {
-      planner = plannerRegistry().at(options.planner)(si);
+      planner = plannerRegistry().at(options.planner)(si, seed);
     }
     if (planner->params().hasParam("range")) planner->params().setParam("range", std::to_string(range));
     planner->setProblemDefinition(pdef);
@@ -305,7 +361,31 @@ PlanResult plan(const PlanProblem& problem, const PlanOptions& options) {
   // projection without cell sizes estimates them from 100 samples).
   counters->reset();
   const auto t0 = std::chrono::steady_clock::now();
-  const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(options.timeLimit));
+  // Our own deadline: OMPL's timedPlannerTerminationCondition converts the limit to a
+  // duration that overflows for large values (1e10 s ended at once). Limits beyond 10^9 s
+  // (30 years) mean "no deadline". The same condition ends the simplifier.
+  using Clock = std::chrono::steady_clock;
+  const bool hasDeadline = options.timeLimit <= 1e9;
+  const Clock::time_point deadline =
+      hasDeadline ? t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.timeLimit))
+                  : Clock::time_point::max();
+  std::atomic<bool> interrupted{false};
+  const std::function<bool()>& interrupt = options.interrupt;
+  const ob::PlannerTerminationCondition ptc([&] {
+    if (hasDeadline && Clock::now() >= deadline) return true;
+    if (interrupt && (interrupted.load(std::memory_order_relaxed) || interrupt())) {
+      interrupted = true;
+      return true;
+    }
+    return false;
+  });
+  ob::PlannerStatus status;
+  try {
+    status = planner->solve(ptc);
+  } catch (const std::exception& e) {
+    r.message = std::string("planner failed: ") + e.what();
+    return r;
+  }
   std::shared_ptr<og::PathGeometric> path;
   if (status == ob::PlannerStatus::EXACT_SOLUTION) {
     path = std::static_pointer_cast<og::PathGeometric>(pdef->getSolutionPath());
@@ -322,16 +402,14 @@ PlanResult plan(const PlanProblem& problem, const PlanOptions& options) {
     } else {
       rawPath = toEigen(*path);
     }
-    if (options.simplify) {
-      og::PathSimplifier simplifier(si);
+    if (options.simplify && !ptc()) {
+      SeededSimplifier simplifier(si, seed);
       simplifier.simplifyMax(*path);
     }
   }
-  const auto t1 = std::chrono::steady_clock::now();
 
   // Metrics, for every planner.
   PlanMetrics& m = r.metrics;
-  m.planTimeS = std::chrono::duration<double>(t1 - t0).count();
   m.iterations = counters->samples;
   m.validityChecks = counters->validityChecks;
   m.motionChecks = counters->motionChecks;
@@ -352,6 +430,12 @@ PlanResult plan(const PlanProblem& problem, const PlanOptions& options) {
     m.leafNodes = static_cast<std::uint64_t>(std::count_if(degree.begin(), degree.end(), [](unsigned d) { return d <= 1; }));
   }
   if (irrt) m.stepEps = irrt->stats().eps;
+  m.planTimeS = std::chrono::duration<double>(Clock::now() - t0).count();
+  if (!path && interrupted) {
+    r.status = PlanStatus::Interrupted;
+    r.message = "interrupted after " + fmt(m.planTimeS, 3) + " s (" + std::to_string(m.iterations) + " iterations)";
+    return r;
+  }
 
   if (!path) {
     r.status = PlanStatus::Timeout;

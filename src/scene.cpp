@@ -99,6 +99,32 @@ class PathTracker final : public nlohmann::json_sax<json> {
   std::vector<Frame> stack_;
 };
 
+/** \brief The deepest nesting of arrays and objects, by a scan that skips strings; stops as
+ *  soon as it passes limit. Run before the parser: nlohmann's parser recurses per level, and
+ *  its error path re-scans per level (quadratic), so a deep document must not reach it. */
+std::size_t nestingDepth(const std::string& text, std::size_t limit) {
+  std::size_t depth = 0, deepest = 0;
+  bool inString = false, escaped = false;
+  for (const char c : text) {
+    if (inString) {
+      if (escaped) escaped = false;
+      else if (c == '\\') escaped = true;
+      else if (c == '"') inString = false;
+    } else if (c == '"') {
+      inString = true;
+    } else if (c == '[' || c == '{') {
+      deepest = std::max(deepest, ++depth);
+      if (deepest > limit) return deepest;
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+  return deepest;
+}
+
+/** \brief At most n characters of s, "..." marking a cut (error messages stay one short line). */
+std::string clip(const std::string& s, std::size_t n = 200) { return s.size() <= n ? s : s.substr(0, n) + "..."; }
+
 /** \brief Reads one parsed document against the schema; every failure names the JSON path. */
 class Reader {
  public:
@@ -147,6 +173,8 @@ class Reader {
     if (!j.is_number()) fail(path, "must be a number (got " + std::string(j.type_name()) + ")");
     const double v = j.get<double>();
     if (!std::isfinite(v)) fail(path, "must be finite (got " + formatNumber(v) + ")");
+    if (std::abs(v) > kMaxSceneCoordinate)
+      fail(path, "must be within +-" + formatNumber(kMaxSceneCoordinate) + " (got " + formatNumber(v) + ")");
     return v;
   }
 
@@ -292,8 +320,9 @@ const char* obstacleTypeName(Obstacle::Type type) {
 }
 
 std::shared_ptr<const Mesh> loadMesh(const std::string& path, double scale) {
-  if (!(scale > 0.0) || !std::isfinite(scale))
-    throw SceneError("mesh scale must be > 0 and finite (got " + formatNumber(scale) + ")");
+  if (!(scale >= kMinMeshScale && scale <= kMaxMeshScale))
+    throw SceneError("mesh scale must be between " + formatNumber(kMinMeshScale) + " and " +
+                     formatNumber(kMaxMeshScale) + " (got " + formatNumber(scale) + ")");
   Assimp::Importer importer;
   // Points and lines carry no volume: drop them rather than fail on a mixed file.
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
@@ -309,6 +338,9 @@ std::shared_ptr<const Mesh> loadMesh(const std::string& path, double scale) {
       const aiVector3D& p = am->mVertices[v];
       const Eigen::Vector3d x = scale * Eigen::Vector3d(p.x, p.y, p.z);
       if (!x.allFinite()) throw SceneError("mesh '" + path + "' has a non-finite vertex");
+      if (x.cwiseAbs().maxCoeff() > kMaxSceneCoordinate)
+        throw SceneError("mesh '" + path + "' has a vertex farther than " + formatNumber(kMaxSceneCoordinate) +
+                         " mm from its origin after scaling (got " + formatNumber(x.cwiseAbs().maxCoeff()) + ")");
       mesh->vertices.push_back(x);
     }
     for (unsigned f = 0; f < am->mNumFaces; ++f) {
@@ -324,6 +356,12 @@ std::shared_ptr<const Mesh> loadMesh(const std::string& path, double scale) {
 }
 
 Scene parseScene(const std::string& jsonText, const std::string& baseDir, const std::string& sourceName) {
+  if (jsonText.size() > kMaxSceneBytes)
+    throw SceneError(sourceName + ": scene text is " + std::to_string(jsonText.size()) + " bytes, more than the " +
+                     std::to_string(kMaxSceneBytes) + " allowed");
+  if (nestingDepth(jsonText, kMaxSceneDepth) > kMaxSceneDepth)
+    throw SceneError(sourceName + ": arrays and objects nested deeper than " + std::to_string(kMaxSceneDepth) +
+                     " levels");
   json j;
   try {
     j = json::parse(jsonText);
@@ -335,7 +373,7 @@ Scene parseScene(const std::string& jsonText, const std::string& baseDir, const 
     const auto close = what.find("] ");
     if (close != std::string::npos) what = what.substr(close + 2);
     if (e.id == 406) what += " (not a finite number)";
-    throw SceneError(sourceName + ": " + shown(tracker.path()) + ": invalid JSON: " + what);
+    throw SceneError(sourceName + ": " + clip(shown(tracker.path())) + ": invalid JSON: " + clip(what));
   }
   try {
     return Reader(sourceName, baseDir).scene(j);
@@ -346,14 +384,29 @@ Scene parseScene(const std::string& jsonText, const std::string& baseDir, const 
 }
 
 Scene loadScene(const std::string& path) {
+  if (path.empty()) throw SceneError("scene file: empty path");
+  if (path == "-") throw SceneError("-: reading a scene from standard input is not supported; give a file path");
+  // Only regular files: a directory reads as garbage, a FIFO or a terminal blocks, /dev/zero
+  // never ends. The size is checked before reading.
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec || !fs::exists(st)) throw SceneError(path + ": cannot open the scene file (no such file)");
+  if (fs::is_directory(st)) throw SceneError(path + ": is a directory, not a scene file");
+  if (!fs::is_regular_file(st)) throw SceneError(path + ": not a regular file (a device, FIFO or socket)");
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (ec) throw SceneError(path + ": cannot read the scene file: " + ec.message());
+  if (size > kMaxSceneBytes)
+    throw SceneError(path + ": " + std::to_string(size) + " bytes, more than the " + std::to_string(kMaxSceneBytes) +
+                     " allowed for a scene file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw SceneError(path + ": cannot open the scene file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw SceneError(path + ": cannot read the scene file");
+  std::string text(static_cast<std::size_t>(size), '\0');
+  in.read(text.data(), static_cast<std::streamsize>(size));
+  if (in.bad() || static_cast<std::uintmax_t>(in.gcount()) != size)
+    throw SceneError(path + ": cannot read the scene file");
   fs::path dir = fs::path(path).parent_path();
   if (dir.empty()) dir = ".";
-  return parseScene(text.str(), dir.string(), path);
+  return parseScene(text, dir.string(), path);
 }
 
 std::string sceneToJson(const Scene& scene) {

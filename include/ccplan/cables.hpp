@@ -70,7 +70,8 @@ struct CableSolution {
 
 /** \brief FK1: q from measured cable changes. dl is linear in (a_i, b_i) = theta_i (cos phi_i,
  *  sin phi_i), so this is one linear least-squares solve: exact for consistent data, the
- *  least-squares q otherwise. Throws std::invalid_argument for a wrong count or NaN. */
+ *  least-squares q otherwise. Throws std::invalid_argument for a wrong count, NaN or a change
+ *  beyond +-1e6 mm. */
 inline CableSolution configFromCables(const Robot& robot, const Eigen::Ref<const Eigen::VectorXd>& dl) {
   if (static_cast<std::size_t>(dl.size()) != robot.numCables())
     throw std::invalid_argument("expected " + std::to_string(robot.numCables()) +
@@ -78,6 +79,8 @@ inline CableSolution configFromCables(const Robot& robot, const Eigen::Ref<const
   for (Eigen::Index k = 0; k < dl.size(); ++k)
     if (!std::isfinite(dl[k]))
       throw std::invalid_argument("cable change " + std::to_string(k + 1) + " is not finite");
+    else if (std::abs(dl[k]) > 1e6)  // a kilometre: beyond it the residual's norm overflows
+      throw std::invalid_argument("cable change " + std::to_string(k + 1) + " is beyond +-1e6 mm");
   const Eigen::Index n = static_cast<Eigen::Index>(robot.numSegments());
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(dl.size(), 2 * n);
   Eigen::Index k = 0;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstddef>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -256,6 +257,13 @@ class BackboneGrid {
   BackboneGrid(const Robot& robot, double maxSpacing) : robot_(robot) {
     if (!(maxSpacing > 0.0) || !std::isfinite(maxSpacing))
       throw std::invalid_argument("backbone spacing must be positive and finite");
+    // The point count is bounded before any double -> int conversion (which would overflow
+    // for tiny spacings) and before the points are allocated.
+    const double count = robot.totalLength() / maxSpacing + 2.0 * static_cast<double>(robot.numSegments());
+    if (!(count <= static_cast<double>(kMaxPoints)))
+      throw std::invalid_argument("backbone spacing " + std::to_string(maxSpacing) + " mm gives more than " +
+                                  std::to_string(kMaxPoints) + " points along the " +
+                                  std::to_string(robot.totalLength()) + " mm backbone");
     numPoints_ = 1;
     double s = 0.0;
     arcLengths_.push_back(0.0);
@@ -275,6 +283,9 @@ class BackboneGrid {
       numPoints_ += static_cast<std::size_t>(nb + nr);
     }
   }
+
+  /** \brief The most points a grid may have (the spacing's lower bound for a given robot). */
+  static constexpr std::size_t kMaxPoints = 1000000;
 
   const Robot& robot() const { return robot_; }
   std::size_t numPoints() const { return numPoints_; }

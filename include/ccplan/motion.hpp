@@ -27,6 +27,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <stdexcept>
+#include <string>
 
 #include <Eigen/Core>
 
@@ -92,6 +94,25 @@ inline double pointSpeedBound(const Robot& robot, const Eigen::Ref<const Eigen::
   return speed;
 }
 
+/** \brief The smallest clearance floor accepted, mm. The march steps at least floor / speed,
+ *  so a floor > 0 is what makes it end; this one keeps the count of clearance evaluations of
+ *  a motion within the joint limits below about 10^7. */
+constexpr double kMinClearanceFloor = 1e-3;
+
+/** \brief Throws std::invalid_argument unless floor is finite and >= kMinClearanceFloor; the one
+ *  validation used by the C++ API, the planner, the command line and Python. */
+inline void validateClearanceFloor(double floor) {
+  if (floor >= kMinClearanceFloor && std::isfinite(floor)) return;
+  throw std::invalid_argument("clearance floor must be finite and >= " + std::to_string(kMinClearanceFloor) +
+                              " mm (got " + std::to_string(floor) + ")");
+}
+
+/** \brief "Free" for start, goal and `ccplan check` alike: the configuration's clearance
+ *  reaches the certified motion check's floor, so a motion can leave it. */
+inline bool isFree(const Checker& checker, const Eigen::Ref<const Eigen::VectorXd>& q, double floor = 0.1) {
+  return checker.clearance(q) >= floor;
+}
+
 /** \brief Outcome of a certified motion check. */
 struct MotionCheck {
   bool valid = false;
@@ -105,10 +126,14 @@ struct MotionCheck {
 inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref<const Eigen::VectorXd>& a,
                                         const Eigen::Ref<const Eigen::VectorXd>& b, double floor = 0.1) {
   using Buffer = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 16, 1>;
+  validateClearanceFloor(floor);
   MotionCheck out;
   Buffer dq(a.size()), q(a.size());
   motionDelta(a, b, dq);
   const double speed = pointSpeedBound(checker.robot(), a, dq);
+  // Non-finite input, or a motion that would need more than 10^9 steps (far outside the joint
+  // limits): not certifiable, so not accepted. Every other march ends within speed / floor.
+  if (!std::isfinite(speed) || speed > 1e9 * floor) return out;
   auto clearanceAt = [&](double t) {
     q = a + t * dq;
     ++out.evaluations;

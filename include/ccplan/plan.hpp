@@ -5,6 +5,7 @@
  *  IRRT-Connect, OMPL's stock RRTConnect, or any OMPL geometric planner by name. */
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -26,6 +27,7 @@ enum class PlanStatus {
   UnreachableTarget,  ///< IK2 found no configuration reaching the goal position
   Timeout,            ///< no path within the time limit
   InvalidInput,       ///< malformed input: NaN, wrong size, unknown planner or checker, bad option
+  Interrupted,        ///< PlanOptions::interrupt asked to stop (Python: Ctrl-C)
 };
 
 /** \brief "solved", "invalid_start", ... (the CLI's and Python's status strings). */
@@ -45,15 +47,16 @@ struct PlanProblem {
 /** \brief How to plan (plain struct, defaulted). */
 struct PlanOptions {
   std::string planner = "irrt";   ///< "irrt", "rrtconnect", or an OMPL geometric planner name (e.g. "RRT", "PRM", "BITstar")
-  std::uint32_t seed = 0;         ///< same seed, same path (also across threads)
-  double timeLimit = 1.0;         ///< s
+  std::uint32_t seed = 0;         ///< same seed, same path (also across threads), except reproducible() == false
+  double timeLimit = 1.0;         ///< s, > 0; infinity: until solved or interrupted
   bool prune = true;              ///< IRRT-Connect's change 4 (ignored by other planners)
   bool simplify = false;          ///< OMPL's PathSimplifier afterwards (any planner)
   IRRTSettings irrt;              ///< IRRT-Connect's settings (prune above overrides irrt.prune)
   double range = 0.0;             ///< step of rrtconnect and other planners with "range"; 0 = irrt.delta
   double sphereSpacing = 10.0;    ///< mm, body model (when the checker is built here)
   double bodyMargin = 0.0;        ///< mm, added to the sphere radius
-  double clearanceFloor = 0.1;    ///< mm, certified motion check: less counts as collision
+  double clearanceFloor = 0.1;    ///< mm, certified motion check: less counts as collision (>= kMinClearanceFloor)
+  std::function<bool()> interrupt;  ///< polled while planning (from the planning thread(s)); true ends the run
 };
 
 /** \brief Counted for every run, whatever the planner (without editing OMPL). */
@@ -66,7 +69,7 @@ struct PlanMetrics {
   std::uint64_t validityChecks = 0;   ///< state validity checks
   std::uint64_t motionChecks = 0;     ///< certified motion checks
   std::uint64_t clearanceEvaluations = 0;  ///< clearance() calls inside motion checks
-  double planTimeS = 0.0;             ///< wall time of the planner's solve (+ pruning/simplification)
+  double planTimeS = 0.0;             ///< wall time of solve + pruning/simplification + reading the planner's graph
   double pathLength = 0.0;            ///< C-space length of the returned path, rad
   double stepEps = 0.0;               ///< IRRT: the step the prior chose
 };
@@ -82,8 +85,14 @@ struct PlanResult {
   std::vector<Eigen::VectorXd> rawPath;  ///< before pruning / simplification
   Eigen::VectorXd goal;                  ///< the goal configuration used (the IK branch reached)
   PlanMetrics metrics;
+  bool reproducible = true;              ///< false: the planner or the simplifier uses a random source the seed does not fix
   bool solved() const { return status == PlanStatus::Solved; }
 };
+
+/** \brief Whether the same seed gives the same path for this planner (and simplify flag). OMPL's
+ *  PRM grows its roadmap in a second thread, and KPIECE1, BKPIECE1, LBKPIECE1 and STRIDE draw
+ *  from random generators OMPL gives no access to; every other planner is seeded. */
+bool isReproducible(const std::string& planner, bool simplify = false);
 
 /** \brief Builds the checker a problem describes (its own or from scene + name). Throws
  *  std::invalid_argument for an unknown checker name. */

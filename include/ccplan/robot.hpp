@@ -26,9 +26,18 @@ struct Segment {
   double thetaMax = 2.0 * kPi / 3.0; ///< rad, upper bending limit
 };
 
-/** \brief Wraps an angle to [0, 2 pi). */
+/** \brief Wraps an angle to [0, 2 pi), agreeing with sin and cos of the unwrapped angle for
+ *  every finite double (NaN and infinity give NaN). */
 inline double wrapAngle(double a) {
   if (a >= 0.0 && a < kTwoPi) return a;  // the common case on the planner's path: no fmod
+  // fmod reduces exactly, but by the double nearest 2 pi, which is 2.4e-16 short: the error
+  // grows with |a| / 2 pi (about 4 rad at 1e17). sin and cos reduce by the true 2 pi at every
+  // magnitude, so far from 0 the angle is rebuilt from them.
+  if (std::abs(a) > 1e4) {
+    double w = std::atan2(std::sin(a), std::cos(a));
+    if (w < 0.0) w += kTwoPi;
+    return w >= kTwoPi ? 0.0 : w;
+  }
   double w = std::fmod(a, kTwoPi);
   if (w < 0.0) w += kTwoPi;
   // fmod of a value just below 0 can round to exactly 2 pi.
@@ -44,9 +53,11 @@ inline double angleDiff(double a, double b) {
   if (d >= kPi) d -= kTwoPi;
   else if (d < -kPi) d += kTwoPi;
   if (d >= -kPi && d < kPi) return d;
-  d = std::fmod(b - a + kPi, kTwoPi);
-  if (d < 0.0) d += kTwoPi;
-  return d - kPi;
+  // Unwrapped inputs: wrap each (exactly as FK sees it), then one shift.
+  d = wrapAngle(b) - wrapAngle(a);
+  if (d >= kPi) d -= kTwoPi;
+  else if (d < -kPi) d += kTwoPi;
+  return d;
 }
 
 /** \brief A validated continuum robot: N >= 1 segments. Configuration

@@ -4,6 +4,7 @@
  *  conductor, axes parallel to the base z axis) and optional 3-D obstacles. */
 
 #include <array>
+#include <cstddef>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -87,17 +88,31 @@ class SceneError : public std::runtime_error {
  *  "scale" (default 1) are optional. Cylinders and capsules are centred on their frame and
  *  run along its z axis. Unknown keys, wrong JSON types, sizes <= 0, non-finite numbers, a
  *  missing or unreadable mesh file (.stl/.obj only) and a conductor that is not inside the
- *  shell all throw SceneError "source: json.path: what is wrong (got value)". A relative mesh
+ *  shell all throw SceneError "source: json.path: what is wrong (got value)", as do texts beyond
+ *  the limits above. A relative mesh
  *  path is resolved against baseDir and the mesh is loaded (loadMesh). */
 Scene parseScene(const std::string& jsonText, const std::string& baseDir = ".",
                  const std::string& sourceName = "scene");
 
+/** \brief Limits of what a scene may hold, so every load ends quickly with a short message:
+ *  the size of the JSON text (and of a scene file), the nesting depth of its arrays and
+ *  objects, the magnitude of every length or coordinate (mm; a kilometre-sized chamber is
+ *  already absurd, and beyond it FCL's distance computations lose every digit of a
+ *  millimetre), and a mesh's scale factor. */
+constexpr std::size_t kMaxSceneBytes = 16u << 20;
+constexpr std::size_t kMaxSceneDepth = 64;
+constexpr double kMaxSceneCoordinate = 1e7;
+constexpr double kMinMeshScale = 1e-6;
+constexpr double kMaxMeshScale = 1e6;
+
 /** \brief Loads a scene file: parseScene with baseDir = the file's directory and the path as
- *  given in every message. Throws SceneError (also for a missing or unreadable file). */
+ *  given in every message. Only regular files of at most kMaxSceneBytes; "-" (standard input)
+ *  is refused. Throws SceneError (also for a missing or unreadable file). */
 Scene loadScene(const std::string& path);
 
 /** \brief Loads a triangle mesh (STL binary or ASCII, OBJ) with assimp and multiplies its
- *  vertices by scale. Throws SceneError (unreadable file, no triangles, non-finite vertex). */
+ *  vertices by scale (kMinMeshScale..kMaxMeshScale). Throws SceneError (unreadable file, no
+ *  triangles, a vertex non-finite or beyond kMaxSceneCoordinate). */
 std::shared_ptr<const Mesh> loadMesh(const std::string& path, double scale = 1.0);
 
 /** \brief The scene as JSON text in the schema parseScene reads (mesh files as absolute

@@ -84,6 +84,22 @@ inline CheckerPtr checkerFromArgs(const Scene& scene, const std::string& name, c
   }
 }
 
+/// Every option that takes a value refuses an empty one (--goal ""): it would otherwise read
+/// as "not given" and silently fall back to the default.
+inline void rejectEmptyValues(CLI::App& app) {
+  const CLI::Validator nonEmpty([](std::string& v) { return v.empty() ? std::string("empty value") : std::string(); },
+                                "", "NONEMPTY");
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
+    for (CLI::Option* o : sub->get_options([](CLI::Option* o) { return o->get_expected_min() > 0; }))
+      o->check(nonEmpty);
+}
+
+/// Output that cannot be written (a full disk, a closed pipe) is an error, not a success.
+inline void checkStdout() {
+  std::cout.flush();
+  if (!std::cout) throw InputError("cannot write to standard output");
+}
+
 /// Each command module adds its subcommands; the callback it sets stores the exit code.
 void addKinematicsCommands(CLI::App& app, int& exitCode);
 void addCheckCommands(CLI::App& app, int& exitCode);

@@ -55,7 +55,7 @@ void addKinematicsCommands(CLI::App& app, int& exitCode) {
       target.position = parseList(*xyz, 3, "target position");
       if (!axis->empty()) {
         const Eigen::Vector3d a = parseList(*axis, 3, "--axis");
-        if (a.norm() < 1e-12) throw InputError("--axis: zero vector");
+        if (!(a.cwiseAbs().maxCoeff() > 0.0)) throw InputError("--axis: zero vector");
         target.axis = a;
       }
       const IkResult r = solveIk(robot, target);

@@ -14,8 +14,10 @@ int main(int argc, char** argv) {
   addKinematicsCommands(app, exitCode);
   addCheckCommands(app, exitCode);
   addPlanCommands(app, exitCode);
+  rejectEmptyValues(app);
   try {
     app.parse(argc, argv);
+    checkStdout();
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
