@@ -35,6 +35,7 @@
 #include "ccplan/version.hpp"
 #if __has_include("ccplan/checkers.hpp")
 #include "ccplan/checkers.hpp"
+#include "interrupt_py.hpp"
 #define CCPLAN_PY_HAS_MAKE_CHECKER 1
 #endif
 
@@ -175,6 +176,7 @@ py::dict metricsDict(const PlanResult& r) {
   d["planner"] = r.planner;
   d["seed"] = r.seed;
   d["checker"] = r.checker;
+  d["reproducible"] = r.reproducible;
   d["iterations"] = m.iterations;
   d["tree_nodes"] = m.treeNodes;
   d["leaf_nodes"] = m.leafNodes;
@@ -223,6 +225,7 @@ PlanResult planFor(const Eigen::VectorXd& start, const Eigen::VectorXd& goal, co
   o.seed = seed;
   o.timeLimit = timeLimit;
   o.prune = prune;
+  if (!o.interrupt) o.interrupt = pythonInterrupt();
   py::gil_scoped_release release;
   return plan(problem, o);
 }
@@ -833,8 +836,10 @@ PYBIND11_MODULE(_ccplan, m) {
   py::class_<PlanResult>(m, "PlanResult", "The outcome of a plan (C++ PlanResult).")
       .def_property_readonly("status", [](const PlanResult& r) { return toString(r.status); },
                              "'solved', 'invalid_start', 'invalid_goal', 'out_of_bounds', "
-                             "'unreachable_target', 'timeout' or 'invalid_input'")
+                             "'unreachable_target', 'timeout', 'invalid_input' or 'interrupted'")
       .def_readonly("message", &PlanResult::message)
+      .def_readonly("reproducible", &PlanResult::reproducible,
+                    "False when the planner draws from a random source the seed does not fix")
       .def_readonly("planner", &PlanResult::planner)
       .def_readonly("seed", &PlanResult::seed)
       .def_property_readonly(
@@ -869,7 +874,8 @@ PYBIND11_MODULE(_ccplan, m) {
 
   m.def(
       "plan_problem",
-      [](const PlanProblem& problem, const PlanOptions& options) {
+      [](const PlanProblem& problem, PlanOptions options) {
+        if (!options.interrupt) options.interrupt = pythonInterrupt();
         py::gil_scoped_release release;
         return plan(problem, options);
       },

@@ -1,6 +1,7 @@
 #include "ccplan/trajectory.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <limits>
@@ -610,21 +611,54 @@ TrajectoryState Trajectory::state(double t) const {
   return s;
 }
 
-std::vector<double> Trajectory::sampleTimes(double period) const {
+namespace {
+/** The most rows sample(), toCsv() and toJson() build in memory may need, bytes. writeCsv
+ *  streams its rows instead and is bounded by the 1e8-sample cap alone. */
+constexpr double kMaxTableBytes = 1024.0 * 1024.0 * 1024.0;
+constexpr double kMaxSamples = 1e8;
+
+/** The sample times k * period (k = 0..steps) and, when the last falls short, the duration. */
+struct SampleGrid {
+  std::size_t steps = 0;
+  bool extraEnd = false;
+  std::size_t count() const { return steps + 1 + (extraEnd ? 1 : 0); }
+  double time(std::size_t k, double period, double duration) const {
+    return k > steps ? duration : std::min(static_cast<double>(k) * period, duration);
+  }
+};
+
+SampleGrid sampleGrid(double duration, double period) {
   requirePositive(period, "period");
+  const double count = std::floor(duration / period * (1.0 + 1e-12));
+  if (!(count <= kMaxSamples))
+    throw std::invalid_argument("period " + num(period) + " s gives more than 1e8 samples for " + num(duration) +
+                                " s");
+  SampleGrid g;
+  g.steps = static_cast<std::size_t>(count);
+  g.extraEnd = duration - std::min(static_cast<double>(g.steps) * period, duration) > 1e-9 * period;
+  return g;
+}
+
+/** Refuses a table whose rows would take more than kMaxTableBytes in memory. */
+void requireTableFits(const SampleGrid& g, double bytesPerRow, double period, const char* what) {
+  if (static_cast<double>(g.count()) * bytesPerRow > kMaxTableBytes)
+    throw std::invalid_argument(std::string(what) + ": " + std::to_string(g.count()) + " samples at period " +
+                                num(period) + " s need more than 1 GiB in memory (writeCsv streams them to a file)");
+}
+}  // namespace
+
+std::vector<double> Trajectory::sampleTimes(double period) const {
+  const SampleGrid g = sampleGrid(duration_, period);
+  requireTableFits(g, 8.0, period, "sampleTimes");
   std::vector<double> times;
-  const double count = std::floor(duration_ / period * (1.0 + 1e-12));
-  if (count > 1e8)
-    throw std::invalid_argument("period " + num(period) + " s gives more than 1e8 samples for " +
-                                num(duration_) + " s");
-  const auto n = static_cast<std::size_t>(count);
-  times.reserve(n + 2);
-  for (std::size_t k = 0; k <= n; ++k) times.push_back(std::min(static_cast<double>(k) * period, duration_));
-  if (duration_ - times.back() > 1e-9 * period) times.push_back(duration_);
+  times.reserve(g.count());
+  for (std::size_t k = 0; k < g.count(); ++k) times.push_back(g.time(k, period, duration_));
   return times;
 }
 
 Eigen::MatrixXd Trajectory::sample(double period) const {
+  requireTableFits(sampleGrid(duration_, period), 8.0 * static_cast<double>(2 + dof() + numCables()), period,
+                   "sample");
   const std::vector<double> times = sampleTimes(period);
   const auto n = static_cast<Eigen::Index>(dof()), m = static_cast<Eigen::Index>(numCables());
   Eigen::MatrixXd table(static_cast<Eigen::Index>(times.size()), 1 + n + m);
@@ -658,6 +692,8 @@ std::string Trajectory::csvHeader() const {
 }
 
 std::string Trajectory::toCsv(double period) const {
+  requireTableFits(sampleGrid(duration_, period), 24.0 * static_cast<double>(2 + dof() + numCables()), period,
+                   "toCsv");
   const Eigen::MatrixXd table = sample(period);
   std::string out = csvHeader() + "\n";
   char buf[40];
@@ -672,16 +708,31 @@ std::string Trajectory::toCsv(double period) const {
 }
 
 void Trajectory::writeCsv(const std::string& path, double period) const {
-  const std::string text = toCsv(period);
-  std::ofstream f(path, std::ios::binary);
+  // Row by row into the file (the same text as toCsv), so the size is bounded by the disk,
+  // not by memory; every write, the flush and the close are checked.
+  const SampleGrid g = sampleGrid(duration_, period);
+  std::FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) throw std::runtime_error("cannot open " + path + " for writing");
-  f << text;
-  f.close();
-  if (!f) throw std::runtime_error("cannot write " + path);
+  bool ok = std::fputs((csvHeader() + "\n").c_str(), f) >= 0;
+  const auto n = static_cast<Eigen::Index>(dof()), m = static_cast<Eigen::Index>(numCables());
+  Eigen::VectorXd q(n), qd(n), qdd(n), dl(m), dld(m);
+  for (std::size_t k = 0; ok && k < g.count(); ++k) {
+    const double t = g.time(k, period, duration_);
+    evaluate(t, q, qd, qdd, dl, dld);
+    ok = std::fprintf(f, "%.10g", t) > 0;
+    for (Eigen::Index c = 0; ok && c < n; ++c) ok = std::fprintf(f, ",%.10g", q[c]) > 0;
+    for (Eigen::Index c = 0; ok && c < m; ++c) ok = std::fprintf(f, ",%.10g", dl[c]) > 0;
+    ok = ok && std::fputc('\n', f) != EOF;
+  }
+  ok = ok && std::fflush(f) == 0 && !std::ferror(f);
+  const bool closed = std::fclose(f) == 0;
+  if (!ok || !closed) throw std::runtime_error("cannot write " + path + " (disk full or file too large?)");
 }
 
 std::string Trajectory::toJson(double period) const {
   using Json = nlohmann::ordered_json;
+  requireTableFits(sampleGrid(duration_, period), 96.0 * static_cast<double>(2 + dof() + numCables()), period,
+                   "toJson");
   const Eigen::MatrixXd table = sample(period);
   Json j;
   j["format"] = "ccplan.trajectory";

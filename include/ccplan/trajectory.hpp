@@ -296,7 +296,9 @@ class Trajectory {
    *  itself when it is not on that grid (so the last command is the goal). */
   std::vector<double> sampleTimes(double period) const;
   /** \brief The table behind the CSV: one row per sample time, columns columnNames(): t (s),
-   *  q (rad, phi wrapped), the cable changes (mm). Throws for a period not > 0 and finite. */
+   *  q (rad, phi wrapped), the cable changes (mm). Throws std::invalid_argument for a period
+   *  not > 0 and finite, more than 1e8 samples, or (here, in toCsv and toJson) a table that
+   *  would need more than 1 GiB of memory. */
   Eigen::MatrixXd sample(double period) const;
   Eigen::MatrixXd sample() const { return sample(options_.period); }
   /** \brief t, theta1, phi1, ..., thetaN, phiN, dl1_1, ..., dlN_m (dlj_k: the k-th cable that
@@ -308,7 +310,8 @@ class Trajectory {
   /** \brief CSV text: csvHeader() and one line per sample, '\n' line ends. */
   std::string toCsv(double period) const;
   std::string toCsv() const { return toCsv(options_.period); }
-  /** \brief Writes toCsv() to a file; throws std::runtime_error if it cannot be written. */
+  /** \brief Writes toCsv()'s text to a file row by row (no table in memory); throws
+   *  std::runtime_error if any write, the flush or the close fails. */
   void writeCsv(const std::string& path, double period) const;
   void writeCsv(const std::string& path) const { writeCsv(path, options_.period); }
   /** \brief JSON: duration, limits, segments, waypoints, columns and the samples (rows). */

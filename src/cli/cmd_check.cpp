@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "ccplan/checkers.hpp"
+#include "ccplan/motion.hpp"
 #include "ccplan/scene.hpp"
 #include "cli_common.hpp"
 
@@ -30,6 +31,7 @@ void addCheckCommands(CLI::App& app, int& exitCode) {
   auto sceneFile = std::make_shared<std::string>();
   auto checkerName = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
+  auto floor = std::make_shared<double>(0.1);
   CLI::App* c = app.add_subcommand(
       "check", "Whether a configuration is collision-free, its clearance and the closest obstacle "
                "(exit 0 free, 1 in collision, 2 bad input)");
@@ -37,8 +39,15 @@ void addCheckCommands(CLI::App& app, int& exitCode) {
   c->add_option("--scene", *sceneFile, "scene JSON file (default: the 550 kV chamber of scenes/gis550.json)");
   c->add_option("--checker", *checkerName,
                 "annulus or fcl (default: annulus for a scene without 3-D obstacles, else fcl)");
+  c->add_option("--floor", *floor, "free needs at least this clearance, mm: the planner's certified motion floor")
+      ->capture_default_str();
   c->add_flag("--json", *json, "one JSON object instead of text");
-  c->callback([robot, q, sceneFile, checkerName, json, &exitCode] {
+  c->callback([robot, q, sceneFile, checkerName, json, floor, &exitCode] {
+    try {
+      validateClearanceFloor(*floor);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(std::string("--floor: ") + e.what());
+    }
     const Eigen::VectorXd qv = parseList(*q, robot.dof(), "configuration");
     try {
       robot.checkConfig(qv);
@@ -52,7 +61,10 @@ void addCheckCommands(CLI::App& app, int& exitCode) {
     } catch (const std::invalid_argument& e) {
       throw InputError(std::string("--checker: ") + e.what());
     }
-    const bool valid = checker->isValid(qv);
+    // The planner's definition: clearance at least the motion floor (below it no certified
+    // motion can leave q), so check and plan agree on every start and goal.
+    const bool inCollision = !checker->isValid(qv);
+    const bool valid = !inCollision && isFree(*checker, qv, *floor);
     const Contact contact = checker->closest(qv);
     const std::string closest = contact.obstacle.empty() ? "none" : contact.obstacle;
     if (*json) {
@@ -65,12 +77,14 @@ void addCheckCommands(CLI::App& app, int& exitCode) {
                        {"sphere", contact.sphere},
                        {"arc_length_mm", contact.arcLength},
                        {"representation_error_mm", checker->representationError()},
+                       {"floor_mm", *floor},
                        {"scene", scene.source}};
       std::cout << j.dump() << "\n";
     } else {
-      std::cout << std::fixed << std::setprecision(3) << "valid      " << (valid ? "yes" : "no, in collision") << "\n"
+      std::cout << std::fixed << std::setprecision(3) << "valid      "
+                << (valid ? "yes" : inCollision ? "no, in collision" : "no, clearance below the motion floor") << "\n"
                 << "clearance  " << contact.clearance << " mm (" << checker->name() << " checker, scene "
-                << scene.source << ")\n"
+                << scene.source << ", floor " << *floor << " mm)\n"
                 << "closest    " << closest;
       if (contact.sphere >= 0)
         std::cout << " (sphere " << contact.sphere << " at arc length " << std::setprecision(1) << contact.arcLength

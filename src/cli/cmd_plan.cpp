@@ -11,6 +11,7 @@
 #include "ccplan/plan.hpp"
 #include "ccplan/trajectory.hpp"
 #include "cli_common.hpp"
+#include "output_dir.hpp"
 
 namespace ccplan::cli {
 namespace {
@@ -40,6 +41,7 @@ nlohmann::json resultJson(const PlanResult& r, const PlanArgs& a, const Checker&
                         {"message", r.message},
                         {"planner", r.planner},
                         {"seed", r.seed},
+                        {"reproducible", r.reproducible},
                         {"checker", checker.name()},
                         {"scene", a.scene.empty() ? "default" : a.scene},
                         {"iterations", m.iterations},
@@ -58,8 +60,7 @@ nlohmann::json resultJson(const PlanResult& r, const PlanArgs& a, const Checker&
 }
 
 void writePathCsv(const std::string& file, const std::vector<Eigen::VectorXd>& path, std::size_t segments) {
-  std::ofstream os(file);
-  if (!os) throw std::runtime_error("cannot write " + file);
+  std::ostringstream os;
   for (std::size_t i = 0; i < segments; ++i)
     os << (i ? "," : "") << "theta" << i + 1 << ",phi" << i + 1;
   os << "\n" << std::setprecision(17);
@@ -67,6 +68,7 @@ void writePathCsv(const std::string& file, const std::vector<Eigen::VectorXd>& p
     for (Eigen::Index i = 0; i < q.size(); ++i) os << (i ? "," : "") << q[i];
     os << "\n";
   }
+  writeTextFile(file, os.str());
 }
 
 std::string fmtNum(double v) {
@@ -102,7 +104,8 @@ void printSummary(const PlanResult& r, const PlanProblem& p, const Checker& chec
   const bool example1 = a.start == kExample1Start && a.goal.empty() && a.goalXyz.empty();
   std::cout << "ccplan plan: " << (example1 ? "the paper's Example 1" : "start -> goal") << " in the "
             << (a.scene.empty() ? "default GIS scene" : "scene " + a.scene) << " (" << checker.name()
-            << " checker), planner " << r.planner << ", seed " << r.seed << "\n";
+            << " checker), planner " << r.planner << ", seed " << r.seed
+            << (r.reproducible ? "" : " (not reproducible with this planner)") << "\n";
   auto toolAt = [&](const Eigen::VectorXd& q) {
     return robot.inBounds(q) ? "  tool at " + fmtVec(toolPose(robot, q).translation(), 2) + " mm" : std::string();
   };
@@ -141,8 +144,12 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
     auto* xyz = c->add_option("--goal-xyz", a->goalXyz, "goal tool position X,Y,Z in mm (solved by IK)");
     goal->excludes(xyz);
     c->add_option("--planner", a->planner, "irrt, rrtconnect, or an OMPL geometric planner (RRT, PRM, BITstar, ...)");
-    c->add_option("--seed", a->seed, "random seed (same seed, same path)")->capture_default_str();
-    c->add_option("--time-limit", a->timeLimit, "seconds")->capture_default_str();
+    c->add_option("--seed", a->seed,
+                  "random seed (same seed, same path; not for PRM, PRMstar, KPIECE1, BKPIECE1, LBKPIECE1, STRIDE, "
+                  "whose random sources OMPL does not expose: the result says reproducible false)")
+        ->capture_default_str();
+    c->add_option("--time-limit", a->timeLimit, "seconds, > 0 (inf: until solved or interrupted)")
+        ->capture_default_str();
     c->add_flag("--no-prune", a->noPrune, "skip IRRT-Connect's path pruning");
     c->add_flag("--simplify", a->simplify, "also run OMPL's path simplifier");
     c->add_option("--out", a->out, "write path.csv, trajectory.csv and summary.json into this directory");
@@ -185,39 +192,41 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
       std::optional<Trajectory> trajectory;
       if (!a->out.empty() && r.solved()) trajectory = planTrajectory(p.robot, r.path, *a, *checker);
       nlohmann::json j = resultJson(r, *a, *checker);
+      // --out: every file is written (and checked) into a temporary directory first; the
+      // directory replaces the target's files only after stdout was written too.
+      std::optional<OutputDir> out;
+      if (!a->out.empty()) {
+        out.emplace(a->out, std::vector<std::string>{"path.csv", "trajectory.csv", "summary.json"});
+        writePathCsv(out->file("path.csv"), r.path, p.robot.numSegments());
+        nlohmann::json summary = j;
+        if (trajectory) {
+          trajectory->writeCsv(out->file("trajectory.csv"), a->period);
+          summary["trajectory_duration_s"] = trajectory->duration();
+          summary["trajectory_minimum_duration_s"] = trajectory->minimumDuration();
+          summary["trajectory_period_s"] = a->period;
+          summary["trajectory_segments"] = trajectory->segments().size();
+          summary["trajectory_blended_segments"] = trajectory->numBlendedSegments();
+          summary["trajectory_blend_fallbacks"] = trajectory->numBlendFallbacks();
+        }
+        writeTextFile(out->file("summary.json"), summary.dump(2) + "\n");
+      }
       if (a->json)
         std::cout << j.dump() << "\n";
       else
         printSummary(r, p, *checker, *a);
-      if (!a->out.empty()) {
-        std::error_code ec;
-        std::filesystem::create_directories(a->out, ec);
-        if (ec) throw InputError("--out: cannot create " + a->out + ": " + ec.message());
-        writePathCsv(a->out + "/path.csv", r.path, p.robot.numSegments());
-        if (trajectory) {
-          trajectory->writeCsv(a->out + "/trajectory.csv", a->period);
-          j["trajectory_duration_s"] = trajectory->duration();
-          j["trajectory_minimum_duration_s"] = trajectory->minimumDuration();
-          j["trajectory_period_s"] = a->period;
-          j["trajectory_segments"] = trajectory->segments().size();
-          j["trajectory_blended_segments"] = trajectory->numBlendedSegments();
-          j["trajectory_blend_fallbacks"] = trajectory->numBlendFallbacks();
-        }
-        std::ofstream summary(a->out + "/summary.json");
-        summary << j.dump(2) << "\n";
-        if (!summary) throw std::runtime_error("cannot write " + a->out + "/summary.json");
-        if (!a->json) {
-          std::cout << "  wrote " << a->out << "/path.csv, " << (trajectory ? a->out + "/trajectory.csv, " : "")
-                    << a->out << "/summary.json\n";
-          if (trajectory)
-            std::cout << "  trajectory " << std::setprecision(4) << trajectory->duration() << " s, "
-                      << trajectory->segments().size() << " quintic segment(s)"
-                      << (a->blend ? ", " + std::to_string(trajectory->numBlendedSegments()) + " blended, " +
-                                         std::to_string(trajectory->numBlendFallbacks()) + " fell back to rest-to-rest"
-                                   : std::string())
-                      << ", sampled every " << a->period << " s\n" << std::defaultfloat;
-        }
+      if (out && !a->json) {
+        std::cout << "  wrote " << a->out << "/path.csv, " << (trajectory ? a->out + "/trajectory.csv, " : "")
+                  << a->out << "/summary.json\n";
+        if (trajectory)
+          std::cout << "  trajectory " << std::setprecision(4) << trajectory->duration() << " s, "
+                    << trajectory->segments().size() << " quintic segment(s)"
+                    << (a->blend ? ", " + std::to_string(trajectory->numBlendedSegments()) + " blended, " +
+                                       std::to_string(trajectory->numBlendFallbacks()) + " fell back to rest-to-rest"
+                                 : std::string())
+                    << ", sampled every " << a->period << " s\n" << std::defaultfloat;
       }
+      checkStdout();
+      if (out) out->commit();
       exitCode = r.solved() ? kSuccess : kNoSolution;
     });
   }
@@ -245,7 +254,11 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
           throw InputError(std::string(q == &a ? "qa: " : "qb: ") + e.what());
         }
       }
-      if (!(*floor > 0.0)) throw InputError("--floor must be > 0");
+      try {
+        validateClearanceFloor(*floor);
+      } catch (const std::invalid_argument& e) {
+        throw InputError(std::string("--floor: ") + e.what());
+      }
       const MotionCheck m = certifiedMotionCheck(*checker, a, b, *floor);
       if (*json)
         std::cout << nlohmann::json{{"valid", m.valid},
