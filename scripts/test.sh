@@ -11,5 +11,6 @@ JOBS="${JOBS:-2}"
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release
 cmake --build "$BUILD_DIR" -j "$JOBS"
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS"
+JOBS="$JOBS" bash scripts/test-sanitizers.sh  # ASan+UBSan unit tests + CLI, TSan concurrency
 JOBS="$JOBS" bash scripts/test-fuzz.sh   # clang + libFuzzer on the scene parser, ~1 min
 JOBS="$JOBS" bash scripts/test-python.sh

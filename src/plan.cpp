@@ -414,7 +414,13 @@ PlanResult plan(const PlanProblem& problem, const PlanOptions& options) {
   m.validityChecks = counters->validityChecks;
   m.motionChecks = counters->motionChecks;
   m.clearanceEvaluations = counters->clearanceEvaluations;
-  {
+  // Reading an OMPL planner's graph costs about 5 us per vertex (72k vertices after 0.5 s of
+  // KPIECE1: 0.36 s). It is read only if that fits in the 10 % the time limit allows beyond
+  // itself; otherwise the two graph counts are reported as not counted.
+  const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
+  const double readCost = (isIrrt || isRrtc ? 1e-6 : 1e-5) * static_cast<double>(counters->samples);
+  m.graphCounted = !hasDeadline || elapsed + readCost <= 1.1 * options.timeLimit;
+  if (m.graphCounted) {
     ob::PlannerData data(si);
     planner->getPlannerData(data);
     m.treeNodes = data.numVertices();
@@ -440,7 +446,8 @@ PlanResult plan(const PlanProblem& problem, const PlanOptions& options) {
   if (!path) {
     r.status = PlanStatus::Timeout;
     r.message = "no path within " + fmt(options.timeLimit, 3) + " s (" + std::to_string(m.iterations) +
-                " iterations, " + std::to_string(m.treeNodes) + " tree nodes)";
+                " iterations, " + (m.graphCounted ? std::to_string(m.treeNodes) : std::string("uncounted")) +
+                " tree nodes)";
     return r;
   }
   r.path = toEigen(*path);

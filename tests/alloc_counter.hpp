@@ -2,7 +2,8 @@
 // Heap-allocation counting for the "no allocation on the hot path" tests. Include it in
 // exactly one source of a test executable: it defines the process's malloc (or operator new).
 // Eigen allocates with malloc, not operator new, so on glibc malloc itself is interposed
-// (forwarding to __libc_malloc); elsewhere operator new is counted (Eigen's own malloc calls
+// (forwarding to __libc_malloc); under AddressSanitizer or ThreadSanitizer the sanitizer's
+// allocation hooks count instead; elsewhere operator new is counted (Eigen's own malloc calls
 // are then not seen). Count by setting gCounting around the code under test.
 #include <atomic>
 #include <cstddef>
@@ -17,7 +18,26 @@ inline void countAllocation() {
 }
 }  // namespace
 
-#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer) && !defined(__SANITIZE_ADDRESS__)
+#define __SANITIZE_ADDRESS__ 1
+#endif
+#if __has_feature(thread_sanitizer) && !defined(__SANITIZE_THREAD__)
+#define __SANITIZE_THREAD__ 1
+#endif
+#endif
+
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+// A sanitizer owns malloc and operator new; it calls these hooks on every allocation (malloc,
+// calloc, realloc, operator new alike), so the count is the same as without it.
+#include <sanitizer/allocator_interface.h>
+namespace {
+void onSanitizerMalloc(const volatile void*, std::size_t) { countAllocation(); }
+void onSanitizerFree(const volatile void*) {}
+[[maybe_unused]] const int gSanitizerHooks =
+    __sanitizer_install_malloc_and_free_hooks(onSanitizerMalloc, onSanitizerFree);
+}  // namespace
+#elif defined(__GLIBC__)
 extern "C" {
 void* __libc_malloc(std::size_t);
 void* __libc_calloc(std::size_t, std::size_t);

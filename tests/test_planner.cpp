@@ -206,7 +206,10 @@ TEST(Planner, UnsolvableEndsWithTimeoutWithinTheLimit) {
   p.checker = std::make_shared<TipWallChecker>();
   ASSERT_TRUE(p.checker->isValid(p.start));
   ASSERT_TRUE(p.checker->isValid(*p.goal));
-  for (const char* planner : {"irrt", "rrtconnect"}) {
+  // OMPL's planners too (KPIECE1 used to take 3 s on a 1 s limit, reporting 1.000 s): the
+  // whole call within 10 % of the limit plus 0.15 s (set-up, and freeing the planner's memory
+  // after the clock stops), and plan_time_s the wall time of the search and what follows it.
+  for (const char* planner : {"irrt", "rrtconnect", "KPIECE1", "BKPIECE1", "SBL", "PRM"}) {
     PlanOptions o;
     o.planner = planner;
     o.timeLimit = 0.5;
@@ -214,7 +217,9 @@ TEST(Planner, UnsolvableEndsWithTimeoutWithinTheLimit) {
     const PlanResult r = plan(p, o);
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     EXPECT_EQ(r.status, PlanStatus::Timeout) << planner << ": " << r.message;
-    EXPECT_LE(elapsed, 0.5 * 1.1) << planner;
+    EXPECT_LE(elapsed, 0.5 * 1.1 + 0.15) << planner << " plan_time_s " << r.metrics.planTimeS;
+    EXPECT_GE(r.metrics.planTimeS, 0.5) << planner;
+    EXPECT_LE(r.metrics.planTimeS, elapsed) << planner;
     EXPECT_TRUE(r.path.empty());
   }
 }

@@ -72,6 +72,7 @@ struct PlanMetrics {
   double planTimeS = 0.0;             ///< wall time of solve + pruning/simplification + reading the planner's graph
   double pathLength = 0.0;            ///< C-space length of the returned path, rad
   double stepEps = 0.0;               ///< IRRT: the step the prior chose
+  bool graphCounted = true;           ///< false: treeNodes and leafNodes not counted (reading the graph would overrun the limit)
 };
 
 /** \brief The outcome. path is empty unless solved. */

@@ -55,6 +55,7 @@ nlohmann::json resultJson(const PlanResult& r, const PlanArgs& a, const Checker&
                         {"plan_time_s", m.planTimeS},
                         {"path_length", m.pathLength},
                         {"step_eps", m.stepEps},
+                        {"graph_counted", m.graphCounted},
                         {"path", pathJson(r.path)},
                         {"raw_path", pathJson(r.rawPath)}};
 }
