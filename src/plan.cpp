@@ -177,8 +177,11 @@ void setOmplLogLevel() {
 }  // namespace
 
 bool isReproducible(const std::string& planner, bool /*simplify*/) {
-  // The simplifier is seeded (SeededSimplifier), so only the planner decides.
-  static const char* const kUnseeded[] = {"PRM", "PRMstar", "KPIECE1", "BKPIECE1", "LBKPIECE1", "STRIDE"};
+  // The simplifier is seeded (SeededSimplifier), so only the planner decides: threaded or
+  // unseedable ones, and the anytime ones (they refine until the limit, so the path depends
+  // on how many iterations the machine manages).
+  static const char* const kUnseeded[] = {"PRM", "PRMstar", "KPIECE1", "BKPIECE1", "LBKPIECE1", "STRIDE",
+                                          "RRTstar", "BITstar"};
   return std::none_of(std::begin(kUnseeded), std::end(kUnseeded), [&](const char* p) { return planner == p; });
 }
 

@@ -91,8 +91,10 @@ struct PlanResult {
 };
 
 /** \brief Whether the same seed gives the same path for this planner (and simplify flag). OMPL's
- *  PRM grows its roadmap in a second thread, and KPIECE1, BKPIECE1, LBKPIECE1 and STRIDE draw
- *  from random generators OMPL gives no access to; every other planner is seeded. */
+ *  PRM and PRMstar grow their roadmap in a second thread, KPIECE1, BKPIECE1, LBKPIECE1 and
+ *  STRIDE draw from random generators OMPL gives no access to, and RRTstar and BITstar refine
+ *  until the time limit (the path depends on the machine's speed); every other planner and the
+ *  simplifier are seeded. */
 bool isReproducible(const std::string& planner, bool simplify = false);
 
 /** \brief Builds the checker a problem describes (its own or from scene + name). Throws

@@ -146,8 +146,9 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
     goal->excludes(xyz);
     c->add_option("--planner", a->planner, "irrt, rrtconnect, or an OMPL geometric planner (RRT, PRM, BITstar, ...)");
     c->add_option("--seed", a->seed,
-                  "random seed (same seed, same path; not for PRM, PRMstar, KPIECE1, BKPIECE1, LBKPIECE1, STRIDE, "
-                  "whose random sources OMPL does not expose: the result says reproducible false)")
+                  "random seed (same seed, same path; not for PRM, PRMstar, KPIECE1, BKPIECE1, LBKPIECE1, STRIDE "
+                  "(threads or random sources OMPL does not expose) nor the anytime RRTstar and BITstar: "
+                  "their results say reproducible false)")
         ->capture_default_str();
     c->add_option("--time-limit", a->timeLimit, "seconds, > 0 (inf: until solved or interrupted)")
         ->capture_default_str();
