@@ -156,3 +156,31 @@ ccplan_cli_test(plan.help 0 "--period FLOAT=0\\.05.*--duration FLOAT.*--blend" p
 foreach(cmd fk ik cables-to-q check check-motion)
   ccplan_cli_test(${cmd}.help 0 "Usage: .*${cmd}" ${cmd} --help)
 endforeach()
+
+# Hardening: every bad input gets exit 2 and a short message, at once.
+ccplan_cli_test(check.deep_nesting_scene 2 "deep_nesting\\.json: arrays and objects nested deeper than 64"
+                check 1.57,2.36,1.10,3.93 --scene ${CCPLAN_CORPUS}/deep_nesting.json)
+ccplan_cli_test(check.huge_number_scene 2 "huge_numbers\\.json: cavity\\.center\\[0\\]: must be within"
+                check 1.57,2.36,1.10,3.93 --scene ${CCPLAN_CORPUS}/huge_numbers.json)
+ccplan_cli_test(check.directory_scene 2 "is a directory, not a scene file" check 1.57,2.36,1.10,3.93 --scene ${CCPLAN_SCENES})
+ccplan_cli_test(check.stdin_scene 2 "standard input is not supported" check 1.57,2.36,1.10,3.93 --scene -)
+ccplan_cli_test(check.device_scene 2 "not a regular file" check 1.57,2.36,1.10,3.93 --scene /dev/zero)
+ccplan_cli_test(check.below_motion_floor 1 "\"valid\":false,\"clearance_mm\":0\\.02.*\"floor_mm\":0\\.1"
+                check 1.6018878173828126,3.638560180664063,1.166741943359375,2.18498779296875 --json)
+ccplan_cli_test(plan.goal_below_motion_floor 1 "status invalid_goal: goal has clearance 0\\.028 mm, below .* floor of 0\\.100 mm"
+                plan --goal 1.6018878173828126,3.638560180664063,1.166741943359375,2.18498779296875)
+ccplan_cli_test(plan.huge_time_limit 0 "status solved" plan --time-limit 1e10)
+ccplan_cli_test(plan.infinite_time_limit 0 "status solved" plan --time-limit inf)
+ccplan_cli_test(plan.zero_time_limit 2 "^ccplan: time limit must be > 0 s" plan --time-limit 0)
+ccplan_cli_test(plan.nan_time_limit 2 "^ccplan: time limit must be > 0 s" plan --time-limit nan)
+ccplan_cli_test(plan.unreproducible_planner_says_so 0 "\"reproducible\":false" plan --planner KPIECE1 --json)
+ccplan_cli_test(plan.out_dash 2 "--out -: writing to standard output is not supported" plan --out -)
+ccplan_cli_test(check_motion.zero_floor 2 "clearance floor must be finite and >= 0\\.001"
+                check-motion 1.57,2.36,1.10,3.93 1.40,2.20,1.00,3.80 --floor 0)
+ccplan_cli_test(cables_to_q.huge_change 2 "^ccplan: cable change 1 is beyond \\+-1e6 mm" cables-to-q -1e308,0,0,0,0,0)
+ccplan_cli_out_test(plan.tiny_period_prints_and_writes_nothing 2 "^ccplan: period 1e-07 s gives more than 1e8 samples"
+                    ABSENT path.csv ARGS plan --period 1e-7)
+# --out all-or-nothing under failures, signals and full outputs; empty option values.
+add_test(NAME cli.out_all_or_nothing COMMAND bash "${CMAKE_CURRENT_LIST_DIR}/cli_out_atomic.sh"
+                                             "$<TARGET_FILE:ccplan_cli>" "${CMAKE_CURRENT_BINARY_DIR}/cli-out/atomic")
+set_tests_properties(cli.out_all_or_nothing PROPERTIES LABELS cli TIMEOUT 300)
