@@ -159,7 +159,7 @@ class CertifiedMotionValidator : public ompl::base::MotionValidator {
   CertifiedMotionValidator(const ompl::base::SpaceInformationPtr& si, CheckerPtr checker, double floor = 0.1,
                            std::shared_ptr<RunCounters> counters = nullptr)
       : ompl::base::MotionValidator(si), checker_(std::move(checker)), floor_(floor), counters_(std::move(counters)) {
-    if (!(floor > 0.0)) throw std::invalid_argument("clearance floor must be > 0");
+    validateClearanceFloor(floor);
   }
 
   bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2) const override {

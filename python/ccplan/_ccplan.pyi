@@ -957,6 +957,11 @@ class PlanResult:
         (N, dof) waypoints before pruning / simplification
         """
     @property
+    def reproducible(self) -> bool:
+        """
+        False when the planner draws from a random source the seed does not fix
+        """
+    @property
     def seed(self) -> int:
         ...
     @property
@@ -965,7 +970,7 @@ class PlanResult:
     @property
     def status(self) -> str:
         """
-        'solved', 'invalid_start', 'invalid_goal', 'out_of_bounds', 'unreachable_target', 'timeout' or 'invalid_input'
+        'solved', 'invalid_start', 'invalid_goal', 'out_of_bounds', 'unreachable_target', 'timeout', 'invalid_input' or 'interrupted'
         """
 def angle_diff(a: typing.SupportsFloat | typing.SupportsIndex, b: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """

@@ -67,20 +67,16 @@ def test_reproducible_flag():
 
 
 def test_ctrl_c_interrupts_plan_with_a_status():
-    # A floor of 34 mm: start and goal (34.4 mm) are free, but no path keeps that clearance past
-    # the conductor, and the limit is infinite: only the interrupt can end the run.
-    problem = ccplan.PlanProblem()
-    problem.start = EXAMPLE1_START
-    problem.goal = EXAMPLE1_GOAL
-    options = ccplan.PlanOptions()
-    options.time_limit = math.inf
-    options.clearance_floor = 34.0
+    # A thin wall on the plane y = 0 above z = 100 mm: Example 1's start and goal lie on its two
+    # sides (both free) and no path exists; with an infinite limit only Ctrl-C ends the run.
+    scene = {"cavity": {"center": [-150, 0], "shell_radius": 250, "conductor_radius": 50, "danger_threshold": 10},
+             "obstacles": [{"type": "box", "size": [2000, 2, 2000], "pose": {"xyz": [0, 0, 1100]}}]}
     timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
     timer.start()
     t0 = time.monotonic()
     try:
-        r = ccplan.plan_problem(problem, options)
+        r = ccplan.plan(EXAMPLE1_START, EXAMPLE1_GOAL, scene=scene, checker="fcl", time_limit=math.inf)
     finally:
         timer.cancel()
     assert r.status == "interrupted", r.message
-    assert time.monotonic() - t0 < 5.0
+    assert 0.4 < time.monotonic() - t0 < 5.0
