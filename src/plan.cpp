@@ -366,7 +366,8 @@ PlanResult plan(const PlanProblem& problem, const PlanOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   // Our own deadline: OMPL's timedPlannerTerminationCondition converts the limit to a
   // duration that overflows for large values (1e10 s ended at once). Limits beyond 10^9 s
-  // (30 years) mean "no deadline". The same condition ends the simplifier.
+  // (30 years) mean "no deadline". Once it holds, simplification (a fixed number of passes)
+  // is skipped.
   using Clock = std::chrono::steady_clock;
   const bool hasDeadline = options.timeLimit <= 1e9;
   const Clock::time_point deadline =

@@ -30,7 +30,9 @@ inline void countAllocation() {
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 // A sanitizer owns malloc and operator new; it calls these hooks on every allocation (malloc,
 // calloc, realloc, operator new alike), so the count is the same as without it.
-#include <sanitizer/allocator_interface.h>
+// Declared here: GCC ships the function in libasan/libtsan but not the header that declares it.
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, std::size_t),
+                                                          void (*free_hook)(const volatile void*));
 namespace {
 void onSanitizerMalloc(const volatile void*, std::size_t) { countAllocation(); }
 void onSanitizerFree(const volatile void*) {}
