@@ -34,6 +34,7 @@
 #include "ccplan/trajectory.hpp"
 #include "ccplan/version.hpp"
 #include "ccplan/checkers.hpp"
+#include "interrupt_py.hpp"
 
 namespace py = pybind11;
 using namespace pybind11::literals;
@@ -163,6 +164,7 @@ py::dict metricsDict(const PlanResult& r) {
   d["seed"] = r.seed;
   d["checker"] = r.checker;
   d["obstacles_ignored"] = r.obstaclesIgnored;
+  d["reproducible"] = r.reproducible;
   d["iterations"] = m.iterations;
   d["tree_nodes"] = m.treeNodes;
   d["leaf_nodes"] = m.leafNodes;
@@ -216,6 +218,7 @@ PlanResult planFor(const Eigen::VectorXd& start, const Eigen::VectorXd& goal, co
   o.seed = seed;
   o.timeLimit = timeLimit;
   o.prune = prune;
+  if (!o.interrupt) o.interrupt = pythonInterrupt();
   py::gil_scoped_release release;
   return plan(problem, o);
 }
@@ -832,8 +835,10 @@ PYBIND11_MODULE(_ccplan, m) {
   py::class_<PlanResult>(m, "PlanResult", "The outcome of a plan (C++ PlanResult).")
       .def_property_readonly("status", [](const PlanResult& r) { return toString(r.status); },
                              "'solved', 'invalid_start', 'invalid_goal', 'out_of_bounds', "
-                             "'unreachable_target', 'timeout' or 'invalid_input'")
+                             "'unreachable_target', 'timeout', 'invalid_input' or 'interrupted'")
       .def_readonly("message", &PlanResult::message)
+      .def_readonly("reproducible", &PlanResult::reproducible,
+                    "False when the planner draws from a random source the seed does not fix")
       .def_readonly("planner", &PlanResult::planner)
       .def_readonly("seed", &PlanResult::seed)
       .def_readonly("checker", &PlanResult::checker, "the collision checker's name ('annulus', 'fcl')")
@@ -882,7 +887,8 @@ PYBIND11_MODULE(_ccplan, m) {
 
   m.def(
       "plan_problem",
-      [](const PlanProblem& problem, const PlanOptions& options) {
+      [](const PlanProblem& problem, PlanOptions options) {
+        if (!options.interrupt) options.interrupt = pythonInterrupt();
         py::gil_scoped_release release;
         return plan(problem, options);
       },

@@ -24,5 +24,6 @@ if [ "${registered:-0}" -lt "$defined" ]; then
   exit 1
 fi
 ctest --test-dir "$BUILD_DIR" --output-on-failure --no-tests=error -j "$JOBS"
+JOBS="$JOBS" bash scripts/test-sanitizers.sh  # ASan+UBSan unit tests + CLI, TSan concurrency
 JOBS="$JOBS" bash scripts/test-fuzz.sh   # clang + libFuzzer on the scene parser, ~1 min
 JOBS="$JOBS" bash scripts/test-python.sh

@@ -5,6 +5,7 @@
  *  IRRT-Connect, OMPL's stock RRTConnect, or any OMPL geometric planner by name. */
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -27,6 +28,7 @@ enum class PlanStatus {
   UnreachableTarget,  ///< IK2 found no configuration reaching the goal position
   Timeout,            ///< no path within the time limit
   InvalidInput,       ///< malformed input: NaN, wrong size, unknown planner or checker, bad option
+  Interrupted,        ///< PlanOptions::interrupt asked to stop (Python: Ctrl-C)
 };
 
 /** \brief "solved", "invalid_start", ... (the CLI's and Python's status strings). */
@@ -57,8 +59,8 @@ struct PlanProblem {
 /** \brief How to plan (plain struct, defaulted). */
 struct PlanOptions {
   std::string planner = "irrt";   ///< "irrt", "rrtconnect", or an OMPL geometric planner name (e.g. "RRT", "PRM", "BITstar")
-  std::uint32_t seed = 0;         ///< same seed, same path (also across threads)
-  double timeLimit = 1.0;         ///< s
+  std::uint32_t seed = 0;         ///< same seed, same path (also across threads), except reproducible() == false
+  double timeLimit = 1.0;         ///< s, > 0; infinity: until solved or interrupted
   bool prune = true;              ///< IRRT-Connect's change 4 (ignored by other planners)
   bool simplify = false;          ///< OMPL's PathSimplifier afterwards (any planner)
   IRRTSettings irrt;              ///< IRRT-Connect's settings (prune above overrides irrt.prune)
@@ -69,7 +71,8 @@ struct PlanOptions {
   /** mm, added to the sphere radius of a checker built from the scene (unset: 0). Must stay
    *  unset when PlanProblem::checker is given. */
   std::optional<double> bodyMargin;
-  double clearanceFloor = 0.1;    ///< mm, certified motion check: less counts as collision
+  double clearanceFloor = 0.1;    ///< mm, certified motion check: less counts as collision (>= kMinClearanceFloor)
+  std::function<bool()> interrupt;  ///< polled while planning (from the planning thread(s)); true ends the run
 };
 
 /** \brief Counted for every run, whatever the planner (without editing OMPL). */
@@ -82,9 +85,10 @@ struct PlanMetrics {
   std::uint64_t validityChecks = 0;   ///< state validity checks
   std::uint64_t motionChecks = 0;     ///< certified motion checks
   std::uint64_t clearanceEvaluations = 0;  ///< clearance() calls inside motion checks
-  double planTimeS = 0.0;             ///< wall time of the planner's solve (+ pruning/simplification)
+  double planTimeS = 0.0;             ///< wall time of solve + pruning/simplification + reading the planner's graph
   double pathLength = 0.0;            ///< C-space length of the returned path, rad
   double stepEps = 0.0;               ///< IRRT: the step the prior chose
+  bool graphCounted = true;           ///< false: treeNodes and leafNodes not counted (reading the graph would overrun the limit)
 };
 
 /** \brief The outcome. path is empty unless solved. */
@@ -104,8 +108,16 @@ struct PlanResult {
   std::vector<Eigen::VectorXd> rawPath;  ///< before pruning / simplification
   Eigen::VectorXd goal;                  ///< the goal configuration used (the IK branch reached)
   PlanMetrics metrics;
+  bool reproducible = true;              ///< false: the planner or the simplifier uses a random source the seed does not fix
   bool solved() const { return status == PlanStatus::Solved; }
 };
+
+/** \brief Whether the same seed gives the same path for this planner (and simplify flag). OMPL's
+ *  PRM and PRMstar grow their roadmap in a second thread, KPIECE1, BKPIECE1, LBKPIECE1 and
+ *  STRIDE draw from random generators OMPL gives no access to, and RRTstar and BITstar refine
+ *  until the time limit (the path depends on the machine's speed); every other planner and the
+ *  simplifier are seeded. */
+bool isReproducible(const std::string& planner, bool simplify = false);
 
 /** \brief Builds the checker a problem describes (its own or from scene + name, see
  *  PlanProblem). Throws std::invalid_argument naming the conflict for an unknown checker name,

@@ -24,8 +24,10 @@ int main(int argc, char** argv) {
     if (json) std::cout << nlohmann::json{{"status", status}, {"message", what}}.dump() << "\n";
     return kBadInput;
   };
+  rejectEmptyValues(app);
   try {
     app.parse(argc, argv);
+    checkStdout();
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
