@@ -9,6 +9,7 @@
 
 #include "ccplan/annulus.hpp"
 #include "ccplan/fcl_checker.hpp"
+#include "ccplan/sdf_checker.hpp"
 
 namespace ccplan {
 
@@ -31,7 +32,8 @@ inline CheckerPtr makeChecker(const std::string& name, const Scene& scene, const
     return std::make_shared<AnnulusChecker>(body, *scene.cavity);
   }
   if (name == "fcl") return std::make_shared<FclChecker>(body, scene);
-  throw std::invalid_argument("unknown checker '" + name + "' (expected annulus or fcl)");
+  if (name == "sdf" || name.rfind("sdf:", 0) == 0) return std::make_shared<SdfChecker>(body, scene, sdfOptionsFromName(name));
+  throw std::invalid_argument("unknown checker '" + name + "' (expected annulus, fcl, sdf or sdf:CELL_MM)");
 }
 
 }  // namespace ccplan

@@ -1,0 +1,287 @@
+// SdfChecker (sdf_checker.hpp): exact cavity terms plus the interpolated obstacle field.
+#include "ccplan/sdf_checker.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdlib>
+#include <stdexcept>
+#include <limits>
+#include <thread>
+#include <vector>
+
+namespace ccplan {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+/** \brief Slack for the double-precision evaluation of the interpolant (its value is below a
+ *  few hundred mm, so its rounding is below 1e-12 mm). */
+constexpr double kEvalSlack = 1e-9;
+/** \brief Below this many configurations a batch runs on the calling thread only. */
+constexpr Eigen::Index kMinParallelBatch = 512;
+}  // namespace
+
+SdfChecker::SdfChecker(BodyModel body, const Scene& scene, SdfOptions options)
+    : Checker(std::move(body)), scene_(scene), options_(std::move(options)) {
+  const double rho = this->body().sphereRadius();
+  double dThr = 0.0;
+  if (scene.cavity) {
+    const Cavity& c = *scene.cavity;
+    validateCavity(c);
+    hasCavity_ = true;
+    dThr = c.dangerThreshold;
+    ox_ = c.center.x();
+    oy_ = c.center.y();
+    rMin_ = c.conductorRadius + dThr + rho;
+    rMax_ = c.shellRadius - dThr - rho;
+  }
+  inflate_ = rho + dThr;
+  obstacles_ = std::make_shared<const ObstacleDistance>(scene);
+  if (obstacles_->empty()) return;
+
+  // Every backbone point lies within the robot's length of the base origin (a point is never
+  // farther from the base than its arc length); beyond band + a cell from every obstacle's box
+  // the samples are all `band`, so the grid need not reach farther.
+  const double h = options_.cell;
+  const double reach = robot().totalLength() + h;
+  const double far = options_.band + 2.0 * h;
+  const Eigen::Vector3d lo = (obstacles_->bounds().min().array() - far).max(-reach).matrix();
+  const Eigen::Vector3d hi = (obstacles_->bounds().max().array() + far).min(reach).matrix();
+  // Obstacles wholly out of reach leave no grid: every centre is then measured exactly.
+  if ((hi.array() > lo.array()).all()) grid_ = DistanceGrid::obtain(scene, *obstacles_, lo, hi, options_, &info_);
+  if (!grid_) return;
+  data_ = grid_->data();
+  gx_ = grid_->origin().x();
+  gy_ = grid_->origin().y();
+  gz_ = grid_->origin().z();
+  invCell_ = 1.0 / grid_->cell();
+  nx_ = grid_->nx();
+  nxy_ = static_cast<std::ptrdiff_t>(grid_->nx()) * grid_->ny();
+  ix_ = grid_->nx() - 2;
+  iy_ = grid_->ny() - 2;
+  iz_ = grid_->nz() - 2;
+  maxU_ = grid_->nx() - 1;
+  maxV_ = grid_->ny() - 1;
+  maxW_ = grid_->nz() - 1;
+  // Trilinear interpolation of samples s_v <= d(v) of a 1-Lipschitz d: I(x) <= d(x) + h sqrt(3)/2
+  // (Jensen over the corner weights), and each partial derivative of I is a convex combination
+  // of edge slopes |s_v - s_w| / h <= 1 + delta / h, delta the samples' float rounding
+  // (below one float ulp of the largest |sample|): |grad I| <= sqrt(3) (1 + delta / h).
+  const double delta = grid_->maxAbs() * std::ldexp(1.0, -23);
+  error_ = 0.5 * std::sqrt(3.0) * grid_->cell() + kEvalSlack;
+  offset_ = error_ + inflate_;
+  // Outside the grid but band + a cell from every obstacle's box, d >= band: the samples of the
+  // grid's outer cells there are all the band, so this constant continues I - error - r.
+  boundsLo_ = obstacles_->bounds().min();
+  boundsHi_ = obstacles_->bounds().max();
+  farSq_ = (options_.band + h) * (options_.band + h);
+  float band = static_cast<float>(options_.band);
+  if (static_cast<double>(band) > options_.band) band = std::nextafter(band, 0.0f);
+  farTerm_ = static_cast<double>(band) - offset_;
+  invLipschitz_ = 1.0 / (std::sqrt(3.0) * (1.0 + delta / grid_->cell()) * (1.0 + 1e-12));
+}
+
+__attribute__((always_inline)) inline double SdfChecker::gridTerm(const Eigen::Vector3d& x) const {
+  const double u = (x.x() - gx_) * invCell_, v = (x.y() - gy_) * invCell_, w = (x.z() - gz_) * invCell_;
+  if (!(u >= 0.0 && u <= maxU_ && v >= 0.0 && v <= maxV_ && w >= 0.0 && w <= maxW_)) {
+    if ((boundsLo_ - x).cwiseMax(x - boundsHi_).cwiseMax(0.0).squaredNorm() >= farSq_) return farTerm_;
+    return std::numeric_limits<double>::quiet_NaN();  // not reachable by the body: measured exactly
+  }
+  const int i = std::min(static_cast<int>(u), ix_), j = std::min(static_cast<int>(v), iy_),
+            k = std::min(static_cast<int>(w), iz_);
+  const double tx = u - i, ty = v - j, tz = w - k;
+  const float* c = data_ + (static_cast<std::ptrdiff_t>(k) * nxy_ + static_cast<std::ptrdiff_t>(j) * nx_ + i);
+  const double c00 = c[0] + tx * (c[1] - c[0]);
+  const double c10 = c[nx_] + tx * (c[nx_ + 1] - c[nx_]);
+  const double c01 = c[nxy_] + tx * (c[nxy_ + 1] - c[nxy_]);
+  const double c11 = c[nxy_ + nx_] + tx * (c[nxy_ + nx_ + 1] - c[nxy_ + nx_]);
+  const double c0 = c00 + ty * (c10 - c00), c1 = c01 + ty * (c11 - c01);
+  return c0 + tz * (c1 - c0) - offset_;
+}
+
+double SdfChecker::exactNegative(const Eigen::Vector3d& x) const {
+  return obstacles_->distance(x, inflate_) - inflate_;
+}
+
+double SdfChecker::sphereObstacleClearance(const Eigen::Vector3d& x) const {
+  if (obstacles_->empty()) return kInf;
+  const double o = grid_ ? gridTerm(x) : std::numeric_limits<double>::quiet_NaN();
+  if (o >= 0.0) return o * invLipschitz_;
+  if (o < 0.0) return exactNegative(x);
+  return obstacles_->distance(x, kInf) - inflate_;  // outside the grid: exact
+}
+
+double SdfChecker::clearance(const Eigen::Ref<const Eigen::VectorXd>& q) const {
+  if (!robot().inBounds(q)) return -kInf;
+  // Pass 1: the cavity terms (exact, cheap) of every sphere, and the centres into a stack
+  // buffer. Pass 2: the obstacle terms. G is 1-Lipschitz and consecutive centres are at most
+  // `step` apart, so a sphere's G is at least the last computed G minus the path walked since:
+  // a sphere whose bound already reaches the running minimum cannot lower it and is skipped.
+  constexpr std::size_t kStack = 512;
+  std::array<Eigen::Vector3d, kStack> centres;  // trivially constructed: not zeroed per call
+  std::size_t n = 0;
+  double lo = kInf, hi = 0.0;
+  const bool cavity = hasCavity_;
+  body().grid().forEachPoint(q, [&](std::size_t, const Eigen::Vector3d& p) {
+    if (cavity) {
+      const double dx = p.x() - ox_, dy = p.y() - oy_, d2 = dx * dx + dy * dy;
+      lo = std::min(lo, d2);
+      hi = std::max(hi, d2);
+    }
+    if (n < kStack) centres[n] = p;
+    ++n;
+    return true;
+  });
+  double best = cavity ? std::min(std::sqrt(lo) - rMin_, rMax_ - std::sqrt(hi)) : kInf;
+  if (obstacles_->empty()) return best;
+  auto sphereTerm = [&](const Eigen::Vector3d& p) {
+    const double o = grid_ ? gridTerm(p) : std::numeric_limits<double>::quiet_NaN();
+    return o >= 0.0 ? o * invLipschitz_ : (o < 0.0 ? exactNegative(p) : obstacles_->distance(p, kInf) - inflate_);
+  };
+  if (n > kStack) {  // a body of more than kStack spheres: one more pass over the backbone
+    body().grid().forEachPoint(q, [&](std::size_t, const Eigen::Vector3d& p) {
+      best = std::min(best, sphereTerm(p));
+      return true;
+    });
+    return best;
+  }
+  const double step = body().spacing();
+  double bound = -kInf;
+  for (std::size_t i = 0; i < n; ++i) {
+    bound -= step;
+    if (bound >= best) continue;
+    const Eigen::Vector3d& p = centres[i];
+    const double o = grid_ ? gridTerm(p) : std::numeric_limits<double>::quiet_NaN();
+    if (o >= 0.0) {
+      bound = o * invLipschitz_;
+    } else if (o < 0.0) {
+      // G = min(0, t) >= o (o <= t): the exact query can only matter if o is below the best.
+      bound = o;
+      if (o < best) bound = exactNegative(p);
+    } else {
+      bound = obstacles_->distance(p, kInf) - inflate_;
+    }
+    best = std::min(best, bound);
+  }
+  return best;
+}
+
+bool SdfChecker::isValid(const Eigen::Ref<const Eigen::VectorXd>& q) const {
+  if (!robot().inBounds(q)) return false;
+  double lo = kInf, hi = 0.0, bound = -kInf;
+  const double step = body().spacing();
+  const bool obstacles = !obstacles_->empty();
+  const bool cavity = hasCavity_;
+  const bool free = body().grid().forEachPoint(q, [&](std::size_t, const Eigen::Vector3d& p) {
+    if (cavity) {
+      const double dx = p.x() - ox_, dy = p.y() - oy_, d2 = dx * dx + dy * dy;
+      lo = std::min(lo, d2);
+      hi = std::max(hi, d2);
+    }
+    if (obstacles) {
+      bound -= step;  // as in clearance(): G >= bound >= 0 needs no look-up
+      if (bound < 0.0) {
+        const double o = grid_ ? gridTerm(p) : std::numeric_limits<double>::quiet_NaN();
+        if (o >= 0.0) {
+          bound = o * invLipschitz_;
+        } else {
+          // Within reach of contact the exact distance decides (G >= 0 iff d >= r).
+          if (obstacles_->distance(p, inflate_) < inflate_) return false;
+          bound = 0.0;
+        }
+      }
+    }
+    return true;
+  });
+  if (!free) return false;
+  if (!cavity) return true;
+  return std::sqrt(lo) >= rMin_ && rMax_ - std::sqrt(hi) >= 0.0;
+}
+
+Contact SdfChecker::closest(const Eigen::Ref<const Eigen::VectorXd>& q) const {
+  Contact c;
+  if (!robot().inBounds(q)) {
+    c.clearance = -kInf;
+    c.obstacle = "joint limits";
+    return c;
+  }
+  int obstacleSphere = -1;
+  body().grid().forEachPoint(q, [&](std::size_t k, const Eigen::Vector3d& p) {
+    if (hasCavity_) {
+      const double d = std::hypot(p.x() - ox_, p.y() - oy_);
+      const double toConductor = d - rMin_, toShell = rMax_ - d;
+      if (toConductor < c.clearance) {
+        c.clearance = toConductor;
+        c.sphere = static_cast<int>(k);
+        c.obstacle = "conductor";
+      }
+      if (toShell < c.clearance) {
+        c.clearance = toShell;
+        c.sphere = static_cast<int>(k);
+        c.obstacle = "shell";
+      }
+    }
+    const double g = sphereObstacleClearance(p);
+    if (g < c.clearance) {
+      c.clearance = g;
+      c.sphere = static_cast<int>(k);
+      obstacleSphere = c.sphere;
+      c.obstacle.clear();
+    }
+    return true;
+  });
+  if (c.sphere >= 0 && c.obstacle.empty() && obstacleSphere >= 0) {
+    // Name the obstacle nearest to that sphere's centre.
+    Eigen::Matrix3Xd centres(3, static_cast<Eigen::Index>(body().numSpheres()));
+    body().centres(q, centres);
+    int which = -1;
+    obstacles_->distance(centres.col(obstacleSphere), kInf, &which);
+    c.obstacle = which >= 0 ? obstacles_->name(static_cast<std::size_t>(which)) : "obstacle";
+  }
+  if (c.sphere >= 0) c.arcLength = body().grid().arcLengths()[static_cast<std::size_t>(c.sphere)];
+  return c;
+}
+
+namespace {
+template <typename Each>
+void splitColumns(Eigen::Index n, int threads, Each each) {
+  int t = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (n < kMinParallelBatch) t = 1;
+  t = static_cast<int>(std::min<Eigen::Index>(t, std::max<Eigen::Index>(n, 1)));
+  const Eigen::Index chunk = (n + t - 1) / t;
+  std::vector<std::thread> pool;
+  for (int k = 1; k < t; ++k)
+    pool.emplace_back([&, k] {
+      for (Eigen::Index i = k * chunk; i < std::min(n, (k + 1) * chunk); ++i) each(i);
+    });
+  for (Eigen::Index i = 0; i < std::min(n, chunk); ++i) each(i);
+  for (std::thread& th : pool) th.join();
+}
+}  // namespace
+
+void SdfChecker::clearanceBatch(const Eigen::Ref<const Eigen::MatrixXd>& qs, Eigen::Ref<Eigen::VectorXd> out,
+                                int threads) const {
+  if (out.size() != qs.cols()) throw std::invalid_argument("clearanceBatch: out must have one entry per column");
+  splitColumns(qs.cols(), threads, [&](Eigen::Index i) { out[i] = clearance(qs.col(i)); });
+}
+
+void SdfChecker::isValidBatch(const Eigen::Ref<const Eigen::MatrixXd>& qs,
+                              Eigen::Ref<Eigen::Matrix<bool, Eigen::Dynamic, 1>> out, int threads) const {
+  if (out.size() != qs.cols()) throw std::invalid_argument("isValidBatch: out must have one entry per column");
+  splitColumns(qs.cols(), threads, [&](Eigen::Index i) { out[i] = isValid(qs.col(i)); });
+}
+
+SdfOptions sdfOptionsFromName(const std::string& name) {
+  SdfOptions o;
+  if (name == "sdf") return o;
+  const std::string cell = name.rfind("sdf:", 0) == 0 ? name.substr(4) : std::string();
+  char* end = nullptr;
+  const double h = std::strtod(cell.c_str(), &end);
+  if (cell.empty() || end != cell.c_str() + cell.size() || !(h >= 0.25 && h <= 100.0))
+    throw std::invalid_argument("checker '" + name + "': expected sdf or sdf:CELL with CELL the grid spacing in mm, in [0.25, 100]");
+  o.cell = h;
+  o.band = std::max(o.band, 4.0 * h);
+  return o;
+}
+
+}  // namespace ccplan
