@@ -39,6 +39,12 @@ const FclChecker& fcl3d() {
   return c;
 }
 
+/** The distance-field checker in the insulator scene (grid from the cache after the first run). */
+const SdfChecker& sdf3d() {
+  static const SdfChecker c(body(), insulators());
+  return c;
+}
+
 /** 1024 configurations, fixed seed: all collision-free in the default scene (the planner's
  *  common case, where no early exit helps), or uniform over the joint limits. */
 const std::vector<Eigen::VectorXd>& configs(bool validOnly) {
@@ -106,6 +112,35 @@ void BM_Fcl3dIsValid_Example1Start(benchmark::State& s) { atExample1(s, isValidO
 void BM_Fcl3dClearance_RandomValid(benchmark::State& s) { overConfigs(s, true, clearanceOf(fcl3d())); }
 void BM_Fcl3dClearance_Example1Start(benchmark::State& s) { atExample1(s, clearanceOf(fcl3d())); }
 
+void BM_Sdf3dIsValid_RandomValid(benchmark::State& s) { overConfigs(s, true, isValidOf(sdf3d())); }
+void BM_Sdf3dIsValid_Example1Start(benchmark::State& s) { atExample1(s, isValidOf(sdf3d())); }
+void BM_Sdf3dClearance_RandomValid(benchmark::State& s) { overConfigs(s, true, clearanceOf(sdf3d())); }
+void BM_Sdf3dClearance_Example1Start(benchmark::State& s) { atExample1(s, clearanceOf(sdf3d())); }
+
+/** 1024 configurations per call through clearanceBatch on 2 threads; time per configuration. */
+void BM_Sdf3dClearanceBatch_RandomValid(benchmark::State& s) {
+  const auto& qs = configs(true);
+  Eigen::MatrixXd m(4, static_cast<Eigen::Index>(qs.size()));
+  for (std::size_t i = 0; i < qs.size(); ++i) m.col(static_cast<Eigen::Index>(i)) = qs[i];
+  Eigen::VectorXd out(m.cols());
+  for (auto _ : s) {
+    sdf3d().clearanceBatch(m, out, 2);
+    benchmark::DoNotOptimize(out.data());
+  }
+  s.SetItemsProcessed(s.iterations() * m.cols());
+}
+
+/** Loading the insulator scene's grid from the disk cache (a fresh process's first checker). */
+void BM_Sdf3dCachedLoad(benchmark::State& s) {
+  (void)sdf3d();  // make sure the cache file exists
+  for (auto _ : s) {
+    std::string why;
+    auto loaded = DistanceGrid::load(sdf3d().gridInfo().file, sdf3d().grid()->key(), &why);
+    if (!loaded) s.SkipWithError(why.c_str());
+    benchmark::DoNotOptimize(loaded.get());
+  }
+}
+
 }  // namespace
 
 BENCHMARK(BM_AnnulusIsValid_RandomValid);
@@ -122,5 +157,11 @@ BENCHMARK(BM_Fcl3dIsValid_RandomValid);
 BENCHMARK(BM_Fcl3dIsValid_Example1Start);
 BENCHMARK(BM_Fcl3dClearance_RandomValid);
 BENCHMARK(BM_Fcl3dClearance_Example1Start);
+BENCHMARK(BM_Sdf3dIsValid_RandomValid);
+BENCHMARK(BM_Sdf3dIsValid_Example1Start);
+BENCHMARK(BM_Sdf3dClearance_RandomValid);
+BENCHMARK(BM_Sdf3dClearance_Example1Start);
+BENCHMARK(BM_Sdf3dClearanceBatch_RandomValid);
+BENCHMARK(BM_Sdf3dCachedLoad)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

@@ -90,6 +90,8 @@ const bool kRegistered = [] {
     const std::string scene3d = std::string(CCPLAN_SOURCE_DIR) + "/scenes/gis550_insulators.json";
     if (fileExists(scene3d))
       checkers.push_back({"fcl_insulators", [scene3d] { return bench::makeBenchChecker("fcl", loadScene(scene3d)); }});
+    if (fileExists(scene3d))
+      checkers.push_back({"sdf_insulators", [scene3d] { return bench::makeBenchChecker("sdf", loadScene(scene3d)); }});
 #endif
   }
   for (const CheckerCase& c : checkers) {

@@ -145,7 +145,7 @@ int main(int argc, char** argv) {
   app.add_option("--runs", runs, "runs per cell (seeds seed .. seed + runs - 1)")->check(CLI::PositiveNumber);
   app.add_option("--seed", seed, "first seed");
   app.add_option("--scene", scenePath, "scene JSON (default: METHOD.md's default scene)");
-  app.add_option("--checker", checkerName, "annulus|fcl");
+  app.add_option("--checker", checkerName, "annulus|fcl|sdf|sdf:CELL_MM");
   app.add_option("--json", jsonPath, "also write the numbers as one JSON object to this file");
   app.add_option("--planners", planners, "comma list of plan() planner names");
   app.add_option("--examples", examples, "comma list of example ids (1 = large change, 2 = small change)");

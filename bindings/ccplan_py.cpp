@@ -39,6 +39,8 @@
 #endif
 
 namespace py = pybind11;
+
+void bindSdf(py::module_& m);
 using namespace pybind11::literals;
 
 namespace ccplan {
@@ -210,7 +212,7 @@ PlanResult planFor(const Eigen::VectorXd& start, const Eigen::VectorXd& goal, co
   } else if (py::isinstance<Checker>(checker)) {
     problem.checker = checker.cast<std::shared_ptr<Checker>>();
   } else {
-    throw py::type_error("checker must be a name ('annulus', 'fcl') or a ccplan.Checker");
+    throw py::type_error("checker must be a name ('annulus', 'fcl', 'sdf') or a ccplan.Checker");
   }
   problem.start = start;
   // The dof is even (2 per segment), so 3 values are never a configuration.
@@ -635,7 +637,7 @@ PYBIND11_MODULE(_ccplan, m) {
 
   m.def("make_checker", &makeCheckerFor, "scene"_a = py::none(), "name"_a = "annulus", "robot"_a = nullptr,
         "sphere_spacing"_a = 10.0, "body_margin"_a = 0.0,
-        "A checker by name ('annulus', 'fcl') for a scene (None, Scene, dict or path) and robot "
+        "A checker by name ('annulus', 'fcl', 'sdf' or 'sdf:CELL_MM') for a scene (None, Scene, dict or path) and robot "
         "(None = prototype) (C++ problemChecker). Unknown name -> ValueError.");
 
   // ---------------------------------------------------------------- motion.hpp
@@ -884,11 +886,12 @@ PYBIND11_MODULE(_ccplan, m) {
 start: q_init (dof values). goal: q_goal (dof values) or a tool position (3 values, mm; every
 IK branch is tried). scene: None (the default scene), a Scene, a dict (the JSON schema) or a
 path to a JSON file. planner: 'irrt' (IRRT-Connect), 'rrtconnect', or an OMPL planner name.
-checker: 'annulus', 'fcl' or a Checker. seed: same seed, same path. time_limit: s.
+checker: 'annulus', 'fcl', 'sdf' or a Checker. seed: same seed, same path. time_limit: s.
 prune: IRRT-Connect's pruning. robot: None = prototype. options: a PlanOptions for the other
 settings (the named arguments above override its fields).
 
 Bad input is a status, not an exception ('invalid_input', 'out_of_bounds', 'invalid_start',
 ...), except a scene that cannot be loaded (SceneError) or a wrong argument type (TypeError).
 Releases the GIL while planning.)doc");
+  bindSdf(m);
 }

@@ -23,6 +23,13 @@ constexpr Eigen::Index kMinParallelBatch = 512;
 
 SdfChecker::SdfChecker(BodyModel body, const Scene& scene, SdfOptions options)
     : Checker(std::move(body)), scene_(scene), options_(std::move(options)) {
+  const double h = options_.cell;
+  if (!(h >= 0.25 && h <= 100.0))
+    throw std::invalid_argument("sdf cell must be in [0.25, 100] mm (got " + std::to_string(h) + ")");
+  if (!(options_.band >= 4.0 * h && options_.band <= 10000.0))
+    throw std::invalid_argument("sdf band must be in [4 cell, 10000] mm (got " + std::to_string(options_.band) + ")");
+  if (options_.threads < 0 || options_.threads > 256)
+    throw std::invalid_argument("sdf threads must be in [0, 256] (got " + std::to_string(options_.threads) + ")");
   const double rho = this->body().sphereRadius();
   double dThr = 0.0;
   if (scene.cavity) {
@@ -42,7 +49,6 @@ SdfChecker::SdfChecker(BodyModel body, const Scene& scene, SdfOptions options)
   // Every backbone point lies within the robot's length of the base origin (a point is never
   // farther from the base than its arc length); beyond band + a cell from every obstacle's box
   // the samples are all `band`, so the grid need not reach farther.
-  const double h = options_.cell;
   const double reach = robot().totalLength() + h;
   const double far = options_.band + 2.0 * h;
   const Eigen::Vector3d lo = (obstacles_->bounds().min().array() - far).max(-reach).matrix();

@@ -89,8 +89,14 @@ ccplan_cli_test(check.example1_midpoint_collides 1 "\"valid\":false.*\"closest\"
                 check 1.57,3.145,1.10,3.145 --json)
 ccplan_cli_test(check.fcl_default_scene 0 "\"checker\":\"fcl\".*\"representation_error_mm\":0\\.075"
                 check 1.57,2.36,1.10,3.93 --checker fcl --json)
-ccplan_cli_test(check.insulator_scene_picks_fcl 0 "\"checker\":\"fcl\",\"closest\":\"post_insulator\""
+ccplan_cli_test(check.insulator_scene_picks_sdf 0 "\"checker\":\"sdf\""
                 check 1.40,2.20,1.00,3.80 --scene ${CCPLAN_SCENES}/gis550_insulators.json --json)
+ccplan_cli_test(check.insulator_scene_fcl_closest 0 "\"checker\":\"fcl\",\"closest\":\"post_insulator\""
+                check 1.40,2.20,1.00,3.80 --scene ${CCPLAN_SCENES}/gis550_insulators.json --checker fcl --json)
+ccplan_cli_test(check.sdf_cell_option 0 "\"checker\":\"sdf\""
+                check 1.40,2.20,1.00,3.80 --scene ${CCPLAN_SCENES}/gis550_insulators.json --checker sdf:6 --json)
+ccplan_cli_test(check.sdf_bad_cell 2 "sdf:CELL"
+                check 1.40,2.20,1.00,3.80 --scene ${CCPLAN_SCENES}/gis550_insulators.json --checker sdf:x)
 ccplan_cli_test(check.box_at_the_base_collides 1 "\"closest\":\"obstacles\\[0\\] \\(box\\)\""
                 check 0,0,0,0 --scene ${CCPLAN_CORPUS}/box.json --json)
 ccplan_cli_test(check.empty_scene_is_free 0 "\"clearance_mm\":null.*\"closest\":\"none\""

@@ -462,6 +462,6 @@ TEST(CheckerFactory, BuildsByNameAndRejectsTheRest) {
   }
   EXPECT_EQ(makeChecker("fcl", Scene{}, body)->clearance(kEx1Start), std::numeric_limits<double>::infinity());
   EXPECT_EQ(defaultCheckerName(def), "annulus");
-  EXPECT_EQ(defaultCheckerName(insulatorScene()), "fcl");
+  EXPECT_EQ(defaultCheckerName(insulatorScene()), "sdf");
   EXPECT_EQ(defaultCheckerName(Scene{}), "fcl");
 }

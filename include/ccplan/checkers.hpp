@@ -1,6 +1,6 @@
 #pragma once
 /** \file checkers.hpp
- *  \brief Builds a collision checker by name ("annulus" | "fcl"), for the command line, the
+ *  \brief Builds a collision checker by name ("annulus" | "fcl" | "sdf" | "sdf:CELL"), for the command line, the
  *  bindings and the planners. */
 
 #include <memory>
@@ -14,13 +14,16 @@
 namespace ccplan {
 
 /** \brief The checker that sees the whole scene at the least cost: "annulus" (exact and
- *  fastest) for a cavity without 3-D obstacles, otherwise "fcl". */
+ *  fastest) for a cavity without 3-D obstacles, "sdf" (certified distance field) with 3-D
+ *  obstacles, "fcl" for a scene with neither. */
 inline std::string defaultCheckerName(const Scene& scene) {
-  return scene.cavity && scene.obstacles.empty() ? "annulus" : "fcl";
+  if (scene.cavity && scene.obstacles.empty()) return "annulus";
+  return scene.obstacles.empty() ? "fcl" : "sdf";
 }
 
 /** \brief "annulus": AnnulusChecker on the scene's cavity (it does not see 3-D obstacles: the
- *  paper's dimension-reduced test). "fcl": FclChecker on the whole scene. Throws
+ *  paper's dimension-reduced test). "fcl": FclChecker on the whole scene. "sdf" or "sdf:CELL" (grid spacing in mm): SdfChecker
+ *  on the whole scene (sdf_checker.hpp; its grid comes from the caches when it can). Throws
  *  std::invalid_argument for an unknown name, and for "annulus" on a scene without a cavity:
  *  the annulus test has nothing to test against there, and treating it as free space would let
  *  a scene file that forgot its cavity pass every check silently. */

@@ -36,7 +36,7 @@ void addCheckCommands(CLI::App& app, int& exitCode) {
   c->add_option("q", *q, "theta1,phi1,theta2,phi2 in rad")->required();
   c->add_option("--scene", *sceneFile, "scene JSON file (default: the 550 kV chamber of scenes/gis550.json)");
   c->add_option("--checker", *checkerName,
-                "annulus or fcl (default: annulus for a scene without 3-D obstacles, else fcl)");
+                "annulus, fcl, sdf or sdf:CELL_MM (default: annulus for a scene without 3-D obstacles, else sdf)");
   c->add_flag("--json", *json, "one JSON object instead of text");
   c->callback([robot, q, sceneFile, checkerName, json, &exitCode] {
     const Eigen::VectorXd qv = parseList(*q, robot.dof(), "configuration");

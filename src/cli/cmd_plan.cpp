@@ -135,7 +135,7 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
     CLI::App* c = app.add_subcommand(
         "plan", "Plan a collision-free path (no arguments: the paper's Example 1 in the default GIS scene)");
     c->add_option("--scene", a->scene, "scene file (JSON); default: the default GIS scene");
-    c->add_option("--checker", a->checker, "annulus or fcl (default: annulus, or fcl when the scene has 3-D obstacles)");
+    c->add_option("--checker", a->checker, "annulus, fcl, sdf or sdf:CELL_MM (default: annulus, or sdf when the scene has 3-D obstacles)");
     c->add_option("--start", a->start, "start T1,P1,T2,P2 in rad (default: Example 1's)");
     auto* goal = c->add_option("--goal", a->goal, "goal T1,P1,T2,P2 in rad (default: Example 1's)");
     auto* xyz = c->add_option("--goal-xyz", a->goalXyz, "goal tool position X,Y,Z in mm (solved by IK)");
@@ -230,7 +230,7 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
     c->add_option("qa", *qa, "T1,P1,T2,P2 in rad")->required();
     c->add_option("qb", *qb, "T1,P1,T2,P2 in rad")->required();
     c->add_option("--scene", *scene, "scene file (JSON); default: the default GIS scene");
-    c->add_option("--checker", *checkerName, "annulus or fcl");
+    c->add_option("--checker", *checkerName, "annulus, fcl, sdf or sdf:CELL_MM");
     c->add_option("--floor", *floor, "clearance below this (mm) counts as collision");
     c->add_flag("--json", *json, "one JSON object instead of text");
     c->callback([=, &exitCode] {

@@ -1,0 +1,474 @@
+// The distance-field checker against the exact FCL checker: lower bound, 1-Lipschitz,
+// isValid, caches, bad input, planning with dense FCL re-checks.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "alloc_counter.hpp"
+#include "ccplan/checkers.hpp"
+#include "ccplan/plan.hpp"
+#include "scenarios.hpp"
+#include "test_util.hpp"
+
+using namespace ccplan;
+
+namespace {
+
+/** A fresh cache directory per test (removed at the end). */
+struct TempDir {
+  std::filesystem::path path;
+  TempDir() {
+    static int counter = 0;
+    path = std::filesystem::temp_directory_path() /
+           ("ccplan_sdf_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+    std::filesystem::create_directories(path);
+  }
+  ~TempDir() { std::filesystem::remove_all(path); }
+};
+
+SdfOptions options(const TempDir& dir, double cell = 3.0) {
+  SdfOptions o;
+  o.cell = cell;
+  o.cacheDir = dir.path.string();
+  return o;
+}
+
+/** One cache directory for the insulator scene's default grid, shared by the tests that only
+ *  read it (built once per run, then loaded). */
+const TempDir& sharedDir() {
+  static const TempDir dir;
+  return dir;
+}
+
+const Scene& insulators() {
+  static const Scene s = loadScene(test::sourcePath("scenes/gis550_insulators.json"));
+  return s;
+}
+
+Eigen::VectorXd randomConfig(std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Eigen::VectorXd q(4);
+  q << 2.0943 * u(rng), kTwoPi * u(rng), 2.0943 * u(rng), kTwoPi * u(rng);
+  return q;
+}
+
+Obstacle primitive(Obstacle::Type type, const Eigen::Vector3d& at, double size, const Eigen::Vector3d& rpy) {
+  Obstacle o;
+  o.type = type;
+  o.size = Eigen::Vector3d(size, 0.7 * size, 1.3 * size);
+  o.radius = 0.4 * size;
+  o.length = 1.5 * size;
+  o.pose.linear() = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
+                     Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+                     Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
+                        .toRotationMatrix();
+  o.pose.translation() = at;
+  return o;
+}
+
+/** A random scene: the default cavity and 3-6 obstacles (box, cylinder, sphere, capsule and
+ *  the repository's meshes) placed in the annulus within the robot's reach. */
+Scene randomScene(std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Scene s = Scene::defaultScene();
+  s.source = "random";
+  const int count = 3 + static_cast<int>(4 * u(rng));
+  for (int i = 0; i < count; ++i) {
+    const double angle = kTwoPi * u(rng), radius = 90.0 + 130.0 * u(rng);
+    const Eigen::Vector3d at(-150.0 + radius * std::cos(angle), radius * std::sin(angle), -50.0 + 320.0 * u(rng));
+    const Eigen::Vector3d rpy(kTwoPi * u(rng), kTwoPi * u(rng), kTwoPi * u(rng));
+    const int kind = static_cast<int>(6 * u(rng));
+    if (kind < 4) {
+      s.obstacles.push_back(primitive(static_cast<Obstacle::Type>(kind), at, 15.0 + 30.0 * u(rng), rpy));
+    } else {
+      Obstacle m;
+      m.type = Obstacle::Type::Mesh;
+      m.meshFile = test::sourcePath(kind == 4 ? "scenes/meshes/post.stl" : "scenes/meshes/basin_segment.obj");
+      m.scale = 0.3 + 0.4 * u(rng);
+      m.mesh = loadMesh(m.meshFile, m.scale);
+      m.pose.linear() = Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      m.pose.translation() = at;
+      s.obstacles.push_back(m);
+    }
+  }
+  return s;
+}
+
+/** The exact clearance of the model: FCL's, whose shell polygon lies up to its representation
+ *  error inside the circle (the sdf checker's shell is the exact circle). */
+double exactClearance(const FclChecker& fcl, const Eigen::VectorXd& q) {
+  return fcl.clearance(q) + fcl.representationError();
+}
+
+}  // namespace
+
+TEST(Sdf, NeverAboveTheExactClearanceInTheInsulatorScene) {
+  const BodyModel body(Robot::prototype());
+  const SdfChecker sdf(body, insulators(), options(sharedDir()));
+  const FclChecker fcl(body, insulators());
+  std::mt19937 rng(1401);
+  const int n = test::randomCount(3000);
+  int near = 0;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::VectorXd q = randomConfig(rng);
+    const double exact = exactClearance(fcl, q), c = sdf.clearance(q);
+    ASSERT_LE(c, exact + 1e-9) << "q " << q.transpose();
+    if (std::abs(fcl.clearance(q)) < 10.0) ++near;
+    // isValid is exact away from the FCL polygon's sagitta.
+    if (std::abs(fcl.clearance(q)) > fcl.representationError() + 1e-6) {
+      ASSERT_EQ(sdf.isValid(q), fcl.isValid(q)) << "q " << q.transpose();
+    }
+    ASSERT_EQ(sdf.isValid(q), c >= 0.0) << "q " << q.transpose();
+  }
+  EXPECT_GT(near, n / 20);  // the sample reaches the surfaces
+}
+
+TEST(Sdf, NeverAboveTheExactClearanceNearEverySurfaceKind) {
+  // One obstacle of each kind in front of the robot, configurations kept only when some
+  // sphere is within 8 mm of contact (by FCL), grid cells of 2, 3 and 5 mm.
+  const BodyModel body(Robot::prototype());
+  for (int kind = 0; kind < 5; ++kind) {
+    Scene s = Scene::defaultScene();
+    if (kind < 4) {
+      s.obstacles.push_back(primitive(static_cast<Obstacle::Type>(kind), Eigen::Vector3d(-20.0, 60.0, 200.0), 40.0,
+                                      Eigen::Vector3d(0.3, 0.5, 0.7)));
+    } else {
+      Obstacle m;
+      m.type = Obstacle::Type::Mesh;
+      m.meshFile = test::sourcePath("scenes/meshes/post.stl");
+      m.mesh = loadMesh(m.meshFile, 1.0);
+      m.pose.translation() = Eigen::Vector3d(-60.0, 120.0, 60.0);
+      s.obstacles.push_back(m);
+    }
+    const FclChecker fcl(body, s);
+    for (double cell : {2.0, 3.0, 5.0}) {
+      TempDir dir;
+      const SdfChecker sdf(body, s, options(dir, cell));
+      std::mt19937 rng(77 + kind);
+      int kept = 0, tries = 0;
+      const int want = test::randomCount(150);
+      while (kept < want && tries < 400 * want) {
+        ++tries;
+        const Eigen::VectorXd q = randomConfig(rng);
+        const Contact c = fcl.closest(q);
+        if (std::abs(c.clearance) > 8.0 || c.obstacle == "shell" || c.obstacle == "conductor") continue;
+        ++kept;
+        ASSERT_LE(sdf.clearance(q), exactClearance(fcl, q) + 1e-9) << "kind " << kind << " cell " << cell;
+        ASSERT_EQ(sdf.isValid(q), fcl.isValid(q)) << "kind " << kind << " cell " << cell << " q " << q.transpose();
+      }
+      EXPECT_EQ(kept, want) << "kind " << kind;
+    }
+  }
+}
+
+TEST(Sdf, SphereTermBelowTheExactDistanceAtCellNodesEdgesAndFaces) {
+  // Points snapped to grid nodes, edge midpoints and face centres around every obstacle of
+  // the insulator scene: where interpolation is exact or worst.
+  const BodyModel body(Robot::prototype());
+  const SdfChecker sdf(body, insulators(), options(sharedDir()));
+  const ObstacleDistance exact(insulators());
+  const DistanceGrid& g = *sdf.grid();
+  const double r = body.sphereRadius() + insulators().cavity->dangerThreshold;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const Eigen::AlignedBox3d& b = exact.bounds();
+  const int n = test::randomCount(20000);
+  for (int i = 0; i < n; ++i) {
+    Eigen::Vector3d x = b.min() + (b.max() - b.min()).cwiseProduct(Eigen::Vector3d(u(rng), u(rng), u(rng)));
+    x.array() += (Eigen::Array3d(u(rng), u(rng), u(rng)) - 0.5) * 60.0;
+    for (int k = 0; k < 3; ++k) {
+      const double cellPos = std::round((x[k] - g.origin()[k]) / g.cell());
+      const int snap = static_cast<int>(4 * u(rng));  // node, half cell, a hair off, free
+      if (snap == 0) x[k] = g.origin()[k] + cellPos * g.cell();
+      if (snap == 1) x[k] = g.origin()[k] + (cellPos + 0.5) * g.cell();
+      if (snap == 2) x[k] = g.origin()[k] + cellPos * g.cell() + 1e-9;
+    }
+    const double t = exact.distance(x, 1e9) - r;
+    ASSERT_LE(sdf.sphereObstacleClearance(x), t + 1e-9) << x.transpose();
+  }
+}
+
+TEST(Sdf, SphereTermIsOneLipschitz) {
+  const BodyModel body(Robot::prototype());
+  const SdfChecker sdf(body, insulators(), options(sharedDir()));
+  const ObstacleDistance exact(insulators());
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const Eigen::AlignedBox3d& b = exact.bounds();
+  const int n = test::randomCount(50000);
+  const double reach = Robot::prototype().totalLength();
+  double worst = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d x =
+        b.min() + (b.max() - b.min()).cwiseProduct(Eigen::Vector3d(u(rng), u(rng), u(rng)));
+    const double len = std::pow(10.0, -3.0 + 4.0 * u(rng));  // 1 um .. 10 mm
+    const Eigen::Vector3d dir = Eigen::Vector3d(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5).normalized();
+    const Eigen::Vector3d y = x + len * dir;
+    // The contract covers the centres a sphere can reach: within the robot's length of the base.
+    if (std::max(x.norm(), y.norm()) > reach) continue;
+    const double gx = sdf.sphereObstacleClearance(x), gy = sdf.sphereObstacleClearance(y);
+    worst = std::max(worst, std::abs(gx - gy) / len);
+    ASSERT_LE(std::abs(gx - gy), len * (1.0 + 1e-9) + 1e-9) << x.transpose() << " -> " << y.transpose();
+  }
+  EXPECT_GT(worst, 0.5);  // the pairs do see the slope
+}
+
+TEST(Sdf, ClearanceIsOneLipschitzInTheCentres) {
+  // Pairs of nearby configurations: |c(a) - c(b)| <= the largest centre displacement.
+  const BodyModel body(Robot::prototype());
+  const SdfChecker sdf(body, insulators(), options(sharedDir()));
+  std::mt19937 rng(11);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  Eigen::Matrix3Xd pa(3, static_cast<Eigen::Index>(body.numSpheres())), pb = pa;
+  const int n = test::randomCount(5000);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::VectorXd a = randomConfig(rng);
+    Eigen::VectorXd b = a;
+    for (Eigen::Index k = 0; k < 4; ++k) b[k] += 0.01 * nd(rng);
+    b[0] = std::clamp(b[0], 0.0, 2.0943);
+    b[2] = std::clamp(b[2], 0.0, 2.0943);
+    b[1] = wrapAngle(b[1]);
+    b[3] = wrapAngle(b[3]);
+    body.centres(a, pa);
+    body.centres(b, pb);
+    const double move = (pa - pb).colwise().norm().maxCoeff();
+    ASSERT_LE(std::abs(sdf.clearance(a) - sdf.clearance(b)), move * (1.0 + 1e-9) + 1e-9);
+  }
+}
+
+TEST(Sdf, RandomScenesLowerBoundAndIsValid) {
+  const BodyModel body(Robot::prototype());
+  std::mt19937 rng(2024);
+  const int scenes = test::randomCount(6);
+  for (int s = 0; s < scenes; ++s) {
+    const Scene scene = randomScene(rng);
+    TempDir dir;
+    const SdfChecker sdf(body, scene, options(dir, 4.0));
+    const FclChecker fcl(body, scene);
+    for (int i = 0; i < test::randomCount(400); ++i) {
+      const Eigen::VectorXd q = randomConfig(rng);
+      ASSERT_LE(sdf.clearance(q), exactClearance(fcl, q) + 1e-9) << "scene " << s;
+      if (std::abs(fcl.clearance(q)) > fcl.representationError() + 1e-6) {
+        ASSERT_EQ(sdf.isValid(q), fcl.isValid(q));
+      }
+    }
+  }
+}
+
+TEST(Sdf, CacheIsReusedAndADamagedOrStaleFileIsRebuilt) {
+  TempDir dir;
+  const BodyModel body(Robot::prototype());
+  const SdfOptions o = options(dir, 6.0);
+  std::string file;
+  std::vector<float> reference;
+  {
+    const SdfChecker a(body, insulators(), o);
+    EXPECT_EQ(a.gridInfo().source, "built");
+    file = a.gridInfo().file;
+    ASSERT_TRUE(std::filesystem::exists(file));
+    reference.assign(a.grid()->data(), a.grid()->data() + a.grid()->numNodes());
+    const SdfChecker shared(body, insulators(), o);
+    EXPECT_EQ(shared.gridInfo().source, "memory");
+    EXPECT_EQ(shared.grid(), a.grid());
+  }
+  auto check = [&](const std::string& expectSource, const std::string& noteHas) {
+    const SdfChecker c(body, insulators(), o);
+    EXPECT_EQ(c.gridInfo().source, expectSource) << c.gridInfo().cacheNote;
+    if (!noteHas.empty()) {
+      EXPECT_NE(c.gridInfo().cacheNote.find(noteHas), std::string::npos) << noteHas << ": " << c.gridInfo().cacheNote;
+    }
+    ASSERT_EQ(c.grid()->numNodes(), reference.size());
+    EXPECT_TRUE(std::equal(reference.begin(), reference.end(), c.grid()->data()));
+  };
+  check("disk", "");
+  const auto size = std::filesystem::file_size(file);
+  {  // a flipped payload byte
+    std::fstream f(file, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(size / 2));
+    char c = 0;
+    f.read(&c, 1);
+    f.seekp(static_cast<std::streamoff>(size / 2));
+    c = static_cast<char>(c ^ 0x10);
+    f.write(&c, 1);
+  }
+  check("built", "checksum");
+  check("disk", "");
+  std::filesystem::resize_file(file, size - 7);
+  check("built", "truncated");
+  std::filesystem::resize_file(file, 20);
+  check("built", "truncated header");
+  {  // another scene's grid under this name: its key does not match
+    Scene other = insulators();
+    other.obstacles.pop_back();
+    const SdfChecker c(body, other, o);
+    std::filesystem::copy_file(c.gridInfo().file, file, std::filesystem::copy_options::overwrite_existing);
+  }
+  check("built", "key mismatch");
+  {  // garbage
+    std::ofstream f(file, std::ios::binary | std::ios::trunc);
+    for (int i = 0; i < 20; ++i) f << "not a grid at all, just text long enough to fill a header; ";
+  }
+  check("built", "not a ccplan");
+}
+
+TEST(Sdf, KeyFollowsContentAndSettings) {
+  TempDir dir;
+  const BodyModel body(Robot::prototype());
+  const SdfChecker a(body, insulators(), options(dir, 6.0));
+  Scene moved = insulators();
+  moved.obstacles[3].pose.translation().x() += 0.5;
+  const SdfChecker b(body, moved, options(dir, 6.0));
+  EXPECT_NE(a.grid()->key(), b.grid()->key());
+  Scene scaled = insulators();
+  scaled.obstacles[0].mesh = loadMesh(scaled.obstacles[0].meshFile, 1.01);  // the mesh's content
+  const SdfChecker c(body, scaled, options(dir, 6.0));
+  EXPECT_NE(a.grid()->key(), c.grid()->key());
+  const SdfChecker d(body, insulators(), options(dir, 5.0));
+  EXPECT_NE(a.grid()->key(), d.grid()->key());
+}
+
+TEST(Sdf, BuildIsDeterministicAcrossThreadCounts) {
+  TempDir d1, d2;
+  const BodyModel body(Robot::prototype());
+  SdfOptions o1 = options(d1, 7.0), o2 = options(d2, 7.0);
+  o1.threads = 1;
+  o1.diskCache = o2.diskCache = false;
+  std::vector<float> one;
+  {
+    const SdfChecker a(body, insulators(), o1);
+    one.assign(a.grid()->data(), a.grid()->data() + a.grid()->numNodes());
+  }
+  o2.threads = 2;
+  const SdfChecker b(body, insulators(), o2);
+  EXPECT_EQ(b.gridInfo().source, "built");
+  ASSERT_EQ(b.grid()->numNodes(), one.size());
+  EXPECT_TRUE(std::equal(one.begin(), one.end(), b.grid()->data()));
+}
+
+TEST(Sdf, BadInputIsRejected) {
+  const BodyModel body(Robot::prototype());
+  TempDir dir;
+  SdfOptions o = options(dir);
+  o.cell = 0.0;
+  EXPECT_THROW(SdfChecker(body, insulators(), o), std::invalid_argument);
+  o.cell = std::nan("");
+  EXPECT_THROW(SdfChecker(body, insulators(), o), std::invalid_argument);
+  o = options(dir);
+  o.band = 1.0;
+  EXPECT_THROW(SdfChecker(body, insulators(), o), std::invalid_argument);
+  EXPECT_THROW(makeChecker("sdf:abc", insulators(), body), std::invalid_argument);
+  EXPECT_THROW(makeChecker("sdf:0", insulators(), body), std::invalid_argument);
+  EXPECT_EQ(sdfOptionsFromName("sdf:2.5").cell, 2.5);
+  Scene bad = insulators();
+  bad.obstacles[1].radius = -1.0;
+  EXPECT_THROW(SdfChecker(body, bad, options(dir)), std::invalid_argument);
+  const SdfChecker sdf(body, insulators(), options(dir));
+  EXPECT_FALSE(sdf.isValid(Eigen::Vector4d(NAN, 0, 0, 0)));
+  EXPECT_EQ(sdf.clearance(Eigen::Vector4d(3.0, 0, 0, 0)), -std::numeric_limits<double>::infinity());
+}
+
+TEST(Sdf, ScenesWithoutObstaclesOrCavity) {
+  const BodyModel body(Robot::prototype());
+  TempDir dir;
+  const SdfChecker empty(body, Scene::defaultScene(), options(dir));
+  const AnnulusChecker annulus(body, *Scene::defaultScene().cavity);
+  std::mt19937 rng(3);
+  for (int i = 0; i < 200; ++i) {
+    const Eigen::VectorXd q = randomConfig(rng);
+    EXPECT_NEAR(empty.clearance(q), annulus.clearance(q), 1e-9);
+    EXPECT_EQ(empty.isValid(q), annulus.isValid(q));
+  }
+  Scene open = insulators();
+  open.cavity.reset();
+  const SdfChecker noCavity(body, open, options(dir));
+  const FclChecker fcl(body, open);
+  for (int i = 0; i < 300; ++i) {
+    const Eigen::VectorXd q = randomConfig(rng);
+    ASSERT_LE(noCavity.clearance(q), fcl.clearance(q) + 1e-9);
+    ASSERT_EQ(noCavity.isValid(q), fcl.isValid(q));
+  }
+}
+
+TEST(Sdf, HotPathDoesNotAllocate) {
+  const BodyModel body(Robot::prototype());
+  const SdfChecker sdf(body, insulators(), options(sharedDir()));
+  std::mt19937 rng(4);
+  std::vector<Eigen::VectorXd> qs;
+  for (int i = 0; i < 200; ++i) qs.push_back(randomConfig(rng));
+  double acc = 0.0;
+  gAllocations = 0;
+  gCounting = true;
+  for (const Eigen::VectorXd& q : qs) acc += sdf.clearance(q) + (sdf.isValid(q) ? 1.0 : 0.0);
+  gCounting = false;
+  EXPECT_EQ(gAllocations.load(), 0);
+  EXPECT_TRUE(std::isfinite(acc) || std::isinf(acc));
+}
+
+TEST(Sdf, BatchMatchesSingleCalls) {
+  const BodyModel body(Robot::prototype());
+  const SdfChecker sdf(body, insulators(), options(sharedDir()));
+  std::mt19937 rng(6);
+  Eigen::MatrixXd qs(4, 2000);
+  for (Eigen::Index i = 0; i < qs.cols(); ++i) qs.col(i) = randomConfig(rng);
+  Eigen::VectorXd c(qs.cols());
+  Eigen::Matrix<bool, Eigen::Dynamic, 1> v(qs.cols());
+  sdf.clearanceBatch(qs, c, 2);
+  sdf.isValidBatch(qs, v, 2);
+  for (Eigen::Index i = 0; i < qs.cols(); ++i) {
+    ASSERT_EQ(c[i], sdf.clearance(qs.col(i)));
+    ASSERT_EQ(v[i], sdf.isValid(qs.col(i)));
+  }
+}
+
+TEST(Sdf, Example1InTheInsulatorSceneIsSafeByTheDenseFclRecheck) {
+  const BodyModel body(Robot::prototype());
+  auto sdf = std::make_shared<SdfChecker>(body, insulators(), options(sharedDir()));
+  const FclChecker fcl(body, insulators());
+  PlanProblem p;
+  p.scene = insulators();
+  p.start = test::example1Start();
+  p.goal = test::example1Goal();
+  p.checker = sdf;
+  const int seeds = test::randomCount(100);
+  int solved = 0;
+  for (int seed = 0; seed < seeds; ++seed) {
+    PlanOptions o;
+    o.seed = static_cast<std::uint32_t>(seed);
+    const PlanResult r = plan(p, o);
+    if (!r.solved()) continue;
+    ++solved;
+    ASSERT_TRUE(test::densePathFree(fcl, r.path)) << "seed " << seed;
+  }
+  EXPECT_EQ(solved, seeds);
+}
+
+TEST(Sdf, RandomProblemsInRandomScenesAreSafeByTheDenseFclRecheck) {
+  const BodyModel body(Robot::prototype());
+  std::mt19937 rng(31);
+  const int scenes = test::randomCount(8);
+  int solved = 0;
+  for (int s = 0; s < scenes; ++s) {
+    const Scene scene = randomScene(rng);
+    TempDir dir;
+    auto sdf = std::make_shared<SdfChecker>(body, scene, options(dir, 4.0));
+    const FclChecker fcl(body, scene);
+    for (int k = 0; k < 5; ++k) {
+      PlanProblem p;
+      p.scene = scene;
+      p.checker = sdf;
+      do p.start = randomConfig(rng); while (!sdf->isValid(p.start));
+      do p.goal = randomConfig(rng); while (!sdf->isValid(*p.goal));
+      PlanOptions o;
+      o.seed = static_cast<std::uint32_t>(k);
+      o.timeLimit = 0.5;
+      const PlanResult r = plan(p, o);
+      if (!r.solved()) continue;
+      ++solved;
+      ASSERT_TRUE(test::densePathFree(fcl, r.path)) << "scene " << s << " problem " << k;
+    }
+  }
+  EXPECT_GT(solved, scenes);  // most random problems have a path
+}
