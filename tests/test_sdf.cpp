@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <random>
 
 #include "alloc_counter.hpp"
@@ -459,8 +460,17 @@ TEST(Sdf, RandomProblemsInRandomScenesAreSafeByTheDenseFclRecheck) {
       PlanProblem p;
       p.scene = scene;
       p.checker = sdf;
-      do p.start = randomConfig(rng); while (!sdf->isValid(p.start));
-      do p.goal = randomConfig(rng); while (!sdf->isValid(*p.goal));
+      auto freeConfig = [&]() -> std::optional<Eigen::VectorXd> {
+        for (int t = 0; t < 2000; ++t) {
+          Eigen::VectorXd q = randomConfig(rng);
+          if (sdf->isValid(q)) return q;
+        }
+        return std::nullopt;  // an obstacle over the base blocks every configuration
+      };
+      const auto start = freeConfig(), goal = freeConfig();
+      if (!start || !goal) break;
+      p.start = *start;
+      p.goal = *goal;
       PlanOptions o;
       o.seed = static_cast<std::uint32_t>(k);
       o.timeLimit = 0.5;
