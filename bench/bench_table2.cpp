@@ -8,10 +8,12 @@
 //   build-bench/bench/bench_table2                       # default scene, annulus, 100 runs
 //   build-bench/bench/bench_table2 --runs 1000 --seed 7 --json table2.json
 //   build-bench/bench/bench_table2 --scene scenes/gis550_insulators.json --checker fcl
+//   build-bench/bench/bench_table2 --scene scenes/gis550_insulators.json --checker sdf
 //
 // smoke-args: --runs 3
 // smoke-args[include/ccplan/checkers.hpp]: --runs 3 --checker fcl
 // smoke-args[include/ccplan/checkers.hpp,scenes/gis550_insulators.json]: --runs 3 --checker fcl --scene scenes/gis550_insulators.json
+// smoke-args[include/ccplan/sdf_checker.hpp,scenes/gis550_insulators.json]: --runs 3 --checker sdf --scene scenes/gis550_insulators.json
 #include <chrono>
 #include <ctime>
 #include <limits>

@@ -583,7 +583,7 @@ PYBIND11_MODULE(_ccplan, m) {
       m, "Checker",
       "Collision checker over the sphere body model (C++ Checker). Build with make_checker(). "
       "Thread-safe; the batch methods release the GIL.")
-      .def_property_readonly("name", &Checker::name, "'annulus' or 'fcl'")
+      .def_property_readonly("name", &Checker::name, "'annulus', 'fcl' or 'sdf'")
       .def_property_readonly("body", &Checker::body)
       .def_property_readonly("robot", &Checker::robot)
       .def_property_readonly("representation_error", &Checker::representationError,

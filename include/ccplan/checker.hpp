@@ -2,7 +2,7 @@
 /** \file checker.hpp
  *  \brief The collision-checker interface: one virtual call per configuration, never per
  *  sphere. Implementations: AnnulusChecker (the paper's Fig. 7 test, annulus.hpp) and
- *  FclChecker (general 3-D, fcl_checker.hpp). */
+ *  FclChecker (general 3-D, fcl_checker.hpp) and SdfChecker (distance field, sdf_checker.hpp). */
 
 #include <limits>
 #include <memory>
@@ -35,7 +35,7 @@ class Checker {
   const BodyModel& body() const { return body_; }
   const Robot& robot() const { return body_.robot(); }
 
-  /** \brief "annulus" or "fcl". */
+  /** \brief "annulus", "fcl" or "sdf". */
   virtual std::string name() const = 0;
   /** \brief True iff q is within the joint limits and clearance(q) >= 0; false for NaN. */
   virtual bool isValid(const Eigen::Ref<const Eigen::VectorXd>& q) const = 0;
