@@ -9,7 +9,7 @@ import os
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AnnulusChecker', 'BackboneGrid', 'BackbonePoint', 'BodyModel', 'CableSolution', 'Cavity', 'Checker', 'Contact', 'IRRTSettings', 'IkOptions', 'IkResult', 'IkSolution', 'MotionCheck', 'Obstacle', 'PI', 'PlanOptions', 'PlanProblem', 'PlanResult', 'Robot', 'Scene', 'SceneError', 'Segment', 'Trajectory', 'TrajectoryLimits', 'TrajectorySegmentInfo', 'angle_diff', 'backbone', 'backbone_point', 'cable_jacobian', 'cables', 'cables_to_q', 'config_distance', 'default_scene', 'euler_zyx', 'fk', 'ik', 'interpolate', 'load_scene', 'make_checker', 'parse_scene', 'plan', 'plan_problem', 'pose_vector', 'rotation_zyx', 'segment_frames', 'to_scene', 'tool_jacobian', 'tool_pose', 'trajectory', 'wrap_angle']
+__all__: list[str] = ['AnnulusChecker', 'BackboneGrid', 'BackbonePoint', 'BodyModel', 'CableSolution', 'Cavity', 'Checker', 'Contact', 'IRRTSettings', 'IkOptions', 'IkResult', 'IkSolution', 'MotionCheck', 'Obstacle', 'PI', 'PlanOptions', 'PlanProblem', 'PlanResult', 'Robot', 'Scene', 'SceneError', 'SdfChecker', 'SdfOptions', 'Segment', 'Trajectory', 'TrajectoryLimits', 'TrajectorySegmentInfo', 'angle_diff', 'backbone', 'backbone_point', 'cable_jacobian', 'cables', 'cables_to_q', 'config_distance', 'default_scene', 'euler_zyx', 'fk', 'ik', 'interpolate', 'load_scene', 'make_checker', 'parse_scene', 'plan', 'plan_problem', 'pose_vector', 'rotation_zyx', 'segment_frames', 'to_scene', 'tool_jacobian', 'tool_pose', 'trajectory', 'wrap_angle']
 class SceneError(ValueError):
     pass
 class Segment:
@@ -967,6 +967,93 @@ class PlanResult:
         """
         'solved', 'invalid_start', 'invalid_goal', 'out_of_bounds', 'unreachable_target', 'timeout' or 'invalid_input'
         """
+class SdfOptions:
+    """
+    Settings of the distance grid (C++ SdfOptions).
+    """
+    disk_cache: bool
+    def __init__(self) -> None:
+        ...
+    @property
+    def band(self) -> float:
+        """
+        samples are min(distance, band), mm
+        """
+    @band.setter
+    def band(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def cache_dir(self) -> str:
+        """
+        on-disk cache directory ('' = $CCPLAN_CACHE_DIR, $XDG_CACHE_HOME/ccplan or ~/.cache/ccplan)
+        """
+    @cache_dir.setter
+    def cache_dir(self, arg0: str) -> None:
+        ...
+    @property
+    def cell(self) -> float:
+        """
+        grid spacing h, mm
+        """
+    @cell.setter
+    def cell(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def threads(self) -> int:
+        """
+        build threads, 0 = all cores
+        """
+    @threads.setter
+    def threads(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+class SdfChecker(Checker):
+    """
+    Certified distance-field checker (C++ SdfChecker): exact cavity, 3-D obstacles from a cached grid; clearance never above the exact one and 1-Lipschitz in the sphere centres.
+    """
+    def __init__(self, body: BodyModel, scene: Scene, *, cell: typing.SupportsFloat | typing.SupportsIndex = 3.0, band: typing.SupportsFloat | typing.SupportsIndex = 160.0, cache_dir: str = '', disk_cache: bool = True, threads: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+        ...
+    def clearance_batch(self, qs: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], threads: typing.SupportsInt | typing.SupportsIndex = 0) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        (N,) float: clearance of every row, on `threads` threads (0 = all cores).
+        """
+    def is_valid_batch(self, qs: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], threads: typing.SupportsInt | typing.SupportsIndex = 0) -> typing.Annotated[numpy.typing.NDArray[numpy.bool], "[m, 1]"]:
+        """
+        (N,) bool: is_valid of every row, on `threads` threads (0 = all cores).
+        """
+    def sphere_obstacle_clearance(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> float:
+        """
+        The per-sphere obstacle term for a centre x (mm), before the cavity terms.
+        """
+    @property
+    def grid_bytes(self) -> int:
+        ...
+    @property
+    def grid_file(self) -> str:
+        ...
+    @property
+    def grid_seconds(self) -> float:
+        ...
+    @property
+    def grid_shape(self) -> tuple[int, int, int]:
+        ...
+    @property
+    def grid_source(self) -> str:
+        """
+        'built', 'disk' or 'memory'
+        """
+    @property
+    def interpolation_error(self) -> float:
+        """
+        h sqrt(3)/2, mm
+        """
+    @property
+    def lipschitz(self) -> float:
+        """
+        the bound positive values are divided by
+        """
+    @property
+    def options(self) -> SdfOptions:
+        ...
 def angle_diff(a: typing.SupportsFloat | typing.SupportsIndex, b: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """
     Signed shortest difference b - a in [-pi, pi) (C++ angleDiff).
@@ -1021,7 +1108,7 @@ def load_scene(path: str) -> Scene:
     """
 def make_checker(scene: Scene | dict[str, typing.Any] | str | os.PathLike[str] | None = None, name: str = 'annulus', robot: Robot | None = None, sphere_spacing: typing.SupportsFloat | typing.SupportsIndex = 10.0, body_margin: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> Checker:
     """
-    A checker by name ('annulus', 'fcl') for a scene (None, Scene, dict or path) and robot (None = prototype) (C++ problemChecker). Unknown name -> ValueError.
+    A checker by name ('annulus', 'fcl', 'sdf' or 'sdf:CELL_MM') for a scene (None, Scene, dict or path) and robot (None = prototype) (C++ problemChecker). Unknown name -> ValueError.
     """
 def parse_scene(text: str, base_dir: str = '.', source_name: str = 'scene') -> Scene:
     """
@@ -1034,7 +1121,7 @@ def plan(start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"
     start: q_init (dof values). goal: q_goal (dof values) or a tool position (3 values, mm; every
     IK branch is tried). scene: None (the default scene), a Scene, a dict (the JSON schema) or a
     path to a JSON file. planner: 'irrt' (IRRT-Connect), 'rrtconnect', or an OMPL planner name.
-    checker: 'annulus', 'fcl' or a Checker. seed: same seed, same path. time_limit: s.
+    checker: 'annulus', 'fcl', 'sdf' or a Checker. seed: same seed, same path. time_limit: s.
     prune: IRRT-Connect's pruning. robot: None = prototype. options: a PlanOptions for the other
     settings (the named arguments above override its fields).
     
