@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <mutex>
@@ -330,6 +331,14 @@ std::shared_ptr<DistanceGrid> DistanceGrid::load(const std::string& path, const 
     if (h.n[k] < 2 || h.n[k] > 4096) return fail("bad grid size");
   const std::size_t count = static_cast<std::size_t>(h.n[0]) * static_cast<std::size_t>(h.n[1]) *
                             static_cast<std::size_t>(h.n[2]);
+  // The payload's size is checked before it is allocated (a damaged size field must not ask
+  // for gigabytes).
+  const std::streamoff headerEnd = f.tellg();
+  f.seekg(0, std::ios::end);
+  const std::streamoff fileSize = f.tellg();
+  if (fileSize - headerEnd < static_cast<std::streamoff>(count * sizeof(float))) return fail("truncated payload");
+  if (fileSize - headerEnd > static_cast<std::streamoff>(count * sizeof(float))) return fail("trailing bytes");
+  f.seekg(headerEnd);
   auto g = std::make_shared<DistanceGrid>();
   g->values_.resize(count);
   f.read(reinterpret_cast<char*>(g->values_.data()), static_cast<std::streamsize>(count * sizeof(float)));
@@ -395,7 +404,12 @@ std::shared_ptr<const DistanceGrid> DistanceGrid::obtain(const Scene& scene, con
   gi.file = file;
   if (!file.empty()) {
     std::string why;
-    if (auto g = load(file, key, &why)) {
+    auto g = load(file, key, &why);
+    if (g && (g->n_ != n || g->origin_ != origin || g->cell_ != h || g->band_ != options.band)) {
+      why = file + ": header geometry differs from the key's";
+      g.reset();
+    }
+    if (g) {
       live[key] = g;
       if (info) *info = GridInfo{"disk", seconds(), file, ""};
       return g;
@@ -446,6 +460,7 @@ std::shared_ptr<const DistanceGrid> DistanceGrid::obtain(const Scene& scene, con
       gi.cacheNote += (gi.cacheNote.empty() ? "" : "; ") + std::string(e.what());
     }
   }
+  for (auto it = live.begin(); it != live.end();) it = it->second.expired() ? live.erase(it) : std::next(it);
   live[key] = g;
   gi.source = "built";
   gi.seconds = seconds();

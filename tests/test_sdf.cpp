@@ -297,6 +297,14 @@ TEST(Sdf, CacheIsReusedAndADamagedOrStaleFileIsRebuilt) {
   }
   check("built", "checksum");
   check("disk", "");
+  {  // a damaged size field (the x node count, after magic, version, key, origin, cell, band
+     // and the largest sample): refused before anything of that size is allocated
+    std::fstream f(file, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(8 + 4 + 16 + 24 + 8 + 8 + 8);
+    const std::int32_t huge = 4000;
+    f.write(reinterpret_cast<const char*>(&huge), 4);
+  }
+  check("built", "truncated payload");
   std::filesystem::resize_file(file, size - 7);
   check("built", "truncated");
   std::filesystem::resize_file(file, 20);
