@@ -8,10 +8,12 @@
 //   build-bench/bench/bench_table2                       # default scene, annulus, 100 runs
 //   build-bench/bench/bench_table2 --runs 1000 --seed 7 --json table2.json
 //   build-bench/bench/bench_table2 --scene scenes/gis550_insulators.json --checker fcl
+//   build-bench/bench/bench_table2 --scene scenes/gis550_insulators.json --checker sdf
 //
 // smoke-args: --runs 3
 // smoke-args[include/ccplan/checkers.hpp]: --runs 3 --checker fcl
 // smoke-args[include/ccplan/checkers.hpp,scenes/gis550_insulators.json]: --runs 3 --checker fcl --scene scenes/gis550_insulators.json
+// smoke-args[include/ccplan/sdf_checker.hpp,scenes/gis550_insulators.json]: --runs 3 --checker sdf --scene scenes/gis550_insulators.json
 #include <chrono>
 #include <ctime>
 #include <limits>
@@ -145,7 +147,7 @@ int main(int argc, char** argv) {
   app.add_option("--runs", runs, "runs per cell (seeds seed .. seed + runs - 1)")->check(CLI::PositiveNumber);
   app.add_option("--seed", seed, "first seed");
   app.add_option("--scene", scenePath, "scene JSON (default: METHOD.md's default scene)");
-  app.add_option("--checker", checkerName, "annulus|fcl (default: the one that sees the whole scene)");
+  app.add_option("--checker", checkerName, "annulus|fcl|sdf|sdf:CELL_MM (default: the one that sees the whole scene)");
   app.add_option("--json", jsonPath, "also write the numbers as one JSON object to this file");
   app.add_option("--planners", planners, "comma list of plan() planner names");
   app.add_option("--examples", examples, "comma list of example ids (1 = large change, 2 = small change)");

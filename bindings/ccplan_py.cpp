@@ -37,6 +37,8 @@
 #include "interrupt_py.hpp"
 
 namespace py = pybind11;
+
+void bindSdf(py::module_& m);
 using namespace pybind11::literals;
 
 namespace ccplan {
@@ -204,8 +206,8 @@ PlanResult planFor(const Eigen::VectorXd& start, const Eigen::VectorXd& goal, co
   } else if (py::isinstance<Checker>(checker)) {
     problem.checker = checker.cast<std::shared_ptr<Checker>>();
   } else {
-    throw py::type_error("checker must be None (the one that sees the whole scene), a name ('annulus', 'fcl') "
-                         "or a ccplan.Checker");
+    throw py::type_error("checker must be None (the one that sees the whole scene), a name ('annulus', 'fcl', "
+                         "'sdf', 'sdf:CELL_MM') or a ccplan.Checker");
   }
   problem.start = start;
   // The dof is even (2 per segment), so 3 values are never a configuration.
@@ -577,7 +579,7 @@ PYBIND11_MODULE(_ccplan, m) {
       m, "Checker",
       "Collision checker over the sphere body model (C++ Checker). Build with make_checker(). "
       "Thread-safe; the batch methods release the GIL.")
-      .def_property_readonly("name", &Checker::name, "'annulus' or 'fcl'")
+      .def_property_readonly("name", &Checker::name, "'annulus', 'fcl' or 'sdf'")
       .def_property_readonly("body", &Checker::body)
       .def_property_readonly("robot", &Checker::robot)
       .def_property_readonly("representation_error", &Checker::representationError,
@@ -634,8 +636,9 @@ PYBIND11_MODULE(_ccplan, m) {
         "ignore_obstacles"_a = false,
         "A checker for a scene (None = the default scene, Scene, dict or path) and robot (None = prototype) "
         "(C++ makeChecker). name None: the one that sees the whole scene ('annulus' for a cavity alone, "
-        "'fcl' with 3-D obstacles); 'annulus' or 'fcl' to choose. ValueError for an unknown name, and for "
-        "'annulus' on a scene with 3-D obstacles unless ignore_obstacles=True (it cannot see them).");
+        "'sdf' with 3-D obstacles); 'annulus', 'fcl', 'sdf' or 'sdf:CELL_MM' to choose. ValueError for an "
+        "unknown name, and for 'annulus' on a scene with 3-D obstacles unless ignore_obstacles=True (it cannot "
+        "see them).");
 
   // ---------------------------------------------------------------- motion.hpp
   m.def(
@@ -903,15 +906,16 @@ PYBIND11_MODULE(_ccplan, m) {
 start: q_init (dof values). goal: q_goal (dof values) or a tool position (3 values, mm; every
 IK branch is tried). scene: None (the default scene), a Scene, a dict (the JSON schema) or a
 path to a JSON file. planner: 'irrt' (IRRT-Connect), 'rrtconnect', or an OMPL planner name.
-checker: None (the one that sees the whole scene: 'annulus' for a cavity alone, 'fcl' with
-3-D obstacles), 'annulus', 'fcl', or a ready Checker (then scene must be None: the checker
-carries its scene). 'annulus' on a scene with 3-D obstacles is refused ('invalid_input')
-unless ignore_obstacles=True. seed: same seed, same path. time_limit: s. prune:
-IRRT-Connect's pruning. robot: None = the checker's robot, else the prototype. options: a
-PlanOptions for the other settings (the named arguments above override its fields). The
+checker: None (the one that sees the whole scene: 'annulus' for a cavity alone, 'sdf' with
+3-D obstacles), 'annulus', 'fcl', 'sdf', 'sdf:CELL_MM', or a ready Checker (then scene must be
+None: the checker carries its scene). 'annulus' on a scene with 3-D obstacles is refused
+('invalid_input') unless ignore_obstacles=True. seed: same seed, same path. time_limit: s.
+prune: IRRT-Connect's pruning. robot: None = the checker's robot, else the prototype. options:
+a PlanOptions for the other settings (the named arguments above override its fields). The
 result carries its robot and checker: result.trajectory() uses them.
 
 Bad input is a status, not an exception ('invalid_input', 'out_of_bounds', 'invalid_start',
 ...), except a scene that cannot be loaded (SceneError) or a wrong argument type (TypeError).
 Releases the GIL while planning.)doc");
+  bindSdf(m);
 }

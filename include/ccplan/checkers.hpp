@@ -1,6 +1,6 @@
 #pragma once
 /** \file checkers.hpp
- *  \brief Builds a collision checker by name ("annulus" | "fcl"), for the command line, the
+ *  \brief Builds a collision checker by name ("annulus" | "fcl" | "sdf" | "sdf:CELL"), for the command line, the
  *  bindings and the planners. */
 
 #include <memory>
@@ -9,17 +9,22 @@
 
 #include "ccplan/annulus.hpp"
 #include "ccplan/fcl_checker.hpp"
+#include "ccplan/sdf_checker.hpp"
 
 namespace ccplan {
 
 /** \brief The checker that sees the whole scene at the least cost: "annulus" (exact and
- *  fastest) for a cavity without 3-D obstacles, otherwise "fcl". */
+ *  fastest) for a cavity without 3-D obstacles, "sdf" (certified distance field) with 3-D
+ *  obstacles, "fcl" for a scene with neither. */
 inline std::string defaultCheckerName(const Scene& scene) {
-  return scene.cavity && scene.obstacles.empty() ? "annulus" : "fcl";
+  if (scene.cavity && scene.obstacles.empty()) return "annulus";
+  return scene.obstacles.empty() ? "fcl" : "sdf";
 }
 
 /** \brief "annulus": AnnulusChecker on the scene's cavity (the paper's dimension-reduced
- *  test). "fcl": FclChecker on the whole scene. "" (no name): defaultCheckerName(scene), the
+ *  test). "fcl": FclChecker on the whole scene. "sdf" or "sdf:CELL" (grid spacing in mm):
+ *  SdfChecker on the whole scene (sdf_checker.hpp; its grid comes from the caches when it can).
+ *  "" (no name): defaultCheckerName(scene), the
  *  one that sees the whole scene.
  *
  *  Throws std::invalid_argument for an unknown name; for "annulus" on a scene without a
@@ -37,12 +42,14 @@ inline CheckerPtr makeChecker(const std::string& name, const Scene& scene, const
       throw std::invalid_argument(
           "the annulus checker cannot see the " + std::to_string(scene.obstacles.size()) +
           " 3-D obstacle(s) of scene '" + scene.source +
-          "': use the fcl checker (the default for this scene), or ask explicitly to ignore them "
+          "': use a 3-D checker (sdf, the default for this scene, or fcl), or ask explicitly to ignore them "
           "(C++ ignoreObstacles, CLI --ignore-obstacles, Python ignore_obstacles=True)");
     return std::make_shared<AnnulusChecker>(body, *scene.cavity);
   }
   if (chosen == "fcl") return std::make_shared<FclChecker>(body, scene);
-  throw std::invalid_argument("unknown checker '" + chosen + "' (expected annulus or fcl)");
+  if (chosen == "sdf" || chosen.rfind("sdf:", 0) == 0)
+    return std::make_shared<SdfChecker>(body, scene, sdfOptionsFromName(chosen));
+  throw std::invalid_argument("unknown checker '" + chosen + "' (expected annulus, fcl, sdf or sdf:CELL_MM)");
 }
 
 /** \brief True when a checker of this name, on this scene, misses 3-D obstacles. */

@@ -92,8 +92,8 @@ inline CheckerPtr checkerFromArgs(const Scene& scene, const std::string& name, b
 /// The --checker and --ignore-obstacles options of every command that checks collisions.
 inline void addCheckerOptions(CLI::App* c, std::string& checker, bool& ignoreObstacles) {
   c->add_option("--checker", checker,
-                "annulus or fcl (default: the one that sees the whole scene: annulus for a cavity alone, fcl "
-                "with 3-D obstacles)");
+                "annulus, fcl, sdf or sdf:CELL_MM (default: the one that sees the whole scene: annulus for a "
+                "cavity alone, sdf with 3-D obstacles)");
   c->add_flag("--ignore-obstacles", ignoreObstacles,
               "allow --checker annulus in a scene with 3-D obstacles, which it cannot see (the output says so)");
 }
