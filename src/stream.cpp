@@ -125,6 +125,7 @@ FdLink::FdLink(int readFd, int writeFd, bool own, std::string name)
     : readFd_(readFd), writeFd_(writeFd), own_(own), name_(std::move(name)) {
   setNonBlocking(readFd_);
   if (writeFd_ != readFd_) setNonBlocking(writeFd_);
+  tty_ = isatty(readFd_) == 1;
 }
 
 FdLink::~FdLink() {
@@ -151,7 +152,9 @@ long FdLink::read(std::uint8_t* buf, std::size_t cap) {
   for (;;) {
     const ssize_t r = ::read(readFd_, buf, cap);
     if (r > 0) return static_cast<long>(r);
-    if (r == 0) return -1;
+    // A raw terminal with VMIN = VTIME = 0 reads 0 bytes when none are waiting; a hung-up one
+    // fails with EIO. Elsewhere 0 is the end of the stream.
+    if (r == 0) return tty_ ? 0 : -1;
     if (errno == EINTR) continue;
     if (errno == EAGAIN || errno == EWOULDBLOCK) return 0;
     return -1;
@@ -181,10 +184,7 @@ std::unique_ptr<ByteLink> openSerial(const std::string& device, int baud) {
   const int fd = ::open(device.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) throw LinkError(osError("serial device " + device));
   try {
-    if (!isatty(fd)) {
-      errno = ENOTTY;
-      throw LinkError(osError("serial device " + device));
-    }
+    if (!isatty(fd)) throw LinkError("serial device " + device + ": not a serial device (not a terminal)");
     makeRaw(fd, baud, "serial device " + device);
   } catch (...) {
     close(fd);

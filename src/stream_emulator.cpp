@@ -41,6 +41,8 @@ void ControllerEmulator::receive(const std::uint8_t* data, std::size_t n, double
     if (!started_) {
       started_ = true;
       t0_ = now;
+      if (o_.startAtFirstSetpoint)
+        for (std::size_t j = 0; j < n_ && j < f.count; ++j) x_[j] = target_[j] = fromUnits(f.values[j]);
     }
     ++validFrames_;
     if (o_.dropEvery > 0 && validFrames_ % o_.dropEvery == 0) {

@@ -60,7 +60,7 @@ class FdLink : public ByteLink {
 
  protected:
   int readFd_, writeFd_;
-  bool own_;
+  bool own_, tty_ = false;
   std::string name_;
 };
 

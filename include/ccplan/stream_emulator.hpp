@@ -30,6 +30,9 @@ struct EmulatorOptions {
   double ackDelay = 0.001;        ///< s, receive to feedback
   double noise = 0.0;             ///< mm, standard deviation of the measured positions' noise
   std::uint32_t seed = 1;         ///< noise and fault randomness
+  /** \brief The motors start at the first setpoint received (the robot sits at the plan's
+   *  start); false: at 0 (straight). */
+  bool startAtFirstSetpoint = true;
   double step = 2.5e-4;           ///< s, integration step of the motor model
   // Faults. Times are seconds since the first command frame arrived.
   std::size_t dropEvery = 0;          ///< ignore every k-th valid command frame (0: none)
