@@ -39,6 +39,8 @@ if(CCPLAN_BUILD_CLI)
   add_executable(ccplan_cli ${CCPLAN_CLI_SOURCES})
   set_target_properties(ccplan_cli PROPERTIES OUTPUT_NAME ccplan)
   target_link_libraries(ccplan_cli PRIVATE ccplan CLI11::CLI11 nlohmann_json::nlohmann_json ccplan_warnings)
+  add_executable(ccplan_emulator tools/ccplan_emulator.cpp)  # the controller emulator of docs/streaming.md
+  target_link_libraries(ccplan_emulator PRIVATE ccplan CLI11::CLI11 ccplan_warnings)
 endif()
 
 if(CCPLAN_BUILD_TESTS)

@@ -11,6 +11,8 @@
 #include <fcntl.h>
 #include <netinet/in.h>
 #include <poll.h>
+#include <pthread.h>
+#include <sched.h>
 #include <sys/socket.h>
 #include <termios.h>
 #include <time.h>
@@ -74,6 +76,30 @@ class SignalGuard {
  private:
   bool installed_;
   struct sigaction oldInt_ {}, oldTerm_{};
+};
+
+/** SCHED_FIFO at priority for the lifetime of the object (priority <= 0: nothing), then the
+ *  calling thread's previous policy. */
+class RealtimeGuard {
+ public:
+  explicit RealtimeGuard(int priority) {
+    if (priority <= 0) return;
+    if (pthread_getschedparam(pthread_self(), &oldPolicy_, &oldParam_) != 0) return;
+    sched_param p{};
+    p.sched_priority = std::min(priority, sched_get_priority_max(SCHED_FIFO));
+    active_ = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) == 0;
+  }
+  ~RealtimeGuard() {
+    if (active_) pthread_setschedparam(pthread_self(), oldPolicy_, &oldParam_);
+  }
+  RealtimeGuard(const RealtimeGuard&) = delete;
+  RealtimeGuard& operator=(const RealtimeGuard&) = delete;
+  bool active() const { return active_; }
+
+ private:
+  bool active_ = false;
+  int oldPolicy_ = SCHED_OTHER;
+  sched_param oldParam_{};
 };
 
 speed_t baudConstant(int baud) {
@@ -357,6 +383,8 @@ class Streamer {
       return finish();
     }
     SignalGuard signals(o_.handleSignals);
+    RealtimeGuard realtime(o_.realtimePriority);
+    r_.realtime = realtime.active();
     // Row 0 goes out one period from now: the link and the log are ready by then.
     start_ = monotonicNow() + std::min(nominalPeriod_, 0.01);
     r_.startTime = start_;

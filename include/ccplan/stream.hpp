@@ -143,6 +143,11 @@ struct StreamOptions {
   bool handleSignals = true;
   /** \brief Polled every period; a non-zero value stops like a signal (tests, embedding). */
   const volatile std::sig_atomic_t* stopFlag = nullptr;
+  /** \brief > 0: run the send loop on the real-time scheduler (SCHED_FIFO at this priority,
+   *  1..99) and restore the caller's policy afterwards; on a loaded machine the normal scheduler
+   *  can wake the loop milliseconds late. Without the permission (CAP_SYS_NICE or an rtprio
+   *  limit) the run goes on with the normal scheduler and StreamReport::realtime says so. */
+  int realtimePriority = 0;
   /** \brief Called once per period after the send (must not block). */
   std::function<void(const StreamProgress&)> progress;
   /** \brief The robot and limits every setpoint is checked against (range, one-period jump). */
@@ -163,6 +168,7 @@ struct StreamReport {
   std::size_t rejectedFeedback = 0; ///< feedback frames dropped for a bad header or CRC
   std::uint16_t controllerRejected = 0; ///< the controller's count of bad command frames
   std::size_t missedDeadlines = 0;  ///< periods whose send started more than one period late
+  bool realtime = false;            ///< the loop ran on SCHED_FIFO
   double startTime = 0.0;           ///< CLOCK_MONOTONIC at row 0's deadline, s
   double lastSendOffset = 0.0;      ///< last setpoint send - startTime, s
   double lastDeadlineOffset = 0.0;  ///< its deadline - startTime, s

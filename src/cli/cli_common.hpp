@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -13,7 +14,9 @@
 #include <nlohmann/json.hpp>
 
 #include "ccplan/checkers.hpp"
+#include "ccplan/robot_file.hpp"
 #include "ccplan/scene.hpp"
+#include "ccplan/cable_commands.hpp"
 
 namespace ccplan::cli {
 
@@ -84,9 +87,69 @@ inline CheckerPtr checkerFromArgs(const Scene& scene, const std::string& name, c
   }
 }
 
+/// --robot FILE on a command that uses the robot.
+inline void addRobotOption(CLI::App* c, std::string& file) {
+  c->add_option("--robot", file, "robot description file (JSON, docs/robot-file.md); default: the paper's prototype");
+}
+
+/// The robot and trajectory limits of --robot FILE (the prototype and the default limits when
+/// empty); a bad file is bad input.
+inline RobotDescription robotFromArg(const std::string& file) {
+  if (file.empty()) return RobotDescription{};
+  try {
+    return loadRobot(file);
+  } catch (const RobotFileError& e) {
+    throw InputError(e.what());
+  }
+}
+
+/// limits with the values of --theta-velocity ... (keys without the dashes) over them; a value
+/// that is not > 0 and finite is bad input naming the option.
+inline TrajectoryLimits limitsWithOptions(TrajectoryLimits limits, const std::map<std::string, double>& options,
+                                          std::size_t dof) {
+  const std::map<std::string, double TrajectoryLimits::*> fields{
+      {"theta-velocity", &TrajectoryLimits::thetaVelocity},   {"theta-acceleration", &TrajectoryLimits::thetaAcceleration},
+      {"phi-velocity", &TrajectoryLimits::phiVelocity},       {"phi-acceleration", &TrajectoryLimits::phiAcceleration},
+      {"cable-velocity", &TrajectoryLimits::cableVelocity},   {"cable-acceleration", &TrajectoryLimits::cableAcceleration}};
+  for (const auto& [name, value] : options) {
+    if (!(value > 0.0) || !std::isfinite(value))
+      throw InputError("--" + name + " must be > 0 and finite (got " + std::to_string(value) + ")");
+    limits.*fields.at(name) = value;
+  }
+  try {
+    limits.validate(dof);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(e.what());
+  }
+  return limits;
+}
+
+/// Adds --theta-velocity ... --cable-acceleration to c, collected into options.
+inline void addLimitOptions(CLI::App* c, std::map<std::string, double>& options) {
+  for (const char* name : {"theta-velocity", "theta-acceleration", "phi-velocity", "phi-acceleration", "cable-velocity",
+                           "cable-acceleration"})
+    c->add_option_function<double>(std::string("--") + name, [&options, name](double v) { options[name] = v; },
+                                   std::string("trajectory limit (rad/s, rad/s^2, mm/s, mm/s^2), over the robot file's"));
+}
+
+/// What `ccplan stream` and `ccplan plan --stream` share (cmd_stream.cpp).
+struct StreamCliArgs {
+  std::string device;      ///< serial device, or udp:HOST:PORT
+  int baud = 115200;
+  std::size_t ackTimeout = 5;
+  int rtPriority = 50;     ///< SCHED_FIFO priority of the send loop when permitted (0: off)
+  std::string log;
+  bool progress = true, json = false;
+};
+/// Streams commands to args.device for robot within limits; prints the outcome. Exit code: 0 all
+/// rows sent, 1 a safe stop, 2 bad input (an unusable device).
+int streamToDevice(const CableCommands& commands, const Robot& robot, const TrajectoryLimits& limits,
+                   double period, const StreamCliArgs& args);
+
 /// Each command module adds its subcommands; the callback it sets stores the exit code.
 void addKinematicsCommands(CLI::App& app, int& exitCode);
 void addCheckCommands(CLI::App& app, int& exitCode);
 void addPlanCommands(CLI::App& app, int& exitCode);
+void addStreamCommands(CLI::App& app, int& exitCode);
 
 }  // namespace ccplan::cli

@@ -25,7 +25,7 @@ Scene checkScene(const std::string& file) {
 }  // namespace
 
 void addCheckCommands(CLI::App& app, int& exitCode) {
-  const Robot robot = Robot::prototype();
+  auto robotFile = std::make_shared<std::string>();
   auto q = std::make_shared<std::string>();
   auto sceneFile = std::make_shared<std::string>();
   auto checkerName = std::make_shared<std::string>();
@@ -38,7 +38,9 @@ void addCheckCommands(CLI::App& app, int& exitCode) {
   c->add_option("--checker", *checkerName,
                 "annulus or fcl (default: annulus for a scene without 3-D obstacles, else fcl)");
   c->add_flag("--json", *json, "one JSON object instead of text");
-  c->callback([robot, q, sceneFile, checkerName, json, &exitCode] {
+  addRobotOption(c, *robotFile);
+  c->callback([robotFile, q, sceneFile, checkerName, json, &exitCode] {
+    const Robot robot = robotFromArg(*robotFile).robot;
     const Eigen::VectorXd qv = parseList(*q, robot.dof(), "configuration");
     try {
       robot.checkConfig(qv);

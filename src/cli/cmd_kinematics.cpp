@@ -10,7 +10,7 @@
 namespace ccplan::cli {
 
 void addKinematicsCommands(CLI::App& app, int& exitCode) {
-  const Robot robot = Robot::prototype();
+  auto robotFile = std::make_shared<std::string>();
 
   {
     auto q = std::make_shared<std::string>();
@@ -18,7 +18,9 @@ void addKinematicsCommands(CLI::App& app, int& exitCode) {
     CLI::App* fk = app.add_subcommand("fk", "Tool pose and the six cable changes of a configuration");
     fk->add_option("q", *q, "theta1,phi1,theta2,phi2 in rad")->required();
     fk->add_flag("--json", *json, "one JSON object instead of text");
-    fk->callback([robot, q, json, &exitCode] {
+    addRobotOption(fk, *robotFile);
+    fk->callback([robotFile, q, json, &exitCode] {
+      const Robot robot = robotFromArg(*robotFile).robot;
       const Eigen::VectorXd qv = parseList(*q, robot.dof(), "configuration");
       try {
         robot.checkConfig(qv);
@@ -50,7 +52,9 @@ void addKinematicsCommands(CLI::App& app, int& exitCode) {
     ik->add_option("xyz", *xyz, "target position X,Y,Z in mm")->required();
     ik->add_option("--axis", *axis, "also point the tool axis along AX,AY,AZ");
     ik->add_flag("--json", *json, "one JSON object instead of text");
-    ik->callback([robot, xyz, axis, json, &exitCode] {
+    addRobotOption(ik, *robotFile);
+    ik->callback([robotFile, xyz, axis, json, &exitCode] {
+      const Robot robot = robotFromArg(*robotFile).robot;
       IkTarget target;
       target.position = parseList(*xyz, 3, "target position");
       if (!axis->empty()) {
@@ -84,7 +88,9 @@ void addKinematicsCommands(CLI::App& app, int& exitCode) {
     CLI::App* c = app.add_subcommand("cables-to-q", "FK1: the configuration from six cable changes");
     c->add_option("dl", *dl, "D1,...,D6 in mm (dl1_1, dl1_2, dl1_3, dl2_1, dl2_2, dl2_3)")->required();
     c->add_flag("--json", *json, "one JSON object instead of text");
-    c->callback([robot, dl, json, &exitCode] {
+    addRobotOption(c, *robotFile);
+    c->callback([robotFile, dl, json, &exitCode] {
+      const Robot robot = robotFromArg(*robotFile).robot;
       const CableSolution s = configFromCables(robot, parseList(*dl, robot.numCables(), "cable changes"));
       if (*json) {
         nlohmann::json j{{"q", toJson(s.q)}, {"residual_mm", s.residualMm}};

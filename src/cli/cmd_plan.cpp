@@ -3,6 +3,7 @@
 #include <fstream>
 #include <iomanip>
 #include <memory>
+#include <map>
 #include <optional>
 #include <sstream>
 
@@ -26,6 +27,11 @@ struct PlanArgs {
   std::optional<double> duration;  ///< --duration; unset: the shortest the limits allow
   bool blend = false;
   bool noPrune = false, simplify = false, json = false;
+  std::string robot;               ///< --robot FILE
+  TrajectoryLimits limits;         ///< the robot file's, then the limit options'
+  std::map<std::string, double> limitOptions;  ///< --cable-velocity ... as given
+  std::string stream;              ///< --stream DEVICE: send the trajectory after planning
+  StreamCliArgs streamArgs;
 };
 
 nlohmann::json pathJson(const std::vector<Eigen::VectorXd>& path) {
@@ -86,7 +92,7 @@ Trajectory planTrajectory(const Robot& robot, const std::vector<Eigen::VectorXd>
   // Built once; the limit check is ours, so the message can name the option.
   to.enforceLimits = false;
   try {
-    Trajectory trajectory(robot, path, TrajectoryLimits{}, to, &checker);
+    Trajectory trajectory(robot, path, a.limits, to, &checker);
     if (a.duration && *a.duration < trajectory.minimumDuration() * (1.0 - 1e-12))
       throw InputError("--duration " + fmtNum(*a.duration) + " s is shorter than the " +
                        fmtNum(trajectory.minimumDuration()) +
@@ -155,9 +161,16 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
                 "pass waypoints without stopping where the blended curve is certified collision-free "
                 "(elsewhere rest-to-rest)");
     c->add_flag("--json", a->json, "one JSON object instead of text");
+    addRobotOption(c, a->robot);
+    addLimitOptions(c, a->limitOptions);
+    c->add_option("--stream", a->stream, "after planning, stream the trajectory to this serial device (or udp:HOST:PORT)");
+    c->add_option("--baud", a->streamArgs.baud, "--stream: serial baud rate")->capture_default_str();
     c->callback([a, duration, &exitCode] {
       if (duration->count() > 0) a->duration = duration->as<double>();
       PlanProblem p;
+      const RobotDescription robotFile = robotFromArg(a->robot);
+      p.robot = robotFile.robot;
+      a->limits = limitsWithOptions(robotFile.limits, a->limitOptions, p.robot.dof());
       p.scene = sceneFromArg(a->scene);
       const CheckerPtr checker = checkerFromArgs(p.scene, a->checker, p.robot);
       p.checker = checker;
@@ -183,7 +196,7 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
       // Section 4.5: quintic time scaling, then the cable-length commands every period. Built
       // before anything is printed or written, so a bad --duration leaves no partial output.
       std::optional<Trajectory> trajectory;
-      if (!a->out.empty() && r.solved()) trajectory = planTrajectory(p.robot, r.path, *a, *checker);
+      if ((!a->out.empty() || !a->stream.empty()) && r.solved()) trajectory = planTrajectory(p.robot, r.path, *a, *checker);
       nlohmann::json j = resultJson(r, *a, *checker);
       if (a->json)
         std::cout << j.dump() << "\n";
@@ -219,6 +232,13 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
         }
       }
       exitCode = r.solved() ? kSuccess : kNoSolution;
+      if (!a->stream.empty() && trajectory) {
+        a->streamArgs.device = a->stream;
+        a->streamArgs.progress = !a->json;
+        a->streamArgs.json = a->json;
+        if (!a->out.empty()) a->streamArgs.log = a->out + "/stream_log.csv";
+        exitCode = streamToDevice(cableCommands(*trajectory, a->period), p.robot, a->limits, a->period, a->streamArgs);
+      }
     });
   }
   {
@@ -226,6 +246,7 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
     auto scene = std::make_shared<std::string>(), checkerName = std::make_shared<std::string>();
     auto floor = std::make_shared<double>(0.1);
     auto json = std::make_shared<bool>(false);
+    auto robotFile = std::make_shared<std::string>();
     CLI::App* c = app.add_subcommand("check-motion", "Certified check of the straight C-space motion QA -> QB");
     c->add_option("qa", *qa, "T1,P1,T2,P2 in rad")->required();
     c->add_option("qb", *qb, "T1,P1,T2,P2 in rad")->required();
@@ -233,9 +254,10 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
     c->add_option("--checker", *checkerName, "annulus or fcl");
     c->add_option("--floor", *floor, "clearance below this (mm) counts as collision");
     c->add_flag("--json", *json, "one JSON object instead of text");
+    addRobotOption(c, *robotFile);
     c->callback([=, &exitCode] {
       const Scene s = sceneFromArg(*scene);
-      const CheckerPtr checker = checkerFromArgs(s, *checkerName);
+      const CheckerPtr checker = checkerFromArgs(s, *checkerName, robotFromArg(*robotFile).robot);
       const Robot& robot = checker->robot();
       const Eigen::VectorXd a = parseList(*qa, robot.dof(), "qa"), b = parseList(*qb, robot.dof(), "qb");
       for (const auto* q : {&a, &b}) {

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   addKinematicsCommands(app, exitCode);
   addCheckCommands(app, exitCode);
   addPlanCommands(app, exitCode);
+  addStreamCommands(app, exitCode);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
