@@ -16,3 +16,7 @@ endif()
 if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/package_tests.cmake")
   include("${CMAKE_CURRENT_SOURCE_DIR}/package_tests.cmake")
 endif()
+# test_stream also runs the ccplan and ccplan_emulator programs.
+if(TARGET test_stream AND TARGET ccplan_cli)
+  add_dependencies(test_stream ccplan_cli ccplan_emulator)
+endif()

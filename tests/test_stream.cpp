@@ -9,6 +9,7 @@
 #include <csignal>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <pty.h>
 #include <sstream>
 #include <string>
@@ -694,6 +695,42 @@ TEST(StreamAlloc, NoHeapAllocationPerPeriod) {
   };
   const long shortRun = allocations(100), longRun = allocations(400);
   EXPECT_EQ(longRun, shortRun);
+}
+
+// ------------------------------------------------------------------------ the programs
+
+/** `ccplan plan ... --stream DEV` against the ccplan_emulator program on a pseudo-terminal: the
+ *  one command from a plan to moving (emulated) cables. */
+TEST(StreamPrograms, PlanStreamsToTheEmulatorProgramOverAPty) {
+  const std::string bin = CCPLAN_BINARY_DIR;
+  const std::string out = tempPath("plan_stream");
+  FILE* emu = popen((bin + "/ccplan_emulator --pty --exit-after-hold 0.2 2>" + out + ".emu").c_str(), "r");
+  ASSERT_NE(emu, nullptr);
+  char device[256] = {};
+  ASSERT_NE(std::fgets(device, sizeof device, emu), nullptr) << "ccplan_emulator did not start";
+  std::string dev(device);
+  while (!dev.empty() && (dev.back() == '\n' || dev.back() == '\r')) dev.pop_back();
+  ASSERT_EQ(dev.rfind("/dev/", 0), 0u) << dev;
+  // Example 2 (a small change): a 1 s trajectory, sent every 10 ms.
+  const std::string cmd = bin + "/ccplan plan --goal 1.40,2.20,1.00,3.80 --period 0.01 --stream " + dev + " --out " + out +
+                          " > " + out + ".txt 2>&1";
+  const int rc = std::system(cmd.c_str());
+  pclose(emu);
+  std::ifstream text(out + ".txt");
+  const std::string printed((std::istreambuf_iterator<char>(text)), std::istreambuf_iterator<char>());
+  ASSERT_TRUE(WIFEXITED(rc));
+  ASSERT_EQ(WEXITSTATUS(rc), 0) << printed;
+  EXPECT_NE(printed.find("ccplan stream: completed: all "), std::string::npos) << printed;
+  const CableCommands planned = loadCableCommands(out + "/trajectory.csv");
+  const Log log = readLog(out + "/stream_log.csv", 6);
+  std::size_t setpoints = 0;
+  for (const LogRow& r : log.rows) setpoints += r.kind == "setpoint";
+  EXPECT_EQ(setpoints, planned.rows());
+  EXPECT_EQ(log.trailer, "# stop,completed,all rows sent");
+  std::ifstream emuErr(out + ".emu");
+  const std::string emuText((std::istreambuf_iterator<char>(emuErr)), std::istreambuf_iterator<char>());
+  EXPECT_NE(emuText.find(std::to_string(planned.rows() + 1) + " frames applied, 0 rejected"), std::string::npos) << emuText;
+  std::system(("rm -rf " + out + " " + out + ".txt " + out + ".emu").c_str());
 }
 
 }  // namespace
