@@ -14,6 +14,7 @@ if(NOT pybind11_FOUND)
 endif()
 
 pybind11_add_module(_ccplan MODULE ccplan_py.cpp)
+target_sources(_ccplan PRIVATE stream_py.cpp)
 target_link_libraries(_ccplan PRIVATE ccplan::ccplan ccplan_warnings)
 
 # In the build tree, ccplan/ is a complete package next to the module, so

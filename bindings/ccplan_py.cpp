@@ -39,6 +39,7 @@
 #endif
 
 namespace py = pybind11;
+void bindStream(py::module_& m);  // stream_py.cpp
 using namespace pybind11::literals;
 
 namespace ccplan {
@@ -891,4 +892,5 @@ settings (the named arguments above override its fields).
 Bad input is a status, not an exception ('invalid_input', 'out_of_bounds', 'invalid_start',
 ...), except a scene that cannot be loaded (SceneError) or a wrong argument type (TypeError).
 Releases the GIL while planning.)doc");
+  bindStream(m);
 }

@@ -20,5 +20,8 @@ takes ``robot=None`` uses the paper's prototype robot.
 from . import _ccplan
 from ._ccplan import *  # noqa: F401,F403
 from ._ccplan import __version__
+from ._robot_arg import wrap_robot_functions as _wrap_robot_functions
+
+_wrap_robot_functions(globals(), _ccplan)  # robot= also takes a robot file path or a dict
 
 __all__ = [name for name in dir(_ccplan) if not name.startswith("_")] + ["__version__"]

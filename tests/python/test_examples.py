@@ -12,6 +12,7 @@ EXAMPLES = sorted((REPO / "examples").glob("[0-9][0-9]_*.py"))
 EXPECTED = {
     "01_plan_example1.py": ["example1_cross_section.png", "example1_3d.png", "example1_cspace.png",
                             "example1_joints.png", "example1_cables.png", "example1_overview.png"],
+    "03_stream_emulator.py": ["stream_cables.png", "stream_latency.png"],
 }
 
 
