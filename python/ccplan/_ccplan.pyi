@@ -9,7 +9,7 @@ import os
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AnnulusChecker', 'BackboneGrid', 'BackbonePoint', 'BodyModel', 'CableSolution', 'Cavity', 'Checker', 'Contact', 'IRRTSettings', 'IkOptions', 'IkResult', 'IkSolution', 'MotionCheck', 'Obstacle', 'PI', 'PlanOptions', 'PlanProblem', 'PlanResult', 'Robot', 'Scene', 'SceneError', 'Segment', 'Trajectory', 'TrajectoryLimits', 'TrajectorySegmentInfo', 'angle_diff', 'backbone', 'backbone_point', 'cable_jacobian', 'cables', 'cables_to_q', 'config_distance', 'default_scene', 'euler_zyx', 'fk', 'ik', 'interpolate', 'load_scene', 'make_checker', 'parse_scene', 'plan', 'plan_problem', 'pose_vector', 'rotation_zyx', 'segment_frames', 'to_scene', 'tool_jacobian', 'tool_pose', 'trajectory', 'wrap_angle']
+__all__: list[str] = ['AnnulusChecker', 'BackboneGrid', 'BackbonePoint', 'BodyModel', 'CableCommands', 'CableCommandsError', 'CableSolution', 'Cavity', 'Checker', 'Contact', 'Emulator', 'IRRTSettings', 'IkOptions', 'IkResult', 'IkSolution', 'LinkError', 'MotionCheck', 'Obstacle', 'PI', 'PlanOptions', 'PlanProblem', 'PlanResult', 'Robot', 'RobotDescription', 'RobotFileError', 'Scene', 'SceneError', 'Segment', 'StreamReport', 'Trajectory', 'TrajectoryLimits', 'TrajectorySegmentInfo', 'angle_diff', 'backbone', 'backbone_point', 'cable_commands', 'cable_jacobian', 'cables', 'cables_to_q', 'config_distance', 'default_scene', 'euler_zyx', 'fk', 'ik', 'interpolate', 'load_cable_commands', 'load_robot', 'load_scene', 'make_checker', 'parse_robot', 'parse_scene', 'plan', 'plan_problem', 'pose_vector', 'rotation_zyx', 'segment_frames', 'stream', 'to_scene', 'tool_jacobian', 'tool_pose', 'trajectory', 'validate_cable_commands', 'wrap_angle']
 class SceneError(ValueError):
     pass
 class Segment:
@@ -967,6 +967,151 @@ class PlanResult:
         """
         'solved', 'invalid_start', 'invalid_goal', 'out_of_bounds', 'unreachable_target', 'timeout' or 'invalid_input'
         """
+class RobotFileError(ValueError):
+    pass
+class CableCommandsError(ValueError):
+    pass
+class LinkError(OSError):
+    pass
+class RobotDescription:
+    """
+    What a robot file describes (C++ RobotDescription).
+    """
+    def __repr__(self) -> str:
+        ...
+    def to_json(self) -> str:
+        """
+        The robot file text (C++ robotToJson).
+        """
+    @property
+    def limits(self) -> TrajectoryLimits:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def robot(self) -> Robot:
+        ...
+class CableCommands:
+    """
+    Rows of (time, cable setpoints): trajectory.csv (C++ CableCommands).
+    """
+    @property
+    def cable_names(self) -> list[str]:
+        ...
+    @property
+    def cables(self) -> int:
+        ...
+    @property
+    def rows(self) -> int:
+        ...
+    @property
+    def setpoints(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        mm, (rows, cables)
+        """
+    @property
+    def times(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        s
+        """
+class StreamReport:
+    """
+    Outcome of ccplan.stream (C++ stream::StreamReport).
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def acked(self) -> int:
+        ...
+    @property
+    def completed(self) -> bool:
+        ...
+    @property
+    def controller_rejected(self) -> int:
+        ...
+    @property
+    def frames_sent(self) -> int:
+        ...
+    @property
+    def hold_frames(self) -> int:
+        ...
+    @property
+    def jitter(self) -> dict:
+        """
+        s
+        """
+    @property
+    def last_measured(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        mm: the newest feedback
+        """
+    @property
+    def last_target(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        mm: the held position
+        """
+    @property
+    def latencies(self) -> list[float]:
+        """
+        every send-to-ack latency, s
+        """
+    @property
+    def latency(self) -> dict:
+        """
+        s
+        """
+    @property
+    def message(self) -> str:
+        ...
+    @property
+    def missed_deadlines(self) -> int:
+        ...
+    @property
+    def realtime(self) -> bool:
+        ...
+    @property
+    def rejected_feedback(self) -> int:
+        ...
+    @property
+    def rows_sent(self) -> int:
+        ...
+    @property
+    def status(self) -> str:
+        """
+        'completed', 'ack_timeout', 'invalid_setpoint', 'setpoint_jump', 'interrupted', 'controller_fault', 'link_error' or 'invalid_input'
+        """
+class Emulator:
+    """
+    The controller emulator (C++ stream::ControllerEmulator) serving localhost UDP or a new pseudo-terminal on its own thread until stop(); see docs/streaming.md.
+    """
+    def __enter__(self) -> Emulator:
+        ...
+    def __exit__(self, *args) -> None:
+        ...
+    def __init__(self, cables: typing.SupportsInt | typing.SupportsIndex = 6, *, pty: bool = False, tau: typing.SupportsFloat | typing.SupportsIndex = 0.03, max_velocity: typing.SupportsFloat | typing.SupportsIndex = 30.0, max_acceleration: typing.SupportsFloat | typing.SupportsIndex = 300.0, delay: typing.SupportsFloat | typing.SupportsIndex = 0.0, ack_delay: typing.SupportsFloat | typing.SupportsIndex = 0.001, noise: typing.SupportsFloat | typing.SupportsIndex = 0.0, seed: typing.SupportsInt | typing.SupportsIndex = 1, drop_every: typing.SupportsInt | typing.SupportsIndex = 0, corrupt_command_every: typing.SupportsInt | typing.SupportsIndex = 0, corrupt_feedback_every: typing.SupportsInt | typing.SupportsIndex = 0, stall_cable: typing.SupportsInt | typing.SupportsIndex = -1, stall_from: typing.SupportsFloat | typing.SupportsIndex = 0.0, stall_to: typing.SupportsFloat | typing.SupportsIndex = 0.0, late_ack_from: typing.SupportsFloat | typing.SupportsIndex = 0.0, late_ack_to: typing.SupportsFloat | typing.SupportsIndex = 0.0, late_ack_extra: typing.SupportsFloat | typing.SupportsIndex = 0.0, fault_at: typing.SupportsFloat | typing.SupportsIndex = -1.0, silent_after: typing.SupportsFloat | typing.SupportsIndex = -1.0) -> None:
+        ...
+    def stop(self) -> None:
+        ...
+    @property
+    def address(self) -> str:
+        """
+        'udp:127.0.0.1:PORT' or the pty's device path (pass as udp= without the 'udp:' or as device=)
+        """
+    @property
+    def dropped(self) -> int:
+        ...
+    @property
+    def frames_applied(self) -> int:
+        ...
+    @property
+    def rejected(self) -> int:
+        ...
+    @property
+    def udp(self) -> str:
+        """
+        HOST:PORT for ccplan.stream(udp=...), or '' for a pty
+        """
 def angle_diff(a: typing.SupportsFloat | typing.SupportsIndex, b: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """
     Signed shortest difference b - a in [-pi, pi) (C++ angleDiff).
@@ -978,6 +1123,10 @@ def backbone(q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"
 def backbone_point(q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], s: typing.SupportsFloat | typing.SupportsIndex, robot: Robot | None = None) -> BackbonePoint:
     """
     The backbone point and tangent at arc length s in [0, total_length] mm (C++ backbonePoint).
+    """
+def cable_commands(trajectory: Trajectory, period: typing.SupportsFloat | typing.SupportsIndex) -> CableCommands:
+    """
+    The commands of a trajectory sampled every period (C++ cableCommands).
     """
 def cable_jacobian(q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], robot: Robot | None = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
     """
@@ -1015,6 +1164,14 @@ def interpolate(a: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 
     """
     The configuration a fraction t along the straight motion a -> b: theta linear, phi along the shorter arc, wrapped to [0, 2 pi) (C++ interpolateMotion).
     """
+def load_cable_commands(path: str, robot: Robot | None = None) -> CableCommands:
+    """
+    Reads trajectory.csv (as Trajectory.to_csv writes it) (C++ loadCableCommands). Raises CableCommandsError.
+    """
+def load_robot(path: str) -> RobotDescription:
+    """
+    Reads a robot description file (JSON; docs/robot-file.md) (C++ loadRobot). Raises RobotFileError naming the JSON path.
+    """
 def load_scene(path: str) -> Scene:
     """
     Same as Scene.from_file(path) (C++ loadScene).
@@ -1022,6 +1179,10 @@ def load_scene(path: str) -> Scene:
 def make_checker(scene: Scene | dict[str, typing.Any] | str | os.PathLike[str] | None = None, name: str = 'annulus', robot: Robot | None = None, sphere_spacing: typing.SupportsFloat | typing.SupportsIndex = 10.0, body_margin: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> Checker:
     """
     A checker by name ('annulus', 'fcl') for a scene (None, Scene, dict or path) and robot (None = prototype) (C++ problemChecker). Unknown name -> ValueError.
+    """
+def parse_robot(text_or_dict: typing.Any, source: str = 'robot') -> RobotDescription:
+    """
+    Parses a robot description from JSON text or a dict (C++ parseRobot). Raises RobotFileError.
     """
 def parse_scene(text: str, base_dir: str = '.', source_name: str = 'scene') -> Scene:
     """
@@ -1058,6 +1219,24 @@ def segment_frames(q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[
     """
     (2N, 4, 4): the frames at the end of bend 1, rigid 1, bend 2, rigid 2, ... (C++ segmentFrames).
     """
+def stream(trajectory: typing.Any, *, device: str = '', udp: str = '', baud: typing.SupportsInt | typing.SupportsIndex = 115200, period: typing.SupportsFloat | typing.SupportsIndex | None = None, robot: Robot | None = None, limits: TrajectoryLimits | None = None, ack_timeout: typing.SupportsInt | typing.SupportsIndex = 5, log: str = '', rt_priority: typing.SupportsInt | typing.SupportsIndex = 0, drain_periods: typing.SupportsInt | typing.SupportsIndex = 4, handle_signals: bool = True, dry_run: bool = False) -> typing.Any:
+    """
+    Streams cable commands to the motor controller (C++ stream::streamCommands), as `ccplan stream`.
+    
+    trajectory: a Trajectory (sampled every period, default its own), a CableCommands, or the path
+    of a trajectory.csv. device: a serial device (raw 8N1 at baud), or udp: 'HOST:PORT'. period:
+    send period, s (default: the rows' own times). robot / limits: what every setpoint is checked
+    against (default: the trajectory's, else the prototype's). ack_timeout: periods without an
+    acknowledgement before a safe stop (0: never). log: CSV of target vs measured per cable.
+    rt_priority: SCHED_FIFO priority of the send loop when permitted (0: off). dry_run: only
+    validate, send nothing (returns None).
+    
+    The whole table is validated first: a NaN, a setpoint outside its cable's range or a jump
+    beyond the cable velocity limit in one period raises ValueError naming the row and the cable.
+    A device that cannot be opened raises LinkError (an OSError). Everything that happens while
+    streaming is in the returned StreamReport. SIGINT/SIGTERM stop the stream safely (handle_signals).
+    Releases the GIL.
+    """
 def to_scene(scene: Scene | dict[str, typing.Any] | str | os.PathLike[str] | None) -> Scene:
     """
     None -> default scene; a Scene; a dict (the JSON schema); a str / os.PathLike path to a JSON file.
@@ -1073,6 +1252,10 @@ def tool_pose(q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]
 def trajectory(path: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], robot: Robot | None = None, limits: TrajectoryLimits | None = None, duration: typing.SupportsFloat | typing.SupportsIndex | None = None, blend: bool = False, period: typing.SupportsFloat | typing.SupportsIndex = 0.05, checker: Checker | None = None, enforce_limits: bool = True) -> Trajectory:
     """
     Times an (N, dof) path (C++ Trajectory(robot, path, limits, options, checker)): rest-to-rest quintics along the straight segments, each as short as the limits allow, or stretched to duration (s). blend passes waypoints without stopping and needs a checker to re-certify the curves. ValueError for bad input.
+    """
+def validate_cable_commands(commands: CableCommands, robot: Robot, limits: TrajectoryLimits | None = None) -> str | None:
+    """
+    None when every row is finite, within its cable's range and the one-period velocity limit, else the first problem naming the row and the cable (C++ validateCableCommands).
     """
 def wrap_angle(a: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """

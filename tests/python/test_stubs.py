@@ -56,5 +56,7 @@ def test_stub_lists_every_class_member():
 
 def test_package_reexports_the_module():
     for name in public(dir(_ccplan)):
-        assert getattr(ccplan, name) is getattr(_ccplan, name)
+        # Functions with a robot= parameter are wrapped (robot= also takes a path or a dict).
+        exported = getattr(ccplan, name)
+        assert getattr(exported, "__wrapped__", exported) is getattr(_ccplan, name)
     assert set(ccplan.__all__) >= {"plan", "fk", "cables", "ik", "Scene", "make_checker", "__version__"}
