@@ -7,7 +7,7 @@ install(TARGETS ccplan EXPORT ccplanTargets
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY include/ccplan DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 if(TARGET ccplan_cli)
-  install(TARGETS ccplan_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(TARGETS ccplan_cli ccplan_emulator RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 install(EXPORT ccplanTargets NAMESPACE ccplan:: DESTINATION ${CCPLAN_CMAKE_DIR})
 configure_package_config_file(cmake/ccplanConfig.cmake.in
@@ -18,4 +18,4 @@ install(FILES "${PROJECT_BINARY_DIR}/ccplanConfig.cmake"
               "${PROJECT_BINARY_DIR}/ccplanConfigVersion.cmake"
               cmake/ccplanOmpl.cmake
         DESTINATION ${CCPLAN_CMAKE_DIR})
-install(DIRECTORY scenes DESTINATION ${CMAKE_INSTALL_DATADIR}/ccplan)
+install(DIRECTORY scenes robots DESTINATION ${CMAKE_INSTALL_DATADIR}/ccplan)
