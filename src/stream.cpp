@@ -149,14 +149,14 @@ bool parseHostPort(const std::string& hostPort, sockaddr_in& addr, std::string& 
 
 FdLink::FdLink(int readFd, int writeFd, bool own, std::string name)
     : readFd_(readFd), writeFd_(writeFd), own_(own), name_(std::move(name)) {
-  setNonBlocking(readFd_);
+  if (readFd_ >= 0) setNonBlocking(readFd_);
   if (writeFd_ != readFd_) setNonBlocking(writeFd_);
-  tty_ = isatty(readFd_) == 1;
+  tty_ = readFd_ >= 0 && isatty(readFd_) == 1;
 }
 
 FdLink::~FdLink() {
   if (!own_) return;
-  close(readFd_);
+  if (readFd_ >= 0) close(readFd_);
   if (writeFd_ != readFd_) close(writeFd_);
 }
 
@@ -175,6 +175,7 @@ bool FdLink::write(const std::uint8_t* data, std::size_t n) {
 }
 
 long FdLink::read(std::uint8_t* buf, std::size_t cap) {
+  if (readFd_ < 0) return 0;  // a sink without feedback
   for (;;) {
     const ssize_t r = ::read(readFd_, buf, cap);
     if (r > 0) return static_cast<long>(r);
@@ -551,15 +552,12 @@ class Streamer {
       }
       if (got == 0) break;
       const double now = monotonicNow();
-      parser_.push(readBuf_, static_cast<std::size_t>(got));
-      Frame f;
-      while (parser_.next(f)) {
-        if (f.type != kTypeFeedback || f.count != n_) {
+      parser_.feed(readBuf_, static_cast<std::size_t>(got), [this, now](const Frame& f) {
+        if (f.type != kTypeFeedback || f.count != n_)
           ++wrongFrames_;
-          continue;
-        }
-        accept(f, now);
-      }
+        else
+          accept(f, now);
+      });
     }
     r_.rejectedFeedback = parser_.rejected() + wrongFrames_;
   }

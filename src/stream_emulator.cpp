@@ -25,19 +25,22 @@ void ControllerEmulator::receive(const std::uint8_t* data, std::size_t n, double
   if (n == 0) return;
   advance(now);
   ++rawFrames_;
+  auto onFrame = [this, now](const Frame& f) { apply(f, now); };
   if (o_.corruptCommandEvery > 0 && rawFrames_ % o_.corruptCommandEvery == 0) {
     // Line noise: one flipped byte in the middle of this chunk (the setpoints).
     std::uint8_t copy[4 * kMaxFrameSize];
     const std::size_t m = std::min(n, sizeof copy);
     std::copy(data, data + m, copy);
     copy[m / 2] ^= 0x5A;
-    parser_.push(copy, m);
+    parser_.feed(copy, m, onFrame);
   } else {
-    parser_.push(data, n);
+    parser_.feed(data, n, onFrame);
   }
-  Frame f;
-  while (parser_.next(f)) {
-    if (f.type != kTypeSetpoint && f.type != kTypeHold) continue;
+}
+
+void ControllerEmulator::apply(const Frame& f, double now) {
+  {
+    if (f.type != kTypeSetpoint && f.type != kTypeHold) return;
     if (!started_) {
       started_ = true;
       t0_ = now;
@@ -47,7 +50,7 @@ void ControllerEmulator::receive(const std::uint8_t* data, std::size_t n, double
     ++validFrames_;
     if (o_.dropEvery > 0 && validFrames_ % o_.dropEvery == 0) {
       ++dropped_;
-      continue;
+      return;
     }
     if (received_.size() < received_.capacity()) received_.push_back(f.sequence);
     if (f.type == kTypeHold) ++holdFrames_;
@@ -59,7 +62,7 @@ void ControllerEmulator::receive(const std::uint8_t* data, std::size_t n, double
       for (std::size_t j = 0; j < n_ && j < f.count; ++j) p.values[j] = f.values[j];
     }
     const double t = since(now);
-    if (o_.silentAfter >= 0.0 && t >= o_.silentAfter) continue;
+    if (o_.silentAfter >= 0.0 && t >= o_.silentAfter) return;
     double due = now + o_.ackDelay;
     if (o_.lateAckExtra > 0.0 && t >= o_.lateAckFrom && t < o_.lateAckTo) due += o_.lateAckExtra;
     if (acksSize_ < kQueue) {

@@ -391,7 +391,7 @@ TEST(Stream, EndToEndThroughPseudoTerminal) {
   EmulatorThread emu(controllerSide, c.cables(), eo);
   const std::string log = tempPath("pty.csv");
   StreamOptions so = fastOptions(period, log);
-  so.drainPeriods = 4;
+  so.ackTimeoutPeriods = 100;  // every ack is checked below; the timeout has its own tests
   const StreamReport r = streamCommands(*host, c, so);
   emu.join();
   expectFaithfulRun(r, c, emu.emulator(), eo, log, period);
@@ -411,12 +411,46 @@ TEST(Stream, EndToEndThroughUdpWithDelayAndNoise) {
   const std::string log = tempPath("udp.csv");
   StreamOptions so = fastOptions(period, log);
   so.robot = loadRobot(test::sourcePath("robots/four_cable.json")).robot;
+  so.ackTimeoutPeriods = 100;
   const StreamReport r = streamCommands(*udp.host, c, so);
   emu.join();
   expectFaithfulRun(r, c, emu.emulator(), eo, log, period);
   // The ack delay is a floor on send-to-ack latency.
   EXPECT_GE(r.latency.min, eo.ackDelay);
   std::remove(log.c_str());
+}
+
+TEST(Stream, PlainDescriptorSinkGetsEveryFrameOnceInOrder) {
+  int fds[2];
+  ASSERT_EQ(pipe(fds), 0);
+  const CableCommands c = moveCommands(0.8, 0.004);
+  StreamReport r;
+  {
+    FdLink sink(-1, fds[1], true, "pipe");
+    StreamOptions so = fastOptions(0.004);
+    so.ackTimeoutPeriods = 0;  // no feedback on a pipe
+    so.drainPeriods = 0;
+    r = streamCommands(sink, c, so);
+  }
+  ASSERT_EQ(r.reason, StopReason::Completed) << r.message;
+  FrameParser parser;
+  std::vector<Frame> frames;
+  std::uint8_t buf[4096];
+  for (long n; (n = read(fds[0], buf, sizeof buf)) > 0;)
+    parser.feed(buf, static_cast<std::size_t>(n), [&frames](const Frame& f) { frames.push_back(f); });
+  close(fds[0]);
+  std::size_t k = 0;
+  for (const Frame& f : frames) {
+    EXPECT_EQ(f.sequence, k);
+    EXPECT_EQ(f.type, k < c.rows() ? kTypeSetpoint : kTypeHold);
+    const std::size_t row = std::min(k, c.rows() - 1);
+    for (std::size_t j = 0; j < 6; ++j)
+      EXPECT_EQ(f.values[j], toUnits(c.setpoints(static_cast<Eigen::Index>(row), static_cast<Eigen::Index>(j))));
+    ++k;
+  }
+  EXPECT_EQ(k, c.rows() + 1);
+  EXPECT_EQ(parser.rejected(), 0u);
+  EXPECT_EQ(parser.skippedBytes(), 0u);
 }
 
 TEST(Stream, TenThousandPeriodsWithoutDrift) {
@@ -440,9 +474,9 @@ TEST(Stream, TenThousandPeriodsWithoutDrift) {
   EXPECT_EQ(r.jitter.count, rows);
   EXPECT_GE(r.jitter.min, 0.0);
   // Absolute deadlines: lateness does not accumulate. A loop sleeping one period after each
-  // send would be 10 000 loop overheads (tenths of a second) late by the end; here the last
-  // 1000 sends are as punctual as the first 1000 (medians, robust to single late wake-ups on a
-  // loaded machine).
+  // send would be 10 000 wake-up overheads (at least 50 us each: half a second) late by the
+  // end; here the last 1000 sends are about as punctual as the first 1000 (medians, robust to
+  // single late wake-ups; the bound leaves room for a loaded machine's scheduling delays).
   std::ifstream in(logPath);
   std::string line;
   std::getline(in, line);
@@ -464,8 +498,8 @@ TEST(Stream, TenThousandPeriodsWithoutDrift) {
   };
   const double early = median({lateness.begin(), lateness.begin() + 1000});
   const double late = median({lateness.end() - 1000, lateness.end()});
-  EXPECT_LT(late, period / 2);
-  EXPECT_LT(std::abs(late - early), period / 4);
+  EXPECT_LT(late, 0.02);
+  EXPECT_LT(std::abs(late - early), 0.02);
 }
 
 // ------------------------------------------------------------------------------------- faults

@@ -45,7 +45,8 @@ class ByteLink {
   virtual std::string describe() const = 0;
 };
 
-/** \brief Two file descriptors (or one for both directions), set non-blocking. */
+/** \brief Two file descriptors (or one for both directions), set non-blocking. readFd -1 is a
+ *  sink without feedback (a pipe, a file, a logger: stream with ackTimeoutPeriods = 0). */
 class FdLink : public ByteLink {
  public:
   /** \brief own: close the descriptors on destruction. */

@@ -83,6 +83,7 @@ class ControllerEmulator {
   static constexpr std::size_t kQueue = 256;
   double since(double now) const { return started_ ? now - t0_ : 0.0; }
   void applyDue(double now);
+  void apply(const Frame& f, double now);
 
   std::size_t n_;
   EmulatorOptions o_;

@@ -113,7 +113,8 @@ inline std::size_t encode(const Frame& f, std::uint8_t* out) {
 class FrameParser {
  public:
   /** \brief Appends bytes; when the buffer would overflow, the oldest bytes are dropped
-   *  (counted in droppedBytes()). */
+   *  (counted in droppedBytes()): push at most kMaxFrameSize bytes between next() loops, or
+   *  use feed(). */
   void push(const std::uint8_t* data, std::size_t n) {
     for (std::size_t i = 0; i < n; ++i) {
       if (size_ == sizeof(buf_)) {
@@ -121,6 +122,20 @@ class FrameParser {
         ++droppedBytes_;
       }
       buf_[size_++] = data[i];
+    }
+  }
+
+  /** \brief Pushes n bytes of any length and calls onFrame(const Frame&) for every valid frame,
+   *  a frame's worth at a time so the fixed buffer never overflows. */
+  template <class OnFrame>
+  void feed(const std::uint8_t* data, std::size_t n, OnFrame&& onFrame) {
+    Frame f;
+    while (n > 0) {
+      const std::size_t m = n < kMaxFrameSize ? n : kMaxFrameSize;
+      push(data, m);
+      data += m;
+      n -= m;
+      while (next(f)) onFrame(f);
     }
   }
 
