@@ -179,3 +179,6 @@ ccplan_cli_test(plan.bad_stream_device 2 "serial device /nonexistent/tty: No suc
 ccplan_cli_test(fk.four_cable_robot 0 "cable changes +\\(8\\.079, -8\\.018, -8\\.079, 8\\.018, 8\\.018, -11\\.358, -8\\.018, 11\\.358\\)" fk 1.57,2.36,1.10,3.93 --robot ${_robots}/four_cable.json)
 ccplan_cli_test(check.bad_robot 2 "bad_robot\\.json" check 1.57,2.36,1.10,3.93 --robot ${_stream}/bad_robot.json)
 ccplan_cli_test(stream.help 0 "Usage: .*stream.*--dry-run" stream --help)
+ccplan_cli_out_test(plan.four_cable_robot 0 "status solved"
+                    FILES trajectory.csv "^t,theta1,phi1,theta2,phi2,dl1_1,dl1_2,dl1_3,dl1_4,dl2_1,dl2_2,dl2_3,dl2_4[\r\n]"
+                    ARGS plan --robot ${_robots}/four_cable.json --goal 1.40,2.20,1.00,3.80)
