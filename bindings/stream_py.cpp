@@ -162,7 +162,8 @@ void bindStream(py::module_& m) {
       "stream",
       [](const py::object& trajectory, const std::string& device, const std::string& udp, int baud,
          std::optional<double> period, const Robot* robot, const TrajectoryLimits* limits, std::size_t ackTimeout,
-         const std::string& log, int rtPriority, std::size_t drainPeriods, bool handleSignals, bool dryRun) {
+         const std::string& log, int rtPriority, std::size_t drainPeriods, bool handleSignals, bool checkStart,
+         bool dryRun) {
         const Robot r = robot ? *robot : (py::isinstance<Trajectory>(trajectory) ? trajectory.cast<const Trajectory&>().robot()
                                                                                   : Robot::prototype());
         TrajectoryLimits l = limits ? *limits
@@ -192,6 +193,7 @@ void bindStream(py::module_& m) {
         o.logPath = log;
         o.handleSignals = handleSignals;
         o.realtimePriority = rtPriority;
+        o.checkStart = checkStart;
         o.robot = r;
         o.limits = l;
         stream::StreamReport report;
@@ -203,7 +205,7 @@ void bindStream(py::module_& m) {
       },
       "trajectory"_a, py::kw_only(), "device"_a = "", "udp"_a = "", "baud"_a = 115200, "period"_a = py::none(),
       "robot"_a = nullptr, "limits"_a = nullptr, "ack_timeout"_a = 5, "log"_a = "", "rt_priority"_a = 0,
-      "drain_periods"_a = 4, "handle_signals"_a = true, "dry_run"_a = false,
+      "drain_periods"_a = 4, "handle_signals"_a = true, "check_start"_a = false, "dry_run"_a = false,
       R"doc(Streams cable commands to the motor controller (C++ stream::streamCommands), as `ccplan stream`.
 
 trajectory: a Trajectory (sampled every period, default its own), a CableCommands, or the path
@@ -211,8 +213,9 @@ of a trajectory.csv. device: a serial device (raw 8N1 at baud), or udp: 'HOST:PO
 send period, s (default: the rows' own times). robot / limits: what every setpoint is checked
 against (default: the trajectory's, else the prototype's). ack_timeout: periods without an
 acknowledgement before a safe stop (0: never). log: CSV of target vs measured per cable.
-rt_priority: SCHED_FIFO priority of the send loop when permitted (0: off). dry_run: only
-validate, send nothing (returns None).
+rt_priority: SCHED_FIFO priority of the send loop when permitted (0: off). check_start: first
+query the controller's positions and refuse a first row farther than one period's travel.
+dry_run: only validate, send nothing (returns None).
 
 The whole table is validated first: a NaN, a setpoint outside its cable's range or a jump
 beyond the cable velocity limit in one period raises ValueError naming the row and the cable.
@@ -228,7 +231,7 @@ Releases the GIL.)doc");
                        double ackDelay, double noise, std::uint32_t seed, std::size_t dropEvery,
                        std::size_t corruptCommandEvery, std::size_t corruptFeedbackEvery, int stallCable,
                        double stallFrom, double stallTo, double lateAckFrom, double lateAckTo, double lateAckExtra,
-                       double faultAt, double silentAfter) {
+                       double faultAt, double silentAfter, const std::vector<double>& initialPositions) {
              if (cables == 0 || cables > stream::kMaxCables) throw std::invalid_argument("cables must be 1..8");
              if (!(tau > 0.0)) throw std::invalid_argument("tau must be > 0");
              stream::EmulatorOptions o;
@@ -250,13 +253,15 @@ Releases the GIL.)doc");
              o.lateAckExtra = lateAckExtra;
              o.faultAt = faultAt;
              o.silentAfter = silentAfter;
+             o.initialPositions = initialPositions;
              return std::make_unique<EmulatorServer>(cables, o, pty);
            }),
            "cables"_a = 6, py::kw_only(), "pty"_a = false, "tau"_a = 0.03, "max_velocity"_a = 30.0,
            "max_acceleration"_a = 300.0, "delay"_a = 0.0, "ack_delay"_a = 0.001, "noise"_a = 0.0, "seed"_a = 1u,
            "drop_every"_a = 0, "corrupt_command_every"_a = 0, "corrupt_feedback_every"_a = 0, "stall_cable"_a = -1,
            "stall_from"_a = 0.0, "stall_to"_a = 0.0, "late_ack_from"_a = 0.0, "late_ack_to"_a = 0.0,
-           "late_ack_extra"_a = 0.0, "fault_at"_a = -1.0, "silent_after"_a = -1.0)
+           "late_ack_extra"_a = 0.0, "fault_at"_a = -1.0, "silent_after"_a = -1.0,
+           "initial_positions"_a = std::vector<double>{})
       .def_property_readonly("address", &EmulatorServer::address,
                              "'udp:127.0.0.1:PORT' or the pty's device path (pass as udp= without the 'udp:' or as device=)")
       .def_property_readonly("udp", [](const EmulatorServer& e) {

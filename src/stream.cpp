@@ -386,6 +386,7 @@ class Streamer {
     SignalGuard signals(o_.handleSignals);
     RealtimeGuard realtime(o_.realtimePriority);
     r_.realtime = realtime.active();
+    if (o_.checkStart && !startMatches()) return finish();
     // Row 0 goes out one period from now: the link and the log are ready by then.
     start_ = monotonicNow() + std::min(nominalPeriod_, 0.01);
     r_.startTime = start_;
@@ -450,6 +451,52 @@ class Streamer {
       if (rc == 0) return;
       // EINTR: a signal; the loop checks the flags.
     }
+  }
+
+  /** The position query before row 0 (StreamOptions::checkStart). */
+  bool startMatches() {
+    noHold_ = true;  // until the robot is known to be at row 0, nothing may be commanded
+    Frame q;
+    q.type = kTypeQuery;
+    q.sequence = kQuerySequence;
+    q.count = static_cast<std::uint8_t>(n_);
+    const std::size_t size = encode(q, frame_);
+    if (!link_.write(frame_, size)) {
+      stop(StopReason::LinkError, link_.describe() + ": cannot send the position query");
+      return false;
+    }
+    const double sent = monotonicNow();
+    const double wait = static_cast<double>(std::max<std::size_t>(o_.ackTimeoutPeriods, 5)) * nominalPeriod_;
+    for (double t = sent; !haveStart_ && t < sent + wait && gSignal == 0;) {
+      t = std::min(t + nominalPeriod_, sent + wait);
+      waitUntil(t);
+      drainFeedback();
+    }
+    if (gSignal != 0) {
+      stop(StopReason::Interrupted, gSignal == SIGTERM ? "SIGTERM received" : "SIGINT received");
+      return false;
+    }
+    if (!haveStart_) {
+      stop(StopReason::AckTimeout, "no answer to the position query before the first setpoint");
+      return false;
+    }
+    const double dt = c_.rows() > 1 ? (o_.period > 0.0 ? o_.period : c_.times[1] - c_.times[0]) : nominalPeriod_;
+    const double allowed = o_.limits.cableVelocity * dt + kJumpToleranceMm;
+    for (std::size_t j = 0; j < n_; ++j) {
+      const double target = c_.setpoints(0, static_cast<Eigen::Index>(j)), at = startPosition_[j];
+      if (!(std::abs(target - at) <= allowed)) {
+        stop(StopReason::SetpointJump, rowCable(0, j) + ": the controller is at " + std::to_string(at) +
+                                           " mm; the first setpoint " + std::to_string(target) + " mm is a jump of " +
+                                           std::to_string(std::abs(target - at)) + " mm, more than the " +
+                                           std::to_string(allowed) + " mm allowed in one period");
+        return false;
+      }
+    }
+    noHold_ = false;
+    // The query is not an acknowledged setpoint: the counters start with row 0.
+    start_ = monotonicNow() + std::min(nominalPeriod_, 0.01);
+    r_.startTime = start_;
+    return true;
   }
 
   bool checkStops(double now) {
@@ -563,6 +610,12 @@ class Streamer {
   }
 
   void accept(const Frame& f, double now) {
+    if (f.sequence == kQuerySequence) {
+      for (std::size_t j = 0; j < n_; ++j) startPosition_[j] = fromUnits(f.values[j]);
+      haveStart_ = true;
+      if (f.flags & kStatusFault) fault_ = true;
+      return;
+    }
     ++r_.acked;
     lastStatus_ = f.flags;
     if (f.flags & kStatusFault) fault_ = true;
@@ -613,6 +666,7 @@ class Streamer {
   /** The safe end of every run: one hold frame at the last sent target (row 0's if nothing was
    *  sent), then feedback for drainPeriods periods, logged as hold rows. */
   void hold() {
+    if (noHold_) return;
     if (r_.rowsSent == 0 && c_.rows() > 0 && r_.reason != StopReason::InvalidInput) {
       bool finite = true;
       for (std::size_t j = 0; j < n_; ++j) finite = finite && std::isfinite(c_.setpoints(0, static_cast<Eigen::Index>(j)));
@@ -673,6 +727,7 @@ class Streamer {
   Eigen::VectorXd measured_;
   std::array<std::int32_t, kMaxCables> target_{};
   std::array<double, kRing> sendTimes_{};
+  std::array<double, kMaxCables> startPosition_{};
   std::array<std::uint32_t, kRing> sentSeq_{};
   FrameParser parser_;
   std::uint8_t frame_[kMaxFrameSize] = {};
@@ -685,6 +740,7 @@ class Streamer {
   std::uint8_t lastStatus_ = 0;
   std::size_t wrongFrames_ = 0;
   bool fault_ = false, haveMeasured_ = false, stopped_ = false, linkClosed_ = false;
+  bool haveStart_ = false, noHold_ = false;  ///< the position query's answer; nothing to hold
 };
 
 }  // namespace

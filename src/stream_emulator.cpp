@@ -19,6 +19,10 @@ double nowMonotonic() {
 ControllerEmulator::ControllerEmulator(std::size_t cables, EmulatorOptions options)
     : n_(std::min(cables, kMaxCables)), o_(options), rng_(options.seed) {
   received_.reserve(1 << 16);
+  if (!o_.initialPositions.empty()) {
+    o_.startAtFirstSetpoint = false;
+    for (std::size_t j = 0; j < n_ && j < o_.initialPositions.size(); ++j) x_[j] = target_[j] = o_.initialPositions[j];
+  }
 }
 
 void ControllerEmulator::receive(const std::uint8_t* data, std::size_t n, double now) {
@@ -40,6 +44,16 @@ void ControllerEmulator::receive(const std::uint8_t* data, std::size_t n, double
 
 void ControllerEmulator::apply(const Frame& f, double now) {
   {
+    if (f.type == kTypeQuery) {
+      // Answered like a setpoint's ack, but nothing moves and nothing is recorded.
+      if (o_.silentAfter >= 0.0 && since(now) >= o_.silentAfter) return;
+      if (acksSize_ < kQueue) {
+        const std::size_t i = (acksHead_ + acksSize_++) % kQueue;
+        acks_[i] = now + o_.ackDelay;
+        ackSeq_[i] = f.sequence;
+      }
+      return;
+    }
     if (f.type != kTypeSetpoint && f.type != kTypeHold) return;
     if (!started_) {
       started_ = true;

@@ -660,6 +660,44 @@ TEST(StreamFaults, StalledMotorShowsInTheLog) {
   EXPECT_NEAR(f.log.rows.back().measured[1], c.setpoints(c.setpoints.rows() - 1, 1), 0.05);
 }
 
+TEST(StreamFaults, StartCheckRefusesAFirstRowAwayFromTheRobot) {
+  const CableCommands c = moveCommands(0.6, 0.004);
+  for (bool atStart : {false, true}) {
+    UdpPair udp;
+    EmulatorOptions eo;
+    eo.initialPositions.assign(c.cables(), 0.0);  // straight, while row 0 is bent
+    if (atStart)
+      for (std::size_t j = 0; j < c.cables(); ++j) eo.initialPositions[j] = c.setpoints(0, static_cast<Eigen::Index>(j));
+    EmulatorThread emu(*udp.controller, c.cables(), eo);
+    StreamOptions so = fastOptions(0.004);
+    so.checkStart = true;
+    const StreamReport r = streamCommands(*udp.host, c, so);
+    emu.join();
+    if (atStart) {
+      EXPECT_EQ(r.reason, StopReason::Completed) << r.message;
+      EXPECT_EQ(emu.emulator().received().size(), c.rows() + 1);
+      EXPECT_EQ(r.acked, c.rows() + 1);  // the query's answer is not an ack
+    } else {
+      EXPECT_EQ(r.reason, StopReason::SetpointJump);
+      EXPECT_EQ(r.message.rfind("row 1, dl1_1: the controller is at 0.000000 mm; the first setpoint", 0), 0u) << r.message;
+      EXPECT_EQ(r.framesSent, 0u);
+      EXPECT_TRUE(emu.emulator().received().empty());  // nothing commanded, not even a hold
+    }
+  }
+  // A controller that does not answer the query gets nothing either.
+  UdpPair udp;
+  EmulatorOptions eo;
+  eo.silentAfter = 0.0;
+  EmulatorThread emu(*udp.controller, c.cables(), eo);
+  StreamOptions so = fastOptions(0.004);
+  so.checkStart = true;
+  const StreamReport r = streamCommands(*udp.host, c, so);
+  emu.join();
+  EXPECT_EQ(r.reason, StopReason::AckTimeout);
+  EXPECT_EQ(r.framesSent, 0u);
+  EXPECT_TRUE(emu.emulator().received().empty());
+}
+
 TEST(StreamFaults, LogIsCompleteAfterSigint) {
   const std::string log = tempPath("sigint.csv");
   std::remove(log.c_str());

@@ -55,6 +55,8 @@ int main(int argc, char** argv) {
   app.add_option("--fault-at", o.faultAt, "set the fault status bit from this time on, s");
   app.add_option("--silent-after", o.silentAfter, "send no feedback from this time on, s");
   app.add_option("--exit-after-hold", exitAfterHold, "exit this many seconds after the first hold frame");
+  app.add_option("--initial", o.initialPositions, "start positions, mm, one per cable (default: the first setpoint)")
+      ->delimiter(',');
   CLI11_PARSE(app, argc, argv);
   if (pty == (udpPort >= 0)) {
     std::cerr << "ccplan_emulator: give exactly one of --pty and --udp PORT\n";

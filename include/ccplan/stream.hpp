@@ -136,6 +136,11 @@ struct StreamOptions {
   /** \brief Stop when the oldest unacknowledged frame is this many periods old (0: never;
    *  for links without feedback). */
   std::size_t ackTimeoutPeriods = 5;
+  /** \brief Before row 0, query the controller's positions (a kTypeQuery frame) and stop with
+   *  SetpointJump, sending nothing else, when row 0 is farther from them than one period's
+   *  cable travel allows; no answer within ackTimeoutPeriods periods (at least 5) is an
+   *  AckTimeout. Needs a controller that answers queries. */
+  bool checkStart = false;
   /** \brief After the last row (or a stop), wait this many periods for the final feedback. */
   std::size_t drainPeriods = 4;
   /** \brief CSV log of target vs measured per cable ("" for none). */

@@ -33,6 +33,9 @@ struct EmulatorOptions {
   /** \brief The motors start at the first setpoint received (the robot sits at the plan's
    *  start); false: at 0 (straight). */
   bool startAtFirstSetpoint = true;
+  /** \brief Where the motors start, mm, one per cable (overrides startAtFirstSetpoint when
+   *  not empty). */
+  std::vector<double> initialPositions;
   double step = 2.5e-4;           ///< s, integration step of the motor model
   // Faults. Times are seconds since the first command frame arrived.
   std::size_t dropEvery = 0;          ///< ignore every k-th valid command frame (0: none)

@@ -8,7 +8,8 @@
  *      offset size  command frame (host -> controller)   feedback frame (controller -> host)
  *      0      2     magic 0x43 0x43 ("CC")               magic 0x43 0x43
  *      2      1     version (1)                          version (1)
- *      3      1     type: 0x01 setpoint, 0x02 hold       type: 0x81 feedback
+ *      3      1     type: 0x01 setpoint, 0x02 hold,      type: 0x81 feedback
+ *                   0x03 position query
  *      4      4     sequence number (uint32)             sequence acked: the newest command
  *                                                        frame applied (uint32)
  *      8      4     time stamp, us since stream start    controller time stamp, us (uint32)
@@ -21,7 +22,9 @@
  *      16     4 n   setpoints, int32 micrometres         measured cable positions, int32 um
  *      16+4n  2     CRC-16 (uint16)                      CRC-16
  *
- *  A frame is 18 + 4 n bytes: 42 for the prototype's six cables (3.6 ms at 115200 baud 8N1).
+ *  A position query (sequence kQuerySequence, setpoints 0) asks for one feedback frame and
+ *  changes nothing; the host sends it before the first setpoint to check the robot is where
+ *  the trajectory starts. A frame is 18 + 4 n bytes: 42 for the prototype's six cables (3.6 ms at 115200 baud 8N1).
  *  A hold frame carries the position the controller must hold; a controller that sees no
  *  setpoint for a while should hold on its own. Receivers resynchronise on the magic: a frame
  *  whose CRC fails is dropped one byte at a time until the next valid frame. */
@@ -35,7 +38,8 @@ namespace ccplan::stream {
 
 constexpr std::uint8_t kMagic0 = 0x43, kMagic1 = 0x43;
 constexpr std::uint8_t kProtocolVersion = 1;
-constexpr std::uint8_t kTypeSetpoint = 0x01, kTypeHold = 0x02, kTypeFeedback = 0x81;
+constexpr std::uint8_t kTypeSetpoint = 0x01, kTypeHold = 0x02, kTypeQuery = 0x03, kTypeFeedback = 0x81;
+constexpr std::uint32_t kQuerySequence = 0xFFFFFFFFu;  ///< the sequence number of a position query
 constexpr std::size_t kMaxCables = 8;
 constexpr std::size_t kHeaderSize = 16;
 constexpr std::size_t kMaxFrameSize = kHeaderSize + 4 * kMaxCables + 2;
@@ -158,7 +162,7 @@ class FrameParser {
       }
       if (size_ < kHeaderSize) return false;
       const std::uint8_t type = buf_[3], count = buf_[12];
-      const bool typeOk = type == kTypeSetpoint || type == kTypeHold || type == kTypeFeedback;
+      const bool typeOk = type == kTypeSetpoint || type == kTypeHold || type == kTypeQuery || type == kTypeFeedback;
       if (buf_[2] != kProtocolVersion || !typeOk || count == 0 || count > kMaxCables) {
         ++rejected_;
         discard(1);

@@ -140,6 +140,7 @@ struct StreamCliArgs {
   int rtPriority = 50;     ///< SCHED_FIFO priority of the send loop when permitted (0: off)
   std::string log;
   bool progress = true, json = false;
+  bool checkStart = false;  ///< query the controller's positions before row 0
 };
 /// Streams commands to args.device for robot within limits; prints the outcome. Exit code: 0 all
 /// rows sent, 1 a safe stop, 2 bad input (an unusable device).

@@ -165,6 +165,7 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
     addLimitOptions(c, a->limitOptions);
     c->add_option("--stream", a->stream, "after planning, stream the trajectory to this serial device (or udp:HOST:PORT)");
     c->add_option("--baud", a->streamArgs.baud, "--stream: serial baud rate")->capture_default_str();
+    c->add_flag("--check-start", a->streamArgs.checkStart, "--stream: first check the cables are at the start");
     c->callback([a, duration, &exitCode] {
       if (duration->count() > 0) a->duration = duration->as<double>();
       PlanProblem p;

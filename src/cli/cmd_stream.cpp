@@ -47,6 +47,7 @@ int streamToDevice(const CableCommands& commands, const Robot& robot, const Traj
   o.robot = robot;
   o.limits = limits;
   o.realtimePriority = args.rtPriority;
+  o.checkStart = args.checkStart;
   const bool tty = args.progress && isatty(STDERR_FILENO) == 1;
   if (tty) {
     // One line rewritten in place every 5 periods (snprintf + write: no stream state shared
@@ -81,7 +82,7 @@ int streamToDevice(const CableCommands& commands, const Robot& robot, const Traj
                      {"realtime", r.realtime},
                      {"jitter", statsJson(r.jitter)},
                      {"latency", statsJson(r.latency)},
-                     {"hold_position_mm", toJson(r.lastTarget)}};
+                     {"hold_position_mm", r.holdFrames > 0 ? toJson(r.lastTarget) : nlohmann::json(nullptr)}};
     if (!args.log.empty()) j["log"] = args.log;
     std::cout << j.dump() << "\n";
   } else {
@@ -93,7 +94,8 @@ int streamToDevice(const CableCommands& commands, const Robot& robot, const Traj
               << (r.realtime ? ", SCHED_FIFO" : args.rtPriority > 0 ? ", normal scheduler (SCHED_FIFO not permitted)" : "")
               << "\n"
               << "  send-to-ack latency " << statsText(r.latency) << "\n"
-              << "  holding at " << fmtVec(r.lastTarget, 3) << " mm\n";
+              << (r.holdFrames > 0 ? "  holding at " + fmtVec(r.lastTarget, 3) + " mm\n"
+                                   : std::string("  nothing commanded\n"));
     if (!args.log.empty()) std::cout << "  log " << args.log << "\n";
   }
   if (!r.completed()) std::cerr << "ccplan: stream stopped: " << stream::toString(r.reason) << ": " << r.message << "\n";
@@ -126,6 +128,8 @@ void addStreamCommands(CLI::App& app, int& exitCode) {
   c->add_option("--log", a->stream.log, "CSV log of target vs measured per cable");
   c->add_flag("--dry-run", a->dryRun, "only check the whole file against the robot's limits; send nothing");
   c->add_flag("--no-progress", a->noProgress, "no live progress line");
+  c->add_flag("--check-start", a->stream.checkStart,
+              "first ask the controller where the cables are; refuse a first row farther than one period's travel");
   c->add_flag("--json", a->stream.json, "one JSON object instead of text");
   addRobotOption(c, a->robot);
   addLimitOptions(c, a->limitOptions);

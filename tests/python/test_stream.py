@@ -76,3 +76,15 @@ def test_stream_bad_device_is_an_os_error():
         ccplan.stream(short_trajectory(0.05), device="/nonexistent/tty0")
     with pytest.raises(OSError):
         ccplan.stream(short_trajectory(0.05), udp="127.0.0.1:99999")
+
+
+def test_check_start_refuses_a_robot_away_from_the_first_row():
+    traj = short_trajectory()
+    first = traj.sample()[0, 5:]
+    with ccplan.Emulator(6, initial_positions=[0.0] * 6) as emulator:
+        report = ccplan.stream(traj, udp=emulator.udp, check_start=True, handle_signals=False)
+    assert report.status == "setpoint_jump" and report.frames_sent == 0
+    assert report.message.startswith("row 1, dl1_1: the controller is at 0.000000 mm")
+    with ccplan.Emulator(6, initial_positions=list(first)) as emulator:
+        report = ccplan.stream(traj, udp=emulator.udp, check_start=True, handle_signals=False)
+    assert report.status == "completed", report.message
