@@ -1089,7 +1089,7 @@ class Emulator:
         ...
     def __exit__(self, *args) -> None:
         ...
-    def __init__(self, cables: typing.SupportsInt | typing.SupportsIndex = 6, *, pty: bool = False, tau: typing.SupportsFloat | typing.SupportsIndex = 0.03, max_velocity: typing.SupportsFloat | typing.SupportsIndex = 30.0, max_acceleration: typing.SupportsFloat | typing.SupportsIndex = 300.0, delay: typing.SupportsFloat | typing.SupportsIndex = 0.0, ack_delay: typing.SupportsFloat | typing.SupportsIndex = 0.001, noise: typing.SupportsFloat | typing.SupportsIndex = 0.0, seed: typing.SupportsInt | typing.SupportsIndex = 1, drop_every: typing.SupportsInt | typing.SupportsIndex = 0, corrupt_command_every: typing.SupportsInt | typing.SupportsIndex = 0, corrupt_feedback_every: typing.SupportsInt | typing.SupportsIndex = 0, stall_cable: typing.SupportsInt | typing.SupportsIndex = -1, stall_from: typing.SupportsFloat | typing.SupportsIndex = 0.0, stall_to: typing.SupportsFloat | typing.SupportsIndex = 0.0, late_ack_from: typing.SupportsFloat | typing.SupportsIndex = 0.0, late_ack_to: typing.SupportsFloat | typing.SupportsIndex = 0.0, late_ack_extra: typing.SupportsFloat | typing.SupportsIndex = 0.0, fault_at: typing.SupportsFloat | typing.SupportsIndex = -1.0, silent_after: typing.SupportsFloat | typing.SupportsIndex = -1.0) -> None:
+    def __init__(self, cables: typing.SupportsInt | typing.SupportsIndex = 6, *, pty: bool = False, tau: typing.SupportsFloat | typing.SupportsIndex = 0.03, max_velocity: typing.SupportsFloat | typing.SupportsIndex = 30.0, max_acceleration: typing.SupportsFloat | typing.SupportsIndex = 300.0, delay: typing.SupportsFloat | typing.SupportsIndex = 0.0, ack_delay: typing.SupportsFloat | typing.SupportsIndex = 0.001, noise: typing.SupportsFloat | typing.SupportsIndex = 0.0, seed: typing.SupportsInt | typing.SupportsIndex = 1, drop_every: typing.SupportsInt | typing.SupportsIndex = 0, corrupt_command_every: typing.SupportsInt | typing.SupportsIndex = 0, corrupt_feedback_every: typing.SupportsInt | typing.SupportsIndex = 0, stall_cable: typing.SupportsInt | typing.SupportsIndex = -1, stall_from: typing.SupportsFloat | typing.SupportsIndex = 0.0, stall_to: typing.SupportsFloat | typing.SupportsIndex = 0.0, late_ack_from: typing.SupportsFloat | typing.SupportsIndex = 0.0, late_ack_to: typing.SupportsFloat | typing.SupportsIndex = 0.0, late_ack_extra: typing.SupportsFloat | typing.SupportsIndex = 0.0, fault_at: typing.SupportsFloat | typing.SupportsIndex = -1.0, silent_after: typing.SupportsFloat | typing.SupportsIndex = -1.0, initial_positions: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] = []) -> None:
         ...
     def stop(self) -> None:
         ...
@@ -1219,7 +1219,7 @@ def segment_frames(q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[
     """
     (2N, 4, 4): the frames at the end of bend 1, rigid 1, bend 2, rigid 2, ... (C++ segmentFrames).
     """
-def stream(trajectory: typing.Any, *, device: str = '', udp: str = '', baud: typing.SupportsInt | typing.SupportsIndex = 115200, period: typing.SupportsFloat | typing.SupportsIndex | None = None, robot: Robot | None = None, limits: TrajectoryLimits | None = None, ack_timeout: typing.SupportsInt | typing.SupportsIndex = 5, log: str = '', rt_priority: typing.SupportsInt | typing.SupportsIndex = 0, drain_periods: typing.SupportsInt | typing.SupportsIndex = 4, handle_signals: bool = True, dry_run: bool = False) -> typing.Any:
+def stream(trajectory: typing.Any, *, device: str = '', udp: str = '', baud: typing.SupportsInt | typing.SupportsIndex = 115200, period: typing.SupportsFloat | typing.SupportsIndex | None = None, robot: Robot | None = None, limits: TrajectoryLimits | None = None, ack_timeout: typing.SupportsInt | typing.SupportsIndex = 5, log: str = '', rt_priority: typing.SupportsInt | typing.SupportsIndex = 0, drain_periods: typing.SupportsInt | typing.SupportsIndex = 4, handle_signals: bool = True, check_start: bool = False, dry_run: bool = False) -> typing.Any:
     """
     Streams cable commands to the motor controller (C++ stream::streamCommands), as `ccplan stream`.
     
@@ -1228,8 +1228,9 @@ def stream(trajectory: typing.Any, *, device: str = '', udp: str = '', baud: typ
     send period, s (default: the rows' own times). robot / limits: what every setpoint is checked
     against (default: the trajectory's, else the prototype's). ack_timeout: periods without an
     acknowledgement before a safe stop (0: never). log: CSV of target vs measured per cable.
-    rt_priority: SCHED_FIFO priority of the send loop when permitted (0: off). dry_run: only
-    validate, send nothing (returns None).
+    rt_priority: SCHED_FIFO priority of the send loop when permitted (0: off). check_start: first
+    query the controller's positions and refuse a first row farther than one period's travel.
+    dry_run: only validate, send nothing (returns None).
     
     The whole table is validated first: a NaN, a setpoint outside its cable's range or a jump
     beyond the cable velocity limit in one period raises ValueError naming the row and the cable.
