@@ -362,9 +362,13 @@ void expectFaithfulRun(const StreamReport& r, const CableCommands& c, Controller
   for (std::size_t i = 0; i < log.rows.size(); ++i) {
     const LogRow& row = log.rows[i];
     EXPECT_EQ(row.kind, i < c.rows() ? "setpoint" : "hold");
-    if (i < c.rows()) EXPECT_EQ(row.seq, i);
+    if (i < c.rows()) {
+      EXPECT_EQ(row.seq, i);
+    }
     for (std::size_t j = 0; j < c.cables(); ++j) {
-      if (i < c.rows()) EXPECT_NEAR(row.target[j], c.setpoints(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)), 6e-4);
+      if (i < c.rows()) {
+        EXPECT_NEAR(row.target[j], c.setpoints(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)), 6e-4);
+      }
       if (std::isnan(row.measured[j])) continue;
       EXPECT_LE(std::abs(row.measured[j] - row.target[j]), vmax * lag + 0.01) << "row " << i << " cable " << j;
       ++compared;
@@ -618,7 +622,9 @@ TEST(StreamFaults, CorruptedFeedbackIsCountedAndNeverApplied) {
   // A corrupted position byte would be off by 0x5A * 256 um = 23 mm: no logged measurement is.
   for (const LogRow& r : f.log.rows)
     for (std::size_t j = 0; j < r.measured.size(); ++j)
-      if (!std::isnan(r.measured[j])) EXPECT_LT(std::abs(r.measured[j] - r.target[j]), 1.0);
+      if (!std::isnan(r.measured[j])) {
+        EXPECT_LT(std::abs(r.measured[j] - r.target[j]), 1.0);
+      }
 }
 
 TEST(StreamFaults, CorruptedAndDroppedCommandsAreRejectedByTheController) {
