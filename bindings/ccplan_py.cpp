@@ -39,6 +39,7 @@
 namespace py = pybind11;
 
 void bindSdf(py::module_& m);
+void bindStream(py::module_& m);  // stream_py.cpp
 using namespace pybind11::literals;
 
 namespace ccplan {
@@ -918,4 +919,5 @@ Bad input is a status, not an exception ('invalid_input', 'out_of_bounds', 'inva
 ...), except a scene that cannot be loaded (SceneError) or a wrong argument type (TypeError).
 Releases the GIL while planning.)doc");
   bindSdf(m);
+  bindStream(m);
 }

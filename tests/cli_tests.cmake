@@ -165,8 +165,8 @@ ccplan_cli_test(plan.json_parse_error 2 "^\\{\"message\":\"--start: 'abc' is not
 ccplan_cli_test(check.json_bad_input 2 "^\\{\"message\":\"configuration: .*\"status\":\"invalid_input\"\\}"
                 check 1,2 --json)
 # Options that shape only the --out files are refused without it, never ignored.
-ccplan_cli_test(plan.duration_needs_out 2 "--duration shapes the trajectory files: it needs --out" plan --duration 30)
-ccplan_cli_test(plan.blend_needs_out 2 "--blend shapes the trajectory files: it needs --out" plan --blend)
+ccplan_cli_test(plan.duration_needs_out 2 "--duration shapes the trajectory: it needs --out DIR or --stream" plan --duration 30)
+ccplan_cli_test(plan.blend_needs_out 2 "--blend shapes the trajectory: it needs --out DIR or --stream" plan --blend)
 # Safe by default: the checker sees the whole scene; annulus on 3-D obstacles only on request.
 ccplan_cli_test(plan.insulators_default_checker_sees_obstacles 0 "\"checker\":\"sdf\".*\"obstacles_ignored\":false"
                 plan --goal 1.40,2.20,1.00,3.80 --scene ${CCPLAN_SCENES}/gis550_insulators.json --json)
@@ -209,3 +209,28 @@ ccplan_cli_out_test(plan.tiny_period_prints_and_writes_nothing 2 "^ccplan: perio
 add_test(NAME cli.out_all_or_nothing COMMAND bash "${CMAKE_CURRENT_LIST_DIR}/cli_out_atomic.sh"
                                              "$<TARGET_FILE:ccplan_cli>" "${CMAKE_CURRENT_BINARY_DIR}/cli-out/atomic")
 set_tests_properties(cli.out_all_or_nothing PROPERTIES LABELS cli TIMEOUT 300)
+# Robot files and streaming (docs/robot-file.md, docs/streaming.md).
+set(_stream "${PROJECT_SOURCE_DIR}/tests/stream")
+set(_robots "${PROJECT_SOURCE_DIR}/robots")
+ccplan_cli_test(stream.dry_run_valid 0 "20 rows, 6 cables" stream --dry-run ${_stream}/example1_head.csv)
+ccplan_cli_test(stream.dry_run_nan 2 "^ccplan: [^\n]*nan_row7_dl1_2\\.csv: row 7, dl1_2: setpoint is not finite" stream --dry-run ${_stream}/nan_row7_dl1_2.csv)
+ccplan_cli_test(stream.dry_run_jump 2 "row 12, dl2_3: jump of 0\\.8[0-9]* mm in 0\\.05 s exceeds" stream --dry-run ${_stream}/jump_row12_dl2_3.csv)
+ccplan_cli_test(stream.dry_run_range 2 "row 3, dl1_1: setpoint 40 mm is outside the cable's range" stream --dry-run ${_stream}/range_row3_dl1_1.csv)
+ccplan_cli_test(stream.dry_run_slower_cable 2 "row [0-9]+, dl[12]_[123]: jump of [0-9.]+ mm in 0\\.05 s exceeds the 0\\.052 mm the cable velocity limit 1 mm/s allows" stream --dry-run --cable-velocity 1 ${_stream}/example1_head.csv)
+ccplan_cli_test(stream.wrong_robot 2 "do not match the robot's dl1_1,dl1_2,dl1_3,dl1_4" stream --dry-run --robot ${_robots}/four_cable.json ${_stream}/example1_head.csv)
+ccplan_cli_test(stream.bad_robot 2 "bad_robot\\.json: segments\\[0\\]\\.rigid_length: must be >= 0 \\(got -1\\)" stream --dry-run --robot ${_stream}/bad_robot.json ${_stream}/example1_head.csv)
+ccplan_cli_test(stream.missing_file 2 "no_such\\.csv: cannot open the trajectory file" stream --dry-run ${_stream}/no_such.csv)
+ccplan_cli_test(stream.bad_device 2 "^ccplan: serial device /nonexistent/ttyUSB0: No such file or directory" stream --device /nonexistent/ttyUSB0 ${_stream}/example1_head.csv)
+ccplan_cli_test(stream.not_a_tty 2 "serial device /dev/null: not a serial device" stream --device /dev/null ${_stream}/example1_head.csv)
+ccplan_cli_test(stream.no_device 2 "exactly one of --device DEV and --udp HOST:PORT" stream ${_stream}/example1_head.csv)
+ccplan_cli_test(stream.bad_udp 2 "udp 127\\.0\\.0\\.1:99999: '99999' is not a port number" stream --udp 127.0.0.1:99999 ${_stream}/example1_head.csv)
+ccplan_cli_test(plan.bad_robot 2 "bad_robot\\.json: segments\\[0\\]\\.rigid_length" plan --robot ${_stream}/bad_robot.json)
+ccplan_cli_test(plan.bad_limit 2 "--cable-velocity must be > 0 and finite" plan --cable-velocity -1)
+ccplan_cli_test(plan.robot_file 0 "status solved" plan --robot ${_robots}/prototype.json)
+ccplan_cli_test(plan.bad_stream_device 2 "serial device /nonexistent/tty: No such file" plan --stream /nonexistent/tty)
+ccplan_cli_test(fk.four_cable_robot 0 "cable changes +\\(8\\.079, -8\\.018, -8\\.079, 8\\.018, 8\\.018, -11\\.358, -8\\.018, 11\\.358\\)" fk 1.57,2.36,1.10,3.93 --robot ${_robots}/four_cable.json)
+ccplan_cli_test(check.bad_robot 2 "bad_robot\\.json" check 1.57,2.36,1.10,3.93 --robot ${_stream}/bad_robot.json)
+ccplan_cli_test(stream.help 0 "Usage: .*stream.*--dry-run" stream --help)
+ccplan_cli_out_test(plan.four_cable_robot 0 "status solved"
+                    FILES trajectory.csv "^t,theta1,phi1,theta2,phi2,dl1_1,dl1_2,dl1_3,dl1_4,dl2_1,dl2_2,dl2_3,dl2_4[\r\n]"
+                    ARGS plan --robot ${_robots}/four_cable.json --goal 1.40,2.20,1.00,3.80)

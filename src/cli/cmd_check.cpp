@@ -12,7 +12,7 @@
 namespace ccplan::cli {
 
 void addCheckCommands(CLI::App& app, int& exitCode) {
-  const Robot robot = Robot::prototype();
+  auto robotFile = std::make_shared<std::string>();
   auto q = std::make_shared<std::string>();
   auto sceneFile = std::make_shared<std::string>();
   auto checkerName = std::make_shared<std::string>();
@@ -27,7 +27,9 @@ void addCheckCommands(CLI::App& app, int& exitCode) {
   c->add_option("--floor", *floor, "free needs at least this clearance, mm: the planner's certified motion floor")
       ->capture_default_str();
   c->add_flag("--json", *json, "one JSON object instead of text");
-  c->callback([robot, q, sceneFile, checkerName, json, ignore, floor, &exitCode] {
+  addRobotOption(c, *robotFile);
+  c->callback([robotFile, q, sceneFile, checkerName, json, ignore, floor, &exitCode] {
+    const Robot robot = robotFromArg(*robotFile).robot;
     try {
       validateClearanceFloor(*floor);
     } catch (const std::invalid_argument& e) {

@@ -3,6 +3,7 @@
 #include <fstream>
 #include <iomanip>
 #include <memory>
+#include <map>
 #include <optional>
 #include <sstream>
 
@@ -27,6 +28,11 @@ struct PlanArgs {
   std::optional<double> duration;  ///< --duration; unset: the shortest the limits allow
   bool blend = false;
   bool noPrune = false, simplify = false, json = false, ignoreObstacles = false;
+  std::string robot;               ///< --robot FILE
+  TrajectoryLimits limits;         ///< the robot file's, then the limit options'
+  std::map<std::string, double> limitOptions;  ///< --cable-velocity ... as given
+  std::string stream;              ///< --stream DEVICE: send the trajectory after planning
+  StreamCliArgs streamArgs;
 };
 
 nlohmann::json pathJson(const std::vector<Eigen::VectorXd>& path) {
@@ -89,7 +95,7 @@ Trajectory planTrajectory(const PlanResult& r, const PlanArgs& a) {
   // Built once; the limit check is ours, so the message can name the option.
   to.enforceLimits = false;
   try {
-    Trajectory trajectory = makeTrajectory(r, TrajectoryLimits{}, to);
+    Trajectory trajectory = makeTrajectory(r, a.limits, to);
     if (a.duration && *a.duration < trajectory.minimumDuration() * (1.0 - 1e-12))
       throw InputError("--duration " + fmtNum(*a.duration) + " s is shorter than the " +
                        fmtNum(trajectory.minimumDuration()) +
@@ -166,21 +172,31 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
                 "pass waypoints without stopping where the blended curve is certified collision-free "
                 "(elsewhere rest-to-rest)");
     c->add_flag("--json", a->json, "one JSON object instead of text");
+    addRobotOption(c, a->robot);
+    addLimitOptions(c, a->limitOptions);
+    c->add_option("--stream", a->stream, "after planning, stream the trajectory to this serial device (or udp:HOST:PORT)");
+    c->add_option("--baud", a->streamArgs.baud, "--stream: serial baud rate")->capture_default_str();
+    c->add_flag("--check-start", a->streamArgs.checkStart, "--stream: first check the cables are at the start");
     c->callback([a, duration, period, blend, &exitCode] {
       if (duration->count() > 0) a->duration = duration->as<double>();
       if (!(a->period > 0.0) || !std::isfinite(a->period))
         throw InputError("--period must be > 0 and finite (got " + fmtNum(a->period) + ")");
       if (a->duration && (!(*a->duration > 0.0) || !std::isfinite(*a->duration)))
         throw InputError("--duration must be > 0 and finite (got " + fmtNum(*a->duration) + ")");
-      // The trajectory options shape only the files of --out: without it they would be ignored.
-      if (a->out.empty())
+      // The trajectory options shape only the trajectory of --out or --stream: without either
+      // they would be ignored.
+      if (a->out.empty() && a->stream.empty())
         for (const CLI::Option* o : {duration, period, blend})
-          if (o->count() > 0) throw InputError(o->get_name() + " shapes the trajectory files: it needs --out DIR");
+          if (o->count() > 0)
+            throw InputError(o->get_name() + " shapes the trajectory: it needs --out DIR or --stream DEVICE");
       PlanProblem p;
+      const RobotDescription robotFile = robotFromArg(a->robot);
+      const Robot robot = robotFile.robot;
+      p.robot = robot;
+      a->limits = limitsWithOptions(robotFile.limits, a->limitOptions, robot.dof());
       p.scene = sceneFromArg(a->scene);
       p.checkerName = a->checker;
       p.ignoreObstacles = a->ignoreObstacles;
-      const Robot robot = Robot::prototype();
       p.start = parseList(a->start, robot.dof(), "--start");
       if (!a->goalXyz.empty())
         p.goalPosition = Eigen::Vector3d(parseList(a->goalXyz, 3, "--goal-xyz"));
@@ -200,7 +216,7 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
       // Section 4.5: quintic time scaling, then the cable-length commands every period. Built
       // before anything is printed or written, so a bad --duration leaves no partial output.
       std::optional<Trajectory> trajectory;
-      if (!a->out.empty() && r.solved()) trajectory = planTrajectory(r, *a);
+      if ((!a->out.empty() || !a->stream.empty()) && r.solved()) trajectory = planTrajectory(r, *a);
       nlohmann::json j = resultJson(r, *a);
       // --out: every file is written (and checked) into a temporary directory first; the
       // directory replaces the target's files only after stdout was written too.
@@ -238,6 +254,13 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
       checkStdout();
       if (out) out->commit();
       exitCode = r.solved() ? kSuccess : kNoSolution;
+      if (!a->stream.empty() && trajectory) {
+        a->streamArgs.device = a->stream;
+        a->streamArgs.progress = !a->json;
+        a->streamArgs.json = a->json;
+        if (!a->out.empty()) a->streamArgs.log = a->out + "/stream_log.csv";
+        exitCode = streamToDevice(cableCommands(*trajectory, a->period), robot, a->limits, a->period, a->streamArgs);
+      }
     });
   }
   {
@@ -245,6 +268,7 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
     auto scene = std::make_shared<std::string>(), checkerName = std::make_shared<std::string>();
     auto floor = std::make_shared<double>(0.1);
     auto json = std::make_shared<bool>(false), ignore = std::make_shared<bool>(false);
+    auto robotFile = std::make_shared<std::string>();
     CLI::App* c = app.add_subcommand("check-motion", "Certified check of the straight C-space motion QA -> QB");
     c->add_option("qa", *qa, "T1,P1,T2,P2 in rad")->required();
     c->add_option("qb", *qb, "T1,P1,T2,P2 in rad")->required();
@@ -252,9 +276,10 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
     addCheckerOptions(c, *checkerName, *ignore);
     c->add_option("--floor", *floor, "clearance below this (mm) counts as collision");
     c->add_flag("--json", *json, "one JSON object instead of text");
+    addRobotOption(c, *robotFile);
     c->callback([=, &exitCode] {
       const Scene s = sceneFromArg(*scene);
-      const CheckerPtr checker = checkerFromArgs(s, *checkerName, *ignore);
+      const CheckerPtr checker = checkerFromArgs(s, *checkerName, *ignore, robotFromArg(*robotFile).robot);
       const Robot& robot = checker->robot();
       const Eigen::VectorXd a = parseList(*qa, robot.dof(), "qa"), b = parseList(*qb, robot.dof(), "qb");
       for (const auto* q : {&a, &b}) {

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   addKinematicsCommands(app, exitCode);
   addCheckCommands(app, exitCode);
   addPlanCommands(app, exitCode);
+  addStreamCommands(app, exitCode);
   // With --json every outcome is one JSON object on stdout, bad input included: a script
   // reading the output never has to parse stderr.
   bool json = false;
