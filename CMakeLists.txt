@@ -39,6 +39,7 @@ if(CCPLAN_BUILD_CLI)
   add_executable(ccplan_cli ${CCPLAN_CLI_SOURCES})
   set_target_properties(ccplan_cli PROPERTIES OUTPUT_NAME ccplan)
   target_link_libraries(ccplan_cli PRIVATE ccplan CLI11::CLI11 nlohmann_json::nlohmann_json ccplan_warnings)
+  include(ccplanPlotlyJs)
 endif()
 
 if(CCPLAN_BUILD_TESTS)

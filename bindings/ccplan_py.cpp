@@ -41,6 +41,8 @@
 namespace py = pybind11;
 using namespace pybind11::literals;
 
+void bindViz(py::module_& m);  // viz_py.cpp
+
 namespace ccplan {
 namespace {
 
@@ -891,4 +893,5 @@ settings (the named arguments above override its fields).
 Bad input is a status, not an exception ('invalid_input', 'out_of_bounds', 'invalid_start',
 ...), except a scene that cannot be loaded (SceneError) or a wrong argument type (TypeError).
 Releases the GIL while planning.)doc");
+  bindViz(m);
 }

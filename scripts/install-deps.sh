@@ -14,6 +14,7 @@ PACKAGES=(
   nlohmann-json3-dev libcli11-dev
   pybind11-dev python3-dev python3-venv python3-pip
   clang libclang-rt-14-dev
+  chromium chromium-driver
 )
 
 missing=()
@@ -29,4 +30,4 @@ fi
 # Python build and test tools for the bindings (scikit-build-core builds `pip install .`).
 PY="${PYTHON:-python3}"
 "$PY" -m pip install --quiet --upgrade \
-  "scikit-build-core>=0.8" "pybind11>=2.10" numpy pytest matplotlib
+  "scikit-build-core>=0.8" "pybind11>=2.10" numpy pytest matplotlib plotly

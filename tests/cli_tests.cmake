@@ -156,3 +156,15 @@ ccplan_cli_test(plan.help 0 "--period FLOAT=0\\.05.*--duration FLOAT.*--blend" p
 foreach(cmd fk ik cables-to-q check check-motion)
   ccplan_cli_test(${cmd}.help 0 "Usage: .*${cmd}" ${cmd} --help)
 endforeach()
+# plan --out DIR also writes view.html (the interactive 3-D view, plotly.js inline); --no-view
+# opts out; a plotly.js that cannot be read is a warning naming the fix (exit code unchanged).
+if(CCPLAN_PLOTLY_JS)
+  ccplan_cli_out_test(plan.view 0 "wrote .*/view\\.html"
+                      FILES view.html "^<!DOCTYPE html>[\r\n]+<html.*id=\"ccplan-data\">{\"frames\":\\[{\"clearance\":[0-9]"
+                      ARGS plan)
+endif()
+ccplan_cli_out_test(plan.no_view 0 "status solved" FILES path.csv "^theta1" ABSENT view.html ARGS plan --no-view)
+ccplan_cli_out_test(plan.view_without_plotly_js 0
+                    "warning: .*view\\.html not written: cannot read plotly\\.js from '/nonexistent/plotly\\.min\\.js'.*--no-view"
+                    FILES summary.json "\"status\": \"solved\"" ABSENT view.html ARGS plan)
+set_tests_properties(cli.plan.view_without_plotly_js PROPERTIES ENVIRONMENT CCPLAN_PLOTLY_JS=/nonexistent/plotly.min.js)

@@ -11,6 +11,7 @@
 #include "ccplan/plan.hpp"
 #include "ccplan/trajectory.hpp"
 #include "cli_common.hpp"
+#include "cli_view.hpp"
 
 namespace ccplan::cli {
 namespace {
@@ -25,7 +26,7 @@ struct PlanArgs {
   double timeLimit = 1.0, period = 0.05;
   std::optional<double> duration;  ///< --duration; unset: the shortest the limits allow
   bool blend = false;
-  bool noPrune = false, simplify = false, json = false;
+  bool noPrune = false, simplify = false, json = false, noView = false;
 };
 
 nlohmann::json pathJson(const std::vector<Eigen::VectorXd>& path) {
@@ -155,6 +156,7 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
                 "pass waypoints without stopping where the blended curve is certified collision-free "
                 "(elsewhere rest-to-rest)");
     c->add_flag("--json", a->json, "one JSON object instead of text");
+    c->add_flag("--no-view", a->noView, "with --out: do not write view.html (the interactive 3-D view)");
     c->callback([a, duration, &exitCode] {
       if (duration->count() > 0) a->duration = duration->as<double>();
       PlanProblem p;
@@ -217,6 +219,9 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
                                    : std::string())
                       << ", sampled every " << a->period << " s\n" << std::defaultfloat;
         }
+        if (!a->noView && writePlanView(a->out, p.scene, r.path, trajectory, *checker, r.planner + ", " +
+                                        checker->name() + " checker") && !a->json)
+          std::cout << "  wrote " << a->out << "/view.html (open it in a browser)\n";
       }
       exitCode = r.solved() ? kSuccess : kNoSolution;
     });

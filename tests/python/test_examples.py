@@ -11,13 +11,17 @@ from conftest import REPO
 EXAMPLES = sorted((REPO / "examples").glob("[0-9][0-9]_*.py"))
 EXPECTED = {
     "01_plan_example1.py": ["example1_cross_section.png", "example1_3d.png", "example1_cspace.png",
-                            "example1_joints.png", "example1_cables.png", "example1_overview.png"],
+                            "example1_slice.png", "example1_joints.png", "example1_cables.png",
+                            "example1_tip.png", "example1_overview.png", "example1.gif", "example1_view.html"],
+    "02_insulators.py": ["insulators_cross_section.png", "insulators_3d.png", "insulators_slice.png",
+                         "insulators.gif", "insulators_view.html"],
 }
 
 
 @pytest.mark.parametrize("example", EXAMPLES, ids=[e.name for e in EXAMPLES])
 def test_example_runs_and_writes_non_empty_pngs(example, tmp_path):
     pytest.importorskip("matplotlib")
+    pytest.importorskip("plotly")  # the examples write the HTML view too
     env = dict(os.environ, MPLBACKEND="Agg")
     run = subprocess.run([sys.executable, str(example), str(tmp_path)], env=env, capture_output=True, text=True,
                          timeout=600)
