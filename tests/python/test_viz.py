@@ -208,7 +208,12 @@ def test_write_view_is_self_contained(tmp_path, case):
     pytest.importorskip("plotly")
     path = viz.write_view(tmp_path / "view.html", case.result, case.trajectory, case.scene, case.checker)
     html = path.read_text()
-    assert "<script src" not in html and "https://cdn" not in html  # plotly.js inline, works offline
+    from plotly.offline import get_plotlyjs
+
+    js = get_plotlyjs()
+    assert js in html  # plotly.js inline
+    rest = html.replace(js, "")
+    assert "src=" not in rest and "http" not in rest  # nothing fetched: works offline
     assert 'id="ccplan-data"' in html and "Plotly.newPlot" in html
     for o in case.scene.obstacles:
         assert o.name in html
@@ -300,7 +305,7 @@ def test_view_in_a_headless_browser(tmp_path, scene_name):
 
 def test_write_view_refuses_an_unsolved_result(tmp_path):
     pytest.importorskip("plotly")
-    bad = ccplan.plan([1.57, 2.36, 1.10, 3.93], [0.0, 0.0, 0.0, 0.0], time_limit=0.05)
+    bad = ccplan.plan([1.57, 3.145, 1.10, 3.145], EXAMPLE1_GOAL)  # the start touches the conductor
     assert not bad.solved
     with pytest.raises(ValueError, match="no path"):
         viz.write_view(tmp_path / "v.html", bad)
