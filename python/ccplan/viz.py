@@ -318,10 +318,11 @@ def cross_section(result=None, scene=None, checker=None, robot=None, path=None, 
 
 
 def arm_3d(result=None, trajectory=None, scene=None, checker=None, robot=None, path=None, ax=None, title=None,
-           spheres=False):
+           spheres=False, near=NEAR_MM):
     """The arm in 3-D: chamber shell and conductor, every 3-D obstacle, the body as a tube of
     its real radius (or, with spheres=True, its bounding spheres) at the start, the waypoints
-    and the goal, and the tip path of the trajectory when given."""
+    and the goal, the sphere centres closer than ``near`` mm to the scene as red dots, and the
+    tip path of the trajectory when given."""
     robot, scene, checker = _context(result, scene, checker, robot, trajectory)
     path = _path_of(path if path is not None else result)
     fig, ax = _new_axes(ax, "3d", figsize=(8, 7))
@@ -343,6 +344,12 @@ def arm_3d(result=None, trajectory=None, scene=None, checker=None, robot=None, p
                                 linewidth=0, shade=True)
             ax.plot(bb[:, 0], bb[:, 1], bb[:, 2], color=color, lw=0.8,
                     label="start" if i == 0 else "goal" if i == len(path) - 1 else None)
+            centres, clear, _ = _sphere_clearances(checker, scene, q)
+            close = centres[clear < near]
+            if len(close):
+                ax.scatter(close[:, 0], close[:, 1], close[:, 2], s=12, color="red", depthshade=False,
+                           label=f"spheres within {near:g} mm" if not getattr(ax, "_ccplan_near", False) else None)
+                ax._ccplan_near = True
     if trajectory is not None:
         tip = _tip_positions(trajectory)
         ax.plot(tip[:, 0], tip[:, 1], tip[:, 2], color="tab:orange", lw=1.5, label="tip path")

@@ -310,3 +310,19 @@ def test_write_view_refuses_an_unsolved_result(tmp_path):
     with pytest.raises(ValueError, match="no path"):
         viz.write_view(tmp_path / "v.html", bad)
     assert not os.path.exists(tmp_path / "v.html")
+
+
+def test_colliding_spheres_are_highlighted_with_their_clearance():
+    checker = ccplan.make_checker()
+    mid = ccplan.interpolate(EXAMPLE1_START, EXAMPLE1_GOAL, 0.5)  # the straight motion hits the conductor
+    assert checker.clearance(mid) < 0
+    fig = viz.cross_section(np.array([EXAMPLE1_START, mid]), checker=checker)
+    texts = [t.get_text() for t in fig.axes[0].texts]
+    assert f"{checker.clearance(mid):.1f} mm" in texts
+    assert has_colour(render(fig), "red", tol=0.1, min_pixels=50)
+    # A configuration far from everything gets no highlight.
+    far = np.array([[0.0, 0.0, 0.0, 0.0]])
+    assert checker.clearance(far[0]) > viz.NEAR_MM
+    fig = viz.cross_section(far, checker=checker)
+    assert not [t for t in fig.axes[0].texts if t.get_text().endswith(" mm")]
+    assert not has_colour(render(fig), "red", tol=0.1, min_pixels=50)
