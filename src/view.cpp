@@ -20,6 +20,8 @@ using nlohmann::json;
 double round2(double x) { return std::round(x * 100.0) / 100.0; }
 double round4(double x) { return std::round(x * 1e4) / 1e4; }
 
+constexpr int kTubeSides = 10;  // facets around the animated body
+
 /** \brief A surface of revolution about the local z axis through (cx, cy): the profile
  *  (radius, z) swept with `sides` facets; a profile point of radius 0 is a pole. */
 SurfaceMesh revolve(const std::vector<std::pair<double, double>>& profile, int sides) {
@@ -71,6 +73,39 @@ json pointsJson(const Eigen::Matrix3Xd& p) {
   return json{{"x", x}, {"y", y}, {"z", z}};
 }
 
+/** \brief The body as a tube of its real radius around the backbone points p: rings of
+ *  `sides` vertices in parallel-transported frames, so the surface does not twist. */
+Eigen::Matrix3Xd tubeVertices(const Eigen::Matrix3Xd& p, double radius, int sides) {
+  const Eigen::Index n = p.cols();
+  Eigen::Matrix3Xd out(3, n * sides);
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitX();
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const Eigen::Vector3d t =
+        (p.col(std::min<Eigen::Index>(k + 1, n - 1)) - p.col(std::max<Eigen::Index>(k - 1, 0))).normalized();
+    normal = k == 0 ? Eigen::Vector3d(t.unitOrthogonal()) : Eigen::Vector3d((normal - normal.dot(t) * t).normalized());
+    const Eigen::Vector3d binormal = t.cross(normal);
+    for (int s = 0; s < sides; ++s) {
+      const double a = 2.0 * M_PI * s / sides;
+      out.col(k * sides + s) = p.col(k) + radius * (std::cos(a) * normal + std::sin(a) * binormal);
+    }
+  }
+  return out;
+}
+
+json tubeFaces(Eigen::Index rings, int sides) {
+  json i = json::array(), j = json::array(), k = json::array();
+  for (Eigen::Index r = 0; r + 1 < rings; ++r)
+    for (int s = 0; s < sides; ++s) {
+      const Eigen::Index a = r * sides + s, b = r * sides + (s + 1) % sides;
+      for (const auto& t : {std::array<Eigen::Index, 3>{a, b, b + sides}, {a, b + sides, a + sides}}) {
+        i.push_back(t[0]);
+        j.push_back(t[1]);
+        k.push_back(t[2]);
+      }
+    }
+  return json{{"i", i}, {"j", j}, {"k", k}};
+}
+
 // The template: plotly.js and the data are pasted in at the two markers. Trace order: the
 // scene meshes, start and goal arms, waypoints, tip path, then the animated arm and its tip.
 const char* const kTemplate = R"HTML(<!DOCTYPE html>
@@ -117,12 +152,13 @@ h2 { margin: 8px 0 2px 0; font-size: 18px; }
   traces.push(line3(d.tip, "tip path", "#ff7f0e", 3));
   const arm = traces.length;
   const f0 = d.frames[0];
-  const last = (a) => [a[a.length - 1]];
-  traces.push(line3(f0, "arm", "#1f4e9c", 14));
-  traces.push({type: "scatter3d", mode: "markers", name: "tool", x: last(f0.x), y: last(f0.y),
-               z: last(f0.z), marker: {size: 5, color: "#000"}});
+  traces.push({type: "mesh3d", name: "arm", showlegend: true, x: f0.tube.x, y: f0.tube.y, z: f0.tube.z,
+               i: d.arm_faces.i, j: d.arm_faces.j, k: d.arm_faces.k, color: "#1f4e9c", flatshading: false,
+               hoverinfo: "name"});
+  traces.push({type: "scatter3d", mode: "markers", name: "tool", x: [f0.tool[0]], y: [f0.tool[1]],
+               z: [f0.tool[2]], marker: {size: 4, color: "#000"}});
   const frames = d.frames.map((f, k) => ({name: String(k), traces: [arm, arm + 1],
-      data: [{x: f.x, y: f.y, z: f.z}, {x: last(f.x), y: last(f.y), z: last(f.z)}]}));
+      data: [{x: f.tube.x, y: f.tube.y, z: f.tube.z}, {x: [f.tool[0]], y: [f.tool[1]], z: [f.tool[2]]}]}));
   const step = (k) => ({label: d.frames[k].t.toFixed(2), method: "animate",
       args: [[String(k)], {mode: "immediate", frame: {duration: 0, redraw: true}, transition: {duration: 0}}]});
   const dt = d.frames.length > 1 ? 1000 * (d.frames[1].t - d.frames[0].t) : 50;
@@ -258,7 +294,10 @@ std::string viewHtml(const Scene& scene, const std::vector<Eigen::VectorXd>& pat
   for (int k = 0; k < nFrames; ++k) {
     const double t = trajectory.duration() * k / (nFrames - 1);
     const TrajectoryState s = trajectory.state(t);
-    json f = backboneOf(s.position);
+    backboneOf(s.position);
+    json f{{"tube", pointsJson(tubeVertices(points, robot.bodyRadius(), kTubeSides))}};
+    const Eigen::Vector3d tool = points.col(points.cols() - 1);
+    f["tool"] = {round2(tool.x()), round2(tool.y()), round2(tool.z())};
     f["t"] = round4(s.time);
     if (checker) {
       const double c = checker->clearance(s.position);
@@ -337,6 +376,7 @@ std::string viewHtml(const Scene& scene, const std::vector<Eigen::VectorXd>& pat
                   {"waypoints", pointsJson(tools)},
                   {"tip", pointsJson(tip)},
                   {"frames", frames},
+                  {"arm_faces", tubeFaces(points.cols(), kTubeSides)},
                   {"plots",
                    {{"t", t},
                     {"joints", {{"names", jointNames}, {"values", columns(1, dof, true)}}},

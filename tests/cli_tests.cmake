@@ -160,7 +160,7 @@ endforeach()
 # opts out; a plotly.js that cannot be read is a warning naming the fix (exit code unchanged).
 if(CCPLAN_PLOTLY_JS)
   ccplan_cli_out_test(plan.view 0 "wrote .*/view\\.html"
-                      FILES view.html "^<!DOCTYPE html>[\r\n]+<html.*id=\"ccplan-data\">{\"frames\":\\[{\"clearance\":[0-9]"
+                      FILES view.html "^<!DOCTYPE html>[\r\n]+<html.*id=\"ccplan-data\">{\"arm_faces\":{\"i\":\\[0,.*\"frames\":\\[{\"clearance\":[0-9]"
                       ARGS plan)
 endif()
 ccplan_cli_out_test(plan.no_view 0 "status solved" FILES path.csv "^theta1" ABSENT view.html ARGS plan --no-view)

@@ -119,9 +119,16 @@ TEST(ViewHtml, FramesFollowTheTrajectoryAndCarryTheCheckersClearance) {
   for (const auto& [k, q] : {std::pair<int, Eigen::VectorXd>{0, path.front()}, {6, path.back()}}) {
     const nlohmann::json& f = d["frames"][static_cast<std::size_t>(k)];
     const Eigen::Vector3d tool = toolPose(robot, q).translation();
-    EXPECT_NEAR(f["x"].back().get<double>(), tool.x(), 0.006);
-    EXPECT_NEAR(f["y"].back().get<double>(), tool.y(), 0.006);
-    EXPECT_NEAR(f["z"].back().get<double>(), tool.z(), 0.006);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(f["tool"][static_cast<std::size_t>(c)].get<double>(), tool[c], 0.006);
+    // The body tube: every vertex at the body radius from the backbone (sampled every 0.25 mm).
+    const BackboneGrid grid(robot, 0.25);
+    Eigen::Matrix3Xd bb(3, static_cast<Eigen::Index>(grid.numPoints()));
+    grid.compute(q, bb);
+    for (std::size_t v = 0; v < f["tube"]["x"].size(); v += 7) {
+      const Eigen::Vector3d p(f["tube"]["x"][v].get<double>(), f["tube"]["y"][v].get<double>(),
+                              f["tube"]["z"][v].get<double>());
+      EXPECT_NEAR((bb.colwise() - p).colwise().norm().minCoeff(), robot.bodyRadius(), 0.1);
+    }
     EXPECT_NEAR(f["clearance"].get<double>(), checker->clearance(q), 0.006);
   }
   EXPECT_NEAR(d["frames"][6]["t"].get<double>(), traj.duration(), 1e-4);
