@@ -14,7 +14,7 @@ PACKAGES=(
   nlohmann-json3-dev libcli11-dev
   pybind11-dev python3-dev python3-venv python3-pip
   clang libclang-rt-14-dev
-  chromium chromium-driver
+  chromium chromium-driver fonts-liberation
 )
 
 missing=()
