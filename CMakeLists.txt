@@ -41,6 +41,7 @@ if(CCPLAN_BUILD_CLI)
   target_link_libraries(ccplan_cli PRIVATE ccplan CLI11::CLI11 nlohmann_json::nlohmann_json ccplan_warnings)
   add_executable(ccplan_emulator tools/ccplan_emulator.cpp)  # the controller emulator of docs/streaming.md
   target_link_libraries(ccplan_emulator PRIVATE ccplan CLI11::CLI11 ccplan_warnings)
+  include(ccplanPlotlyJs)
 endif()
 
 if(CCPLAN_BUILD_TESTS)

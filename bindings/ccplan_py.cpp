@@ -42,6 +42,8 @@ void bindSdf(py::module_& m);
 void bindStream(py::module_& m);  // stream_py.cpp
 using namespace pybind11::literals;
 
+void bindViz(py::module_& m);  // viz_py.cpp
+
 namespace ccplan {
 namespace {
 
@@ -920,4 +922,5 @@ Bad input is a status, not an exception ('invalid_input', 'out_of_bounds', 'inva
 Releases the GIL while planning.)doc");
   bindSdf(m);
   bindStream(m);
+  bindViz(m);
 }

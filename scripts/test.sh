@@ -11,7 +11,7 @@ BUILD_DIR="${BUILD_DIR:-build}"
 JOBS="${JOBS:-2}"
 # Every part on, whatever an earlier configure of the same build dir chose (the README's first
 # command configures build/ without tests).
-cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCCPLAN_BUILD_TESTS=ON \
+cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCCPLAN_PLOTLY_PYTHON="$PWD/${VENV_DIR:-.venv}/bin/python" -DCCPLAN_BUILD_TESTS=ON \
   -DCCPLAN_BUILD_BENCHMARKS=ON -DCCPLAN_BUILD_CLI=ON -DCCPLAN_BUILD_EXAMPLES=ON -DCCPLAN_INSTALL=ON
 cmake --build "$BUILD_DIR" -j "$JOBS"
 # Every GoogleTest TEST of tests/*.cpp must be a CTest case (plus the CLI, package, example

@@ -234,3 +234,15 @@ ccplan_cli_test(stream.help 0 "Usage: .*stream.*--dry-run" stream --help)
 ccplan_cli_out_test(plan.four_cable_robot 0 "status solved"
                     FILES trajectory.csv "^t,theta1,phi1,theta2,phi2,dl1_1,dl1_2,dl1_3,dl1_4,dl2_1,dl2_2,dl2_3,dl2_4[\r\n]"
                     ARGS plan --robot ${_robots}/four_cable.json --goal 1.40,2.20,1.00,3.80)
+# plan --out DIR also writes view.html (the interactive 3-D view, plotly.js inline); --no-view
+# opts out; a plotly.js that cannot be read is a warning naming the fix (exit code unchanged).
+if(CCPLAN_PLOTLY_JS)
+  ccplan_cli_out_test(plan.view 0 "wrote .*/view\\.html"
+                      FILES view.html "^<!DOCTYPE html>[\r\n]+<html.*id=\"ccplan-data\">{\"arm_faces\":{\"i\":\\[0,.*\"frames\":\\[{\"clearance\":[0-9]"
+                      ARGS plan)
+endif()
+ccplan_cli_out_test(plan.no_view 0 "status solved" FILES path.csv "^theta1" ABSENT view.html ARGS plan --no-view)
+ccplan_cli_out_test(plan.view_without_plotly_js 0
+                    "warning: .*view\\.html not written: cannot read plotly\\.js from '/nonexistent/plotly\\.min\\.js'.*--no-view"
+                    FILES summary.json "\"status\": \"solved\"" ABSENT view.html ARGS plan)
+set_tests_properties(cli.plan.view_without_plotly_js PROPERTIES ENVIRONMENT CCPLAN_PLOTLY_JS=/nonexistent/plotly.min.js)

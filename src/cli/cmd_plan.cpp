@@ -13,6 +13,7 @@
 #include "ccplan/trajectory.hpp"
 #include "cli_common.hpp"
 #include "output_dir.hpp"
+#include "cli_view.hpp"
 
 namespace ccplan::cli {
 namespace {
@@ -27,7 +28,7 @@ struct PlanArgs {
   double timeLimit = 1.0, period = 0.05;
   std::optional<double> duration;  ///< --duration; unset: the shortest the limits allow
   bool blend = false;
-  bool noPrune = false, simplify = false, json = false, ignoreObstacles = false;
+  bool noPrune = false, simplify = false, json = false, ignoreObstacles = false, noView = false;
   std::string robot;               ///< --robot FILE
   TrajectoryLimits limits;         ///< the robot file's, then the limit options'
   std::map<std::string, double> limitOptions;  ///< --cable-velocity ... as given
@@ -177,6 +178,7 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
     c->add_option("--stream", a->stream, "after planning, stream the trajectory to this serial device (or udp:HOST:PORT)");
     c->add_option("--baud", a->streamArgs.baud, "--stream: serial baud rate")->capture_default_str();
     c->add_flag("--check-start", a->streamArgs.checkStart, "--stream: first check the cables are at the start");
+    c->add_flag("--no-view", a->noView, "with --out: do not write view.html (the interactive 3-D view)");
     c->callback([a, duration, period, blend, &exitCode] {
       if (duration->count() > 0) a->duration = duration->as<double>();
       if (!(a->period > 0.0) || !std::isfinite(a->period))
@@ -221,8 +223,9 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
       // --out: every file is written (and checked) into a temporary directory first; the
       // directory replaces the target's files only after stdout was written too.
       std::optional<OutputDir> out;
+      bool wroteView = false;
       if (!a->out.empty()) {
-        out.emplace(a->out, std::vector<std::string>{"path.csv", "trajectory.csv", "summary.json"});
+        out.emplace(a->out, std::vector<std::string>{"path.csv", "trajectory.csv", "summary.json", "view.html"});
         writePathCsv(out->file("path.csv"), r.path, robot.numSegments());
         nlohmann::json summary = j;
         if (trajectory) {
@@ -235,6 +238,10 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
           summary["trajectory_blend_fallbacks"] = trajectory->numBlendFallbacks();
         }
         writeTextFile(out->file("summary.json"), summary.dump(2) + "\n");
+        if (!a->noView && trajectory) {
+          wroteView = writePlanView(out->file("view.html"), a->out + "/view.html", *p.scene, r, trajectory);
+          if (!wroteView) out->drop("view.html");
+        }
       }
       if (a->json)
         std::cout << j.dump() << "\n";
@@ -250,6 +257,7 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
                                        std::to_string(trajectory->numBlendFallbacks()) + " fell back to rest-to-rest"
                                  : std::string())
                     << ", sampled every " << a->period << " s\n" << std::defaultfloat;
+        if (wroteView) std::cout << "  wrote " << a->out << "/view.html (open it in a browser)\n";
       }
       checkStdout();
       if (out) out->commit();

@@ -104,6 +104,12 @@ class OutputDir {
     return p;
   }
 
+  /// Takes back a name given by file() whose writer chose not to write it after all (an
+  /// optional file such as view.html): the commit then removes an earlier run's copy instead.
+  void drop(const std::string& name) {
+    names_.erase(std::remove(names_.begin(), names_.end(), name), names_.end());
+  }
+
   /// Moves the written files into the target (signals held off meanwhile, so a SIGTERM lands
   /// before or after, never in the middle), removes stale ones, and the temporary directory.
   void commit() {
