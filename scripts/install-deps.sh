@@ -14,6 +14,7 @@ PACKAGES=(
   nlohmann-json3-dev libcli11-dev
   pybind11-dev python3-dev python3-venv python3-pip
   clang libclang-rt-14-dev
+  libegl1 libegl-mesa0 libgl1-mesa-dri
 )
 
 missing=()
