@@ -11,22 +11,23 @@ Optional: ``pip install .[sim]`` (MuJoCo from PyPI). ``import ccplan.sim``.
     True
 
 The model (SimParams holds every number, with the reason for its default):
-- each bending segment is a chain of ``disks`` rigid units; unit k spans the arc from joint k
-  to joint k+1, the joints sit at arc lengths (k + 1/2) l / N and the cable plates (disks with
-  the holes) at k l / N, midway between joints. Every joint is a universal joint (two hinges
-  about the unit's x and y axes, no twist) with equal bending stiffness and damping on both
-  hinges, plus a short axial slide loaded by the internal compression spring, which keeps the
-  cables taut (a disk chain's cable path between plates is a chord, slightly shorter than
-  the PCC arc model of the cables assumes; the preload takes up that common-mode slack
-  instead of letting the arm go loose). Equal joint stiffness is what makes the chain PCC:
-  cables that end at the segment's tip apply the same moment at every joint of the
-  segment, so every joint bends by the same angle theta / N;
+- each bending segment is a chain of ``disks`` = N rigid units; the joints sit at arc lengths
+  (k + 1/2) l / N (so the chain's vertices lie on the PCC arc when every joint bends by
+  theta / N), and each joint is a universal joint: two hinges about the unit's x and y axes
+  (in alternating order, so that their second-order twist cancels pair by pair), no twist,
+  no axial play, with equal bending stiffness and damping on both hinges. Equal joint
+  stiffness is what makes the chain PCC: cables that end at a segment's tip apply the same
+  moment at each of its joints, so every joint bends by the same angle; gravity and the
+  segments' coupling through the cables are what break it;
 - each rigid segment is a rigid body fixed to the last unit of its bending segment;
-- one spatial tendon per cable through a site on every plate at the hole angle and cable
-  radius, from the segment-1 base plate to the end plate of the cable's segment;
-- one position servo per tendon on its length, pull-only (a cable cannot push), whose
-  target is the straight length plus the commanded change, so a trajectory's dl columns
-  drive the model directly;
+- one spatial tendon per cable through a site on every unit at the hole angle and cable
+  radius, from the base to the tip of the cable's segment. A unit's holes lie in its joint's
+  plane, so between two units a cable is g - d sin(alpha) long (g the unit length, d the
+  hole's offset towards the bend, alpha the joint angle): the PCC cable length g - d alpha
+  to third order, so IK1's commands fit the chain without slack;
+- one position servo per tendon on its length, pull-only (a cable cannot push) with a small
+  pretension, whose target is the straight length plus the commanded change, so a
+  trajectory's dl columns drive the model directly;
 - the scene (cavity shell as a ring of boxes, conductor, 3-D obstacles incl. meshes) as
   geometry for viewing; it does not touch the robot unless ``SimParams.contacts`` is set.
 
@@ -60,35 +61,38 @@ __all__ = ["SimParams", "SimModel", "SimResult", "StaticResult", "build_mjcf", "
 class SimParams:
     """Physical and numerical parameters of the model (SI units unless the name says mm).
 
-    The prototype's papers give none of these; the defaults are stated assumptions chosen so
-    that the model behaves like a light arm of printed universal-joint units on steel cables:
+    The paper gives none of these; the defaults are stated assumptions for a light arm of
+    universal-joint units on a steel-wire internal spring, driven by steel cables:
 
-    disks: units per bending segment. 12 keeps a unit about 14 mm long in segment 1 (about
-        the 20 mm body diameter, like the prototype's units) and the discretisation error
-        (a chord instead of an arc; it falls as 1/N^2) under 1 mm at the tip.
-    bending_stiffness: EI of the body, N m^2; every hinge gets EI / (l / N), the stiffness of
-        a beam piece one unit long. 0.01 N m^2 (the internal spring) needs about 15 N of cable
-        tension to hold segment 1 at its 120 deg limit, within a micro DC motor's reach.
-    damping_time: each hinge's damping is its stiffness times this, s: a unit relaxes within
-        10 ms, well inside the 50 ms motor command period, so the arm follows the commands
-        without ringing (the real arm is damped by friction in the joints and cable holes).
+    disks: units per bending segment. 12 makes a unit about 14 mm long in segment 1 (of the
+        order of the 20 mm body diameter, as in the prototype's photographs); the tendon
+        routing then matches IK1 within 0.05 mm and the settled tip FK2 within about 1 mm
+        (gravity off; both fall as 1/N^2 until the servos' stretch dominates).
+    bending_stiffness: EI of the body, N m^2 (the internal spring; universal joints carry no
+        moment); every hinge gets EI / (l / N), the stiffness of a beam piece one unit long.
+        0.003 N m^2: a close-coiled steel spring of 1 mm wire on 8 mm coils is 5e-4 to 5e-3.
+        Holding segment 1 at its 120 deg limit then takes about 5 N of cable tension over the
+        pretension, within a micro DC motor's reach; a stiffer body needs proportionally more (and stretches the
+        cables more).
+    damping_time: each hinge's damping is its stiffness times this, s. 0.05 s damps the
+        arm's slowest free mode (about 30 rad/s: curvature moving along segment 1 at fixed
+        cable lengths) near critically, so it settles in a few tenths of a second without
+        ringing (the real arm is damped by friction in its joints and cable holes).
     linear_density: kg per m of body, 0.1: a 20/10 mm printed tube about 40 % solid; the
         prototype's 304 mm arm then weighs 30 g.
-    axial_preload: N, the internal spring's force pushing neighbouring units apart; the
-        cables carry it, so they stay taut. 2 N.
-    axial_stiffness: N/m of that spring; soft (the force is almost constant over the small
-        strokes that occur), so the cables, not the spring, fix the arm's length.
+    pretension: N each servo pulls at its target length, so the cables stay taut (their
+        symmetric layout cancels its bending moment). 2 N.
     servo_stiffness: N/m, position gain of each cable servo: the stiffness of the drive
         (motor position loop, spool, 0.5 mm steel rope over about 0.3 m: EA / L ~ 5e4 N/m).
-    servo_damping: N s/m of each servo; critically damps the stiffest cable mode.
+    servo_damping: N s/m of each servo; 0: the hinges' damping suffices.
     max_tension: N, the servos' pull limit (they cannot push).
     gravity: m/s^2 magnitude; 0 switches gravity off.
     gravity_direction: unit vector in ccplan's base frame. Default (-1, 0, 0): towards the
         conductor, the worst case for the arm in the default chamber (the chamber axis, the
-        base z axis, is horizontal in a GIS busduct; the arm entering from the top port hangs
-        towards the conductor).
-    timestep: s. 0.1 ms keeps the explicit position stiffness of the servos stable for the
-        lightest unit (its cable mode is near 10 kHz rad/s).
+        base z axis, is horizontal in a GIS busduct; the arm entering from a port above the
+        conductor hangs towards it).
+    timestep: s. 1 ms (implicitfast integrator): Example 1's simulated tip moves by under
+        0.05 mm against 0.25 ms (0.8 mm at 2 ms).
     control_period: s between servo target updates while following a trajectory (targets are
         interpolated linearly between the cable table's samples).
     settle_time: s the arm rests before the first sample (at the start configuration) and in
@@ -108,7 +112,7 @@ class SimParams:
     max_tension: float = 200.0
     gravity: float = 9.81
     gravity_direction: Sequence[float] = (-1.0, 0.0, 0.0)
-    timestep: float = 2.5e-4
+    timestep: float = 1e-3
     control_period: float = 2e-3
     settle_time: float = 0.5
     contacts: bool = False
@@ -172,7 +176,7 @@ def build_mjcf(robot=None, scene=None, params: Optional[SimParams] = None):
     w('<mujoco model="ccplan_arm">')
     w('  <compiler angle="radian" autolimits="true"/>')
     w(f'  <option timestep="{p.timestep:.10g}" gravity="{_fmt(gvec)}" integrator="implicitfast"/>')
-    w('  <visual><global offwidth="800" offheight="600"/></visual>')
+    w('  <visual><global offwidth="800" offheight="600"/><headlight ambient=".35 .35 .35" diffuse=".6 .6 .6"/></visual>')
     w('  <default><geom contype="0" conaffinity="0"/></default>')
     meshes = {}
     mesh_xml = []
@@ -192,7 +196,7 @@ def build_mjcf(robot=None, scene=None, params: Optional[SimParams] = None):
     out.extend(mesh_xml)
     w('  </asset>')
     w('  <worldbody>')
-    w('    <light pos="0 0 1.2" dir="0 0 -1" directional="true"/>')
+    w('    <light pos="0 0 1.2" dir="0 0 -1" directional="true" diffuse=".8 .8 .8"/>')
     # The scene, in the base frame (world = ccplan's base frame O0).
     cav = scene.cavity
     zlo, zhi = -0.05, robot.total_length * MM + 0.1

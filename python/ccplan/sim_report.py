@@ -42,22 +42,38 @@ def render_frames(result, indices, width=480, height=360):
         return None
     d = mujoco.MjData(m)
     cam = mujoco.MjvCamera()
-    cav = result.model.scene.cavity
-    centre = np.array([cav.center[0], cav.center[1], 150.0]) * _sim.MM if cav is not None else np.array([0, 0, 0.15])
-    cam.lookat[:] = centre
-    cam.distance, cam.azimuth, cam.elevation = 0.85, -60.0, -25.0
+    # Look at the middle of the simulated arm's sweep, from the side.
+    pts = result.backbone.reshape(-1, 3)
+    cam.lookat[:] = 0.5 * (pts.min(axis=0) + pts.max(axis=0)) * _sim.MM
+    cam.distance = 2.2 * float(np.ptp(pts, axis=0).max()) * _sim.MM + 0.1
+    cam.azimuth, cam.elevation = -90.0, -55.0
     images = []
     try:
         for k in indices:
             d.qpos[:] = result.qpos[k]
             mujoco.mj_forward(m, d)
             renderer.update_scene(d, camera=cam)
+            _add_planned_ghost(renderer.scene, result.backbone_planned[k] * _sim.MM)
             images.append(renderer.render().copy())
     except Exception:
         return None
     finally:
         renderer.close()
     return images
+
+
+def _add_planned_ghost(scn, points):
+    """The planned (PCC) backbone as thin translucent green capsules in a rendered scene."""
+    import mujoco
+
+    for a, b in zip(points[:-1], points[1:]):
+        if scn.ngeom >= scn.maxgeom or np.linalg.norm(b - a) < 1e-9:
+            continue
+        g = scn.geoms[scn.ngeom]
+        mujoco.mjv_initGeom(g, mujoco.mjtGeom.mjGEOM_CAPSULE, np.zeros(3), np.zeros(3), np.eye(3).ravel(),
+                            np.array([0.1, 0.8, 0.2, 0.6], np.float32))
+        mujoco.mjv_connector(g, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.003, a, b)
+        scn.ngeom += 1
 
 
 def _draw_scene_xy(ax, scene):
@@ -180,7 +196,7 @@ def write_report(result, out_dir, sweep=None, prefix="cosim", frames=4, title=No
             if k == idx[0]:
                 ax.legend(fontsize=7, loc="lower right")
         ax.set_title(f"t = {r.t[k]:.2f} s", fontsize=9)
-    fig.suptitle("frames: " + ("MuJoCo offscreen rendering" if images is not None
+    fig.suptitle("frames: " + ("MuJoCo offscreen rendering (green: planned PCC backbone)" if images is not None
                               else "simulated backbone (no OpenGL context: matplotlib view, xy)"))
     save(fig, "frames")
     return written

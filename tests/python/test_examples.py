@@ -12,6 +12,7 @@ EXAMPLES = sorted((REPO / "examples").glob("[0-9][0-9]_*.py"))
 EXPECTED = {
     "01_plan_example1.py": ["example1_cross_section.png", "example1_3d.png", "example1_cspace.png",
                             "example1_joints.png", "example1_cables.png", "example1_overview.png"],
+    "04_cosim_example1.py": ["cosim_overview.png", "cosim_frames.png", "cosim_g0_overview.png"],
 }
 
 
