@@ -78,21 +78,30 @@ def main(out, sweep_count=60):
           f"worst body deviation {sweep.worst_deviation:.2f} mm (median {np.median(sweep.body_deviation):.2f}), "
           f"-> body_margin {sweep.recommended_margin:g} mm")
 
+    # Re-plan with the recommended margin; if start or goal cannot carry it (their clearance at
+    # margin 0 is smaller), with the largest margin they can (0.5 mm steps, 0.5 mm to spare).
+    checker = ccplan.make_checker()
+    room = min(checker.clearance(Q_INIT), checker.clearance(Q_GOAL)) - 0.5
+    margin = min(sweep.recommended_margin, float(np.floor(room * 2.0) / 2.0))
+    summary["sweep"]["replan_body_margin_mm"] = margin
+    if margin < sweep.recommended_margin:
+        print(f"start/goal clearance allows at most {room:.2f} mm of margin: re-planning with {margin:g} mm, "
+              f"below the recommended {sweep.recommended_margin:g} mm")
     opts = ccplan.PlanOptions()
-    opts.body_margin = sweep.recommended_margin
+    opts.body_margin = margin
     safe = ccplan.plan(Q_INIT, Q_GOAL, seed=0, options=opts)
     written = []
     written += sim_report.write_report(on, out, sweep=sweep, prefix="cosim")
     written += sim_report.write_report(off, out, prefix="cosim_g0")
     if safe.status == "solved":
         safe_run = sim.run(safe.trajectory(), params=params)
-        summary["gravity_on_with_margin"] = dict(safe_run.summary(), body_margin_mm=sweep.recommended_margin)
-        print(f"re-planned with body_margin {sweep.recommended_margin:g} mm, gravity on:", rounded(safe_run.summary()))
+        summary["gravity_on_with_margin"] = dict(safe_run.summary(), body_margin_mm=margin)
+        print(f"re-planned with body_margin {margin:g} mm, gravity on:", rounded(safe_run.summary()))
         written += sim_report.write_report(safe_run, out, prefix="cosim_margin", title=(
-            f"Co-simulation, gravity on, planned with body_margin {sweep.recommended_margin:g} mm"))
+            f"Co-simulation, gravity on, planned with body_margin {margin:g} mm"))
     else:
         summary["gravity_on_with_margin"] = {"status": safe.status, "message": safe.message}
-        print(f"re-plan with body_margin {sweep.recommended_margin:g} mm: {safe.status}: {safe.message}")
+        print(f"re-plan with body_margin {margin:g} mm: {safe.status}: {safe.message}")
     (out / "cosim_summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     for p in written:
         print("wrote", p)
