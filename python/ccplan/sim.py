@@ -65,9 +65,9 @@ class SimParams:
     universal-joint units on a steel-wire internal spring, driven by steel cables:
 
     disks: units per bending segment. 12 makes a unit about 14 mm long in segment 1 (of the
-        order of the 20 mm body diameter, as in the prototype's photographs); the tendon
-        routing then matches IK1 within 0.05 mm and the settled tip FK2 within about 1 mm
-        (gravity off; both fall as 1/N^2 until the servos' stretch dominates).
+        order of the 20 mm body diameter, as in the prototype's photographs). The
+        discretisation error of the tendon routing and of the settled shape falls as 1/N^2;
+        at 12 it is well below the cables' stretch (docs/sim.md has the numbers).
     bending_stiffness: EI of the body, N m^2 (the internal spring; universal joints carry no
         moment); every hinge gets EI / (l / N), the stiffness of a beam piece one unit long.
         0.003 N m^2: a close-coiled steel spring of 1 mm wire on 8 mm coils is 5e-4 to 5e-3.
@@ -91,8 +91,8 @@ class SimParams:
         conductor, the worst case for the arm in the default chamber (the chamber axis, the
         base z axis, is horizontal in a GIS busduct; the arm entering from a port above the
         conductor hangs towards it).
-    timestep: s. 1 ms (implicitfast integrator): Example 1's simulated tip moves by under
-        0.05 mm against 0.25 ms (0.8 mm at 2 ms).
+    timestep: s. 1 ms (implicitfast integrator): converged, a quarter of it changes
+        Example 1's simulated tip by a small fraction of a millimetre (docs/sim.md).
     control_period: s between servo target updates while following a trajectory (targets are
         interpolated linearly between the cable table's samples).
     settle_time: s the arm rests before the first sample (at the start configuration) and in
