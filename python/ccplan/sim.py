@@ -689,7 +689,7 @@ def run(trajectory, robot=None, scene=None, gravity=None, params: Optional[SimPa
     drive: 'table' (the cable table sampled at period, default the trajectory's 50 ms motor
     period, targets interpolated linearly between samples like a motor ramping to its next
     command) or 'analytic' (the trajectory evaluated at every control update). checker: for the
-    planned clearance (None: the annulus test without 3-D obstacles, else 'fcl', with
+    planned clearance (None: the annulus test for a cavity without 3-D obstacles, else 'fcl', with
     sphere_spacing and body_margin); the simulated body uses that checker's BodyModel.
     """
     if isinstance(trajectory, cc.Trajectory):
@@ -713,7 +713,8 @@ def run(trajectory, robot=None, scene=None, gravity=None, params: Optional[SimPa
     elif gravity is not None and float(gravity) != model.params.gravity:
         raise ValueError("gravity differs from the given model's; build a new SimModel")
     if checker is None:
-        checker = cc.make_checker(scene, name="fcl" if scene.obstacles else "annulus", robot=robot,
+        name = "annulus" if scene.cavity is not None and not scene.obstacles else "fcl"
+        checker = cc.make_checker(scene, name=name, robot=robot,
                                   sphere_spacing=sphere_spacing, body_margin=body_margin)
     body = checker.body
     rho = body.sphere_radius

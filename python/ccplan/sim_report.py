@@ -36,8 +36,12 @@ def render_frames(result, indices, width=480, height=360):
     import mujoco
 
     m = result.model.model
+    import warnings
+
     try:
-        renderer = mujoco.Renderer(m, height, width)
+        with warnings.catch_warnings():  # GLFW warns before failing on a headless machine
+            warnings.simplefilter("ignore")
+            renderer = mujoco.Renderer(m, height, width)
     except Exception:
         return None
     d = mujoco.MjData(m)

@@ -10,12 +10,16 @@ segment 2 under-bent; the discretisation part falls as 1/N^2 (the tendon-routing
 The measured errors are printed (pytest -s) and listed in docs/sim.md.
 """
 
+import os
+
 import numpy as np
 import pytest
 
 import ccplan
 from conftest import EXAMPLE1_GOAL, EXAMPLE1_START, REPO, SCALE, random_configs
 
+if not os.environ.get("DISPLAY"):
+    os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering of the report's frames
 try:
     import mujoco  # noqa: F401
 except ImportError as e:  # the [sim] extra is optional; CI installs it
