@@ -621,7 +621,8 @@ class SimResult:
     (K,) signed clearance of the simulated body (its BodyModel spheres placed on the
     simulated backbone) and of the planned body (ccplan's checker); body_deviation (K,) the
     largest distance between corresponding sphere centres of the two bodies; qpos (K, nq)
-    MuJoCo states (for rendering); danger_threshold mm; model the SimModel.
+    MuJoCo states (for rendering); contacts (K,) the number of robot-scene contacts (0
+    unless SimParams.contacts); danger_threshold mm; model the SimModel.
     """
 
     t: np.ndarray
@@ -640,6 +641,7 @@ class SimResult:
     clearance_planned: np.ndarray
     body_deviation: np.ndarray
     qpos: np.ndarray
+    contacts: np.ndarray
     danger_threshold: float
     checker_name: str
     model: SimModel = dataclasses.field(repr=False)
@@ -659,6 +661,7 @@ class SimResult:
             "cable_tension_max_n": float(self.cable_tensions.max()),
             "clearance_min_mm": float(self.clearance.min()),
             "clearance_planned_min_mm": float(self.clearance_planned.min()),
+            "samples_in_contact": int(np.count_nonzero(self.contacts)),
             "checker": self.checker_name,
         }
 
@@ -730,7 +733,7 @@ def run(trajectory, robot=None, scene=None, gravity=None, params: Optional[SimPa
     model.command(dls[0])
     model.step(p.settle_time)
     K, P = len(t), len(model.arc_lengths)
-    out = {k: [] for k in ("backbone", "q_fit", "dl", "tension", "clear", "centres", "qpos")}
+    out = {k: [] for k in ("backbone", "q_fit", "dl", "tension", "clear", "centres", "qpos", "ncon")}
 
     def record():
         bb = model.backbone()
@@ -742,6 +745,7 @@ def run(trajectory, robot=None, scene=None, gravity=None, params: Optional[SimPa
         out["tension"].append(model.cable_tensions())
         out["clear"].append(model.clearance_of(c, rho))
         out["qpos"].append(model.data.qpos.copy())
+        out["ncon"].append(int(model.data.ncon))
 
     record()
     dt_c = p.control_period
@@ -764,7 +768,7 @@ def run(trajectory, robot=None, scene=None, gravity=None, params: Optional[SimPa
         cable_lengths=np.array(out["dl"]), cable_tensions=np.array(out["tension"]),
         clearance=np.array(out["clear"]), clearance_planned=np.asarray(checker.clearance_batch(qs)),
         body_deviation=np.linalg.norm(np.array(out["centres"]) - planned_centres, axis=2).max(axis=1),
-        qpos=np.array(out["qpos"]),
+        qpos=np.array(out["qpos"]), contacts=np.array(out["ncon"]),
         danger_threshold=scene.cavity.danger_threshold if scene.cavity is not None else 0.0,
         checker_name=checker.name, model=model)
 

@@ -139,6 +139,37 @@ def test_example1_gravity_on_report(example1_on, example1_off, tmp_path):
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000, f.name
 
 
+def test_analytic_drive_matches_the_table(example1_trajectory, example1_off):
+    a = sim.run(example1_trajectory, gravity=0.0, drive="analytic")
+    d = np.abs(a.tip - example1_off.tip).max()
+    print(f"analytic vs 50 ms table drive: tip differs by at most {d:.3f} mm")
+    assert d < 0.5  # the quintics are smooth: linear ramps between 50 ms samples barely differ
+    assert example1_off.contacts.max() == 0  # geometry only by default
+
+
+def test_physical_contacts_keep_the_body_out_of_the_conductor(example1_trajectory, example1_on):
+    """With contacts on, the sagging arm (which enters the conductor's danger zone) touches the
+    conductor and stops there: its spheres' centres stay a tube radius from the surface, so
+    their clearance is at least -(d_thr + rho - body radius), up to MuJoCo's soft contact."""
+    r = sim.run(example1_trajectory, params=sim.SimParams(contacts=True))
+    floor = -(r.danger_threshold + ccplan.make_checker().body.sphere_radius - 10.0)
+    print(f"contacts on: {np.count_nonzero(r.contacts)} samples in contact, min clearance {r.clearance.min():.2f} mm "
+          f"(free {example1_on.clearance.min():.2f} mm), contact floor {floor:.2f} mm")
+    assert example1_on.clearance.min() < floor  # without contacts it goes deeper
+    assert np.count_nonzero(r.contacts) > 0
+    assert r.clearance.min() >= floor - 1.0
+
+
+def test_run_in_a_scene_with_meshes():
+    scene = ccplan.Scene.from_file(str(REPO / "scenes" / "gis550_insulators.json"))
+    traj = ccplan.trajectory(np.array([[0.3, 1.0, 0.2, 2.0], [0.6, 1.5, 0.5, 2.5]]))
+    r = sim.run(traj, scene=scene, params=sim.SimParams(disks=4, settle_time=0.1))
+    assert r.checker_name == "fcl" and np.all(np.isfinite(r.clearance))
+    # The simulated body's clearance is within its deviation (plus the FCL shell polygon's
+    # error) of the planned body's.
+    assert np.all(np.abs(r.clearance - r.clearance_planned) <= r.body_deviation + 0.08)
+
+
 def test_body_clearance_is_ccplans_checker_on_pcc_bodies():
     """On PCC bodies (BodyModel centres of random q) the clearance of arbitrary sphere sets is
     the annulus checker's exactly and the FCL checker's within its shell polygon error."""
