@@ -39,7 +39,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import os
 from typing import Optional, Sequence
 
 import numpy as np
@@ -150,10 +149,9 @@ def _quat_from_matrix(R):
     return q
 
 
-def _segment_layout(seg, n):
-    """Arc lengths (mm, from the segment's base) of the joints and of the cable plates."""
-    g = seg.bending_length / n
-    return (np.arange(n) + 0.5) * g, np.arange(n + 1) * g
+def _joint_arcs(seg, n):
+    """Arc lengths (mm, from the segment's base) of its n joints: (k + 1/2) l / n."""
+    return (np.arange(n) + 0.5) * seg.bending_length / n
 
 
 def build_mjcf(robot=None, scene=None, params: Optional[SimParams] = None):
@@ -176,7 +174,8 @@ def build_mjcf(robot=None, scene=None, params: Optional[SimParams] = None):
     w('<mujoco model="ccplan_arm">')
     w('  <compiler angle="radian" autolimits="true"/>')
     w(f'  <option timestep="{p.timestep:.10g}" gravity="{_fmt(gvec)}" integrator="implicitfast"/>')
-    w('  <visual><global offwidth="800" offheight="600"/><headlight ambient=".35 .35 .35" diffuse=".6 .6 .6"/></visual>')
+    w('  <visual><global offwidth="800" offheight="600"/>'
+      '<headlight ambient=".35 .35 .35" diffuse=".6 .6 .6"/></visual>')
     w('  <default><geom contype="0" conaffinity="0"/></default>')
     meshes = {}
     mesh_xml = []
@@ -187,7 +186,6 @@ def build_mjcf(robot=None, scene=None, params: Optional[SimParams] = None):
             s = o.scale * MM
             mesh_xml.append(f'    <mesh name="{name}" file="{o.mesh_file}" scale="{_fmt([s, s, s])}" inertia="shell"/>')
     w('  <asset>')
-    w('    <texture name="grid" type="2d" builtin="checker" rgb1=".25 .26 .28" rgb2=".3 .31 .33" width="64" height="64"/>')
     w('    <material name="metal" rgba=".62 .64 .68 .25"/>')
     w('    <material name="conductor" rgba=".45 .45 .5 1"/>')
     w('    <material name="obstacle" rgba=".8 .6 .3 .8"/>')
@@ -217,7 +215,8 @@ def build_mjcf(robot=None, scene=None, params: Optional[SimParams] = None):
     for i, o in enumerate(scene.obstacles):
         T = np.asarray(o.pose, float)
         pos, quat = T[:3, 3] * MM, _quat_from_matrix(T[:3, :3])
-        attrs = f'name="obstacle{i}" pos="{_fmt(pos)}" quat="{_fmt(quat)}" material="obstacle" conaffinity="{scene_conaff}"'
+        attrs = (f'name="obstacle{i}" pos="{_fmt(pos)}" quat="{_fmt(quat)}" material="obstacle" '
+                 f'conaffinity="{scene_conaff}"')
         if o.type == "box":
             w(f'    <geom type="box" size="{_fmt(np.asarray(o.size) * 0.5 * MM)}" {attrs}/>')
         elif o.type == "sphere":
@@ -228,7 +227,8 @@ def build_mjcf(robot=None, scene=None, params: Optional[SimParams] = None):
             w(f'    <geom type="mesh" mesh="mesh{i}" {attrs}/>')
         else:  # pragma: no cover - Scene validates the types
             raise ValueError(f"obstacles[{i}]: unknown type {o.type!r}")
-    # The arm. Site names: plate (segment i, plate k), cable hole c.
+    # The arm. Site s{j}_{c}_p{i}_{k}: cable c of segment j in hole plane k of segment i
+    # (k = 0 its base, 1..n its joints, n + 1 its end).
     segs = robot.segments
     w('    <site name="base" pos="0 0 0" size="0.002"/>')
     # Holes of every cable, and the segment where each cable ends.
@@ -246,7 +246,6 @@ def build_mjcf(robot=None, scene=None, params: Optional[SimParams] = None):
     indent = "    "
     depth = 0
     for i, s in enumerate(segs):
-        joints, plates = _segment_layout(s, n)
         g = s.bending_length / n * MM
         k_b = p.bending_stiffness / g
         c_b = k_b * p.damping_time
@@ -467,8 +466,7 @@ class SimModel:
         # Backbone vertices: base, then per segment its n joints, its end plate, its rigid end.
         knots, s0 = [0.0], 0.0
         for s in segs:
-            joints, _ = _segment_layout(s, n)
-            knots += list(s0 + joints) + [s0 + s.bending_length, s0 + s.bending_length + s.rigid_length]
+            knots += list(s0 + _joint_arcs(s, n)) + [s0 + s.bending_length, s0 + s.bending_length + s.rigid_length]
             s0 += s.bending_length + s.rigid_length
         self.arc_lengths = np.array(knots)
         mujoco.mj_resetData(m, self.data)
@@ -732,7 +730,7 @@ def run(trajectory, robot=None, scene=None, gravity=None, params: Optional[SimPa
     model.set_pcc(qs[0])
     model.command(dls[0])
     model.step(p.settle_time)
-    K, P = len(t), len(model.arc_lengths)
+    K = len(t)
     out = {k: [] for k in ("backbone", "q_fit", "dl", "tension", "clear", "centres", "qpos", "ncon")}
 
     def record():

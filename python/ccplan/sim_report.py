@@ -158,7 +158,8 @@ def write_report(result, out_dir, sweep=None, prefix="cosim", frames=4, title=No
         ax.set_ylabel("clearance beyond d_thr (mm)")
         txt = f"min planned {s['clearance_planned_min_mm']:.2f} mm, simulated {s['clearance_min_mm']:.2f} mm"
         if sweep is not None:
-            txt += f"\nsweep: worst body deviation {sweep.worst_deviation:.2f} mm -> body_margin {sweep.recommended_margin:g} mm"
+            txt += (f"\nsweep: worst body deviation {sweep.worst_deviation:.2f} mm "
+                    f"-> body_margin {sweep.recommended_margin:g} mm")
         ax.set_title(txt, fontsize=9)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
