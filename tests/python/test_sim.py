@@ -232,6 +232,9 @@ def test_deterministic():
     r1, r2 = sim.run(traj, params=p), sim.run(traj, params=p)
     np.testing.assert_array_equal(r1.tip, r2.tip)
     np.testing.assert_array_equal(r1.clearance, r2.clearance)
+    # The cable table the trajectory samples drives the model the same way.
+    r3 = sim.run(traj.sample(), params=p)
+    np.testing.assert_array_equal(r1.tip, r3.tip)
 
 
 def test_margin_sweep_covers_the_worst_deviation():
