@@ -56,13 +56,23 @@ def example1_on(example1_trajectory):
 
 def test_tendon_routing_reproduces_ik1_and_converges_with_disks(static_configs):
     """The model in the discrete PCC shape of q has tendon length changes equal to IK1 up to
-    the discretisation, which falls as 1/N^2 (no physics involved: geometry only)."""
+    the discretisation (no physics involved: geometry only). Between two hole planes a cable is
+    g - d sin(alpha) long instead of g - d alpha, so the error is about
+    sum_i r theta_i^3 / (6 N^2) at most (N joints of theta_i / N each); the universal joints'
+    residual twist adds a little of the same order, hence the 25 % allowance."""
+    robot = ccplan.Robot.prototype()
+    r = robot.segments[0].cable_radius
     errs = {}
     for n in (4, 12):
         m = sim.SimModel(params=sim.SimParams(disks=n))
-        errs[n] = max(np.abs(_routed(m, q) - ccplan.cables(q)).max() for q in static_configs)
+        errs[n] = 0.0
+        for q in static_configs:
+            e = np.abs(_routed(m, q) - ccplan.cables(q)).max()
+            bound = r * np.sum(q[0::2] ** 3) / (6 * n * n)
+            if n == 12:
+                assert e <= 1.25 * bound + 1e-6, (q, e, bound)
+            errs[n] = max(errs[n], e)
     print(f"tendon length vs IK1, max |diff|: N=4 {errs[4]:.4f} mm, N=12 {errs[12]:.4f} mm")
-    assert errs[12] < 0.06
     assert errs[12] < errs[4] / 4.0  # ~ 1/N^2: 9x expected
 
 
