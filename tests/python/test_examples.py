@@ -14,11 +14,14 @@ EXPECTED = {
                             "example1_joints.png", "example1_cables.png", "example1_overview.png"],
     "04_cosim_example1.py": ["cosim_overview.png", "cosim_frames.png", "cosim_g0_overview.png"],
 }
+REQUIRES = {"04_cosim_example1.py": ["mujoco"]}
 
 
 @pytest.mark.parametrize("example", EXAMPLES, ids=[e.name for e in EXAMPLES])
 def test_example_runs_and_writes_non_empty_pngs(example, tmp_path):
     pytest.importorskip("matplotlib")
+    for module in REQUIRES.get(example.name, []):
+        pytest.importorskip(module)  # an optional extra (pip install '.[sim]')
     env = dict(os.environ, MPLBACKEND="Agg")
     run = subprocess.run([sys.executable, str(example), str(tmp_path)], env=env, capture_output=True, text=True,
                          timeout=600)
