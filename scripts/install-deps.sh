@@ -18,6 +18,7 @@ PACKAGES=(
   pybind11-dev python3-dev python3-venv python3-pip
   clang libclang-rt-14-dev
   chromium chromium-driver fonts-liberation
+  libegl1 libegl-mesa0 libgl1-mesa-dri
 )
 
 missing=()
