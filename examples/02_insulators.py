@@ -16,10 +16,10 @@ out = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else "out")
 out.mkdir(parents=True, exist_ok=True)
 scene = ccplan.load_scene(str(pathlib.Path(__file__).resolve().parents[1] / "scenes" / "gis550_insulators.json"))
 checker = ccplan.make_checker(scene, "fcl")
-r = ccplan.plan([1.57, 2.36, 1.10, 3.93], [1.57, 3.93, 1.10, 2.36], scene=scene, checker=checker, seed=0)
+r = ccplan.plan([1.57, 2.36, 1.10, 3.93], [1.57, 3.93, 1.10, 2.36], checker=checker, seed=0)  # the checker carries the scene
 if not r.solved:
     raise SystemExit(f"{r.status}: {r.message}")
-traj = r.trajectory(checker.robot)
+traj = r.trajectory()  # the plan's robot and checker
 print(f"{r.planner}: {len(r.path)} waypoints, {r.metrics['plan_time_s'] * 1e3:.1f} ms, trajectory {traj.duration:.2f} s")
 
 viz.cross_section(r, scene, checker).savefig(out / "insulators_cross_section.png", dpi=100)

@@ -9,13 +9,12 @@ import os
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AnnulusChecker', 'BackboneGrid', 'BackbonePoint', 'BodyModel', 'CableSolution', 'Cavity', 'Checker', 'Contact', 'IRRTSettings', 'IkOptions', 'IkResult', 'IkSolution', 'MotionCheck', 'Obstacle', 'PI', 'PlanOptions', 'PlanProblem', 'PlanResult', 'Robot', 'Scene', 'SceneError', 'SdfChecker', 'SdfOptions', 'Segment', 'Trajectory', 'TrajectoryLimits', 'TrajectorySegmentInfo', 'angle_diff', 'backbone', 'backbone_point', 'cable_jacobian', 'cables', 'cables_to_q', 'config_distance', 'default_scene', 'euler_zyx', 'fk', 'ik', 'interpolate', 'load_scene', 'make_checker', 'parse_scene', 'plan', 'plan_problem', 'pose_vector', 'rotation_zyx', 'segment_frames', 'to_scene', 'tool_jacobian', 'tool_pose', 'trajectory', 'wrap_angle']
-__all__: list[str] = ['AnnulusChecker', 'BackboneGrid', 'BackbonePoint', 'BodyModel', 'CableCommands', 'CableCommandsError', 'CableSolution', 'Cavity', 'Checker', 'Contact', 'Emulator', 'IRRTSettings', 'IkOptions', 'IkResult', 'IkSolution', 'LinkError', 'MotionCheck', 'Obstacle', 'PI', 'PlanOptions', 'PlanProblem', 'PlanResult', 'Robot', 'RobotDescription', 'RobotFileError', 'Scene', 'SceneError', 'Segment', 'StreamReport', 'Trajectory', 'TrajectoryLimits', 'TrajectorySegmentInfo', 'angle_diff', 'backbone', 'backbone_point', 'cable_commands', 'cable_jacobian', 'cables', 'cables_to_q', 'config_distance', 'default_scene', 'euler_zyx', 'fk', 'ik', 'interpolate', 'load_cable_commands', 'load_robot', 'load_scene', 'make_checker', 'parse_robot', 'parse_scene', 'plan', 'plan_problem', 'pose_vector', 'rotation_zyx', 'segment_frames', 'stream', 'to_scene', 'tool_jacobian', 'tool_pose', 'trajectory', 'validate_cable_commands', 'wrap_angle']
+__all__: list[str] = ['AnnulusChecker', 'BackboneGrid', 'BackbonePoint', 'BodyModel', 'CableCommands', 'CableCommandsError', 'CableSolution', 'Cavity', 'Checker', 'Contact', 'Emulator', 'IRRTSettings', 'IkOptions', 'IkResult', 'IkSolution', 'LinkError', 'MotionCheck', 'Obstacle', 'PI', 'PlanOptions', 'PlanProblem', 'PlanResult', 'Robot', 'RobotDescription', 'RobotFileError', 'Scene', 'SceneError', 'SdfChecker', 'SdfOptions', 'Segment', 'StreamReport', 'Trajectory', 'TrajectoryLimits', 'TrajectorySegmentInfo', 'angle_diff', 'backbone', 'backbone_point', 'cable_commands', 'cable_jacobian', 'cables', 'cables_to_q', 'config_distance', 'default_scene', 'euler_zyx', 'fk', 'ik', 'interpolate', 'load_cable_commands', 'load_robot', 'load_scene', 'make_checker', 'parse_robot', 'parse_scene', 'plan', 'plan_problem', 'pose_vector', 'rotation_zyx', 'segment_frames', 'stream', 'to_scene', 'tool_jacobian', 'tool_pose', 'trajectory', 'validate_cable_commands', 'wrap_angle']
 class SceneError(ValueError):
     pass
 class Segment:
     """
-    One bending (constant-curvature) section and the rigid section after it (C++ ccplan::Segment). Lengths in mm, angles in rad.
+    One bending (constant-curvature) section and the rigid section after it (C++ ccplan::Segment). Lengths in mm, angles in rad. Read-only: a Robot validates its segments when it is built, so they cannot change afterwards.
     """
     def __init__(self, bending_length: typing.SupportsFloat | typing.SupportsIndex, rigid_length: typing.SupportsFloat | typing.SupportsIndex = 0.0, hole_angles: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] = [0.0, 2.0943951023931953, 4.1887902047863905], cable_radius: typing.SupportsFloat | typing.SupportsIndex = 7.25, theta_min: typing.SupportsFloat | typing.SupportsIndex = 0.0, theta_max: typing.SupportsFloat | typing.SupportsIndex = 2.0943951023931953) -> None:
         """
@@ -28,49 +27,31 @@ class Segment:
         """
         l_i, mm (C++ bendingLength)
         """
-    @bending_length.setter
-    def bending_length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
     @property
     def cable_radius(self) -> float:
         """
         r, mm: backbone axis to cable hole
         """
-    @cable_radius.setter
-    def cable_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
     @property
     def hole_angles(self) -> list[float]:
         """
         rad, one per cable ending at this segment
         """
-    @hole_angles.setter
-    def hole_angles(self, arg0: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
-        ...
     @property
     def rigid_length(self) -> float:
         """
         L_i, mm (C++ rigidLength)
         """
-    @rigid_length.setter
-    def rigid_length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
     @property
     def theta_max(self) -> float:
         """
         rad, upper bending limit
         """
-    @theta_max.setter
-    def theta_max(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
     @property
     def theta_min(self) -> float:
         """
         rad, lower bending limit (>= 0)
         """
-    @theta_min.setter
-    def theta_min(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
 class Robot:
     """
     A validated continuum robot of N >= 1 segments (C++ ccplan::Robot). Configuration q = (theta_1, phi_1, ..., theta_N, phi_N). An invalid model raises ValueError.
@@ -109,9 +90,9 @@ class Robot:
     def num_segments(self) -> int:
         ...
     @property
-    def segments(self) -> list[Segment]:
+    def segments(self) -> tuple:
         """
-        copies of the segments
+        the segments, a tuple of read-only copies (a Robot is immutable: build a new one to change it)
         """
     @property
     def total_length(self) -> float:
@@ -313,85 +294,57 @@ class Cavity:
         """
         O = (Ox, Oy), mm
         """
-    @center.setter
-    def center(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
-        ...
     @property
     def conductor_radius(self) -> float:
         """
         r_c, mm
         """
-    @conductor_radius.setter
-    def conductor_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
     @property
     def danger_threshold(self) -> float:
         """
         d_thr, mm
         """
-    @danger_threshold.setter
-    def danger_threshold(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
     @property
     def shell_radius(self) -> float:
         """
         R, mm
         """
-    @shell_radius.setter
-    def shell_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
 class Obstacle:
     """
-    A 3-D obstacle of a scene (C++ Obstacle). mm; pose in the base frame.
+    A 3-D obstacle of a scene (C++ Obstacle). mm; pose in the base frame. Read-only: scenes are built from their JSON schema (Scene.from_dict / from_json / from_file), which validates every obstacle.
     """
-    mesh_file: str
-    name: str
-    def __init__(self) -> None:
-        ...
     def __repr__(self) -> str:
         ...
     @property
     def length(self) -> float:
         ...
-    @length.setter
-    def length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    @property
+    def mesh_file(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
         ...
     @property
     def pose(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
         """
         4x4 frame
         """
-    @pose.setter
-    def pose(self, arg1: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]", "flags.f_contiguous"]) -> None:
-        ...
     @property
     def radius(self) -> float:
         ...
-    @radius.setter
-    def radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
     @property
     def scale(self) -> float:
-        ...
-    @scale.setter
-    def scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def size(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         """
         box edge lengths
         """
-    @size.setter
-    def size(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
-        ...
     @property
     def type(self) -> str:
         """
         'box', 'cylinder', 'sphere', 'capsule' or 'mesh'
         """
-    @type.setter
-    def type(self, arg1: str) -> None:
-        ...
 class Scene:
     """
     A GIS scene: an optional cavity and 3-D obstacles (C++ Scene). Build with Scene.default(), Scene.from_file(path), Scene.from_json(text) or Scene.from_dict(d).
@@ -427,25 +380,16 @@ class Scene:
         """
         Cavity or None
         """
-    @cavity.setter
-    def cavity(self, arg0: Cavity | None) -> None:
-        ...
     @property
-    def obstacles(self) -> list[Obstacle]:
+    def obstacles(self) -> tuple:
         """
-        list of Obstacle (a copy: assign to change)
+        tuple of Obstacle (a Scene is immutable: build a new one from a dict to change it)
         """
-    @obstacles.setter
-    def obstacles(self, arg0: collections.abc.Sequence[Obstacle]) -> None:
-        ...
     @property
     def source(self) -> str:
         """
         the file it came from, or 'default'
         """
-    @source.setter
-    def source(self, arg0: str) -> None:
-        ...
 class BodyModel:
     """
     Equidistant bounding spheres along the backbone (C++ BodyModel; the paper's Fig. 6).
@@ -557,7 +501,7 @@ class Checker:
     @property
     def name(self) -> str:
         """
-        'annulus' or 'fcl'
+        'annulus', 'fcl' or 'sdf'
         """
     @property
     def representation_error(self) -> float:
@@ -819,12 +763,12 @@ class PlanOptions:
     def __init__(self) -> None:
         ...
     @property
-    def body_margin(self) -> float:
+    def body_margin(self) -> float | None:
         """
-        mm
+        mm, or None (0); only for a checker built from the scene
         """
     @body_margin.setter
-    def body_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def body_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
         ...
     @property
     def clearance_floor(self) -> float:
@@ -865,12 +809,12 @@ class PlanOptions:
     def simplify(self, arg0: bool) -> None:
         ...
     @property
-    def sphere_spacing(self) -> float:
+    def sphere_spacing(self) -> float | None:
         """
-        mm
+        mm, or None (10 mm); only for a checker built from the scene
         """
     @sphere_spacing.setter
-    def sphere_spacing(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def sphere_spacing(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
         ...
     @property
     def time_limit(self) -> float:
@@ -884,18 +828,23 @@ class PlanProblem:
     """
     What to plan (C++ PlanProblem).
     """
-    checker_name: str
-    robot: Robot
-    scene: Scene
     def __init__(self) -> None:
         ...
     @property
     def checker(self) -> Checker:
         """
-        overrides scene + checker_name when set
+        a ready Checker instead of scene + checker_name (then those must stay unset)
         """
     @checker.setter
     def checker(self, arg1: Checker) -> None:
+        ...
+    @property
+    def checker_name(self) -> str:
+        """
+        '' (the one that sees the whole scene), 'annulus', 'fcl'
+        """
+    @checker_name.setter
+    def checker_name(self, arg0: str) -> None:
         ...
     @property
     def goal(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
@@ -914,6 +863,30 @@ class PlanProblem:
     def goal_position(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] | None) -> None:
         ...
     @property
+    def ignore_obstacles(self) -> bool:
+        """
+        allow checker_name 'annulus' on a scene with 3-D obstacles (they are then not checked)
+        """
+    @ignore_obstacles.setter
+    def ignore_obstacles(self, arg0: bool) -> None:
+        ...
+    @property
+    def robot(self) -> Robot | None:
+        """
+        Robot or None (the checker's, else the prototype)
+        """
+    @robot.setter
+    def robot(self, arg0: Robot | None) -> None:
+        ...
+    @property
+    def scene(self) -> Scene | None:
+        """
+        Scene or None (the default scene); not with a checker
+        """
+    @scene.setter
+    def scene(self, arg0: Scene | None) -> None:
+        ...
+    @property
     def start(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
     @start.setter
@@ -927,9 +900,19 @@ class PlanResult:
         ...
     def __repr__(self) -> str:
         ...
-    def trajectory(self, robot: Robot | None = None, limits: TrajectoryLimits | None = None, duration: typing.SupportsFloat | typing.SupportsIndex | None = None, blend: bool = False, period: typing.SupportsFloat | typing.SupportsIndex = 0.05, checker: Checker | None = None, enforce_limits: bool = True) -> Trajectory:
+    def trajectory(self, limits: TrajectoryLimits | None = None, duration: typing.SupportsFloat | typing.SupportsIndex | None = None, blend: bool = False, period: typing.SupportsFloat | typing.SupportsIndex = 0.05, enforce_limits: bool = True) -> Trajectory:
         """
-        ccplan.trajectory(self.path, ...): the timed path. robot must be the planned robot (None = prototype).
+        The timed path with the plan's own robot and checker (C++ makeTrajectory(result, ...)): cable columns of the robot that was planned for, blends certified by the checker that certified the path.
+        """
+    @property
+    def checker(self) -> str:
+        """
+        the collision checker's name ('annulus', 'fcl')
+        """
+    @property
+    def collision_checker(self) -> Checker:
+        """
+        the Checker that certified the path (None if the input was rejected early)
         """
     @property
     def goal(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
@@ -943,6 +926,11 @@ class PlanResult:
     def metrics(self) -> dict:
         """
         dict with the CLI's JSON keys but the paths: status, message, planner, seed, checker, iterations, tree_nodes, leaf_nodes, path_nodes_raw, path_nodes, validity_checks, motion_checks, clearance_evaluations, plan_time_s, path_length, step_eps
+        """
+    @property
+    def obstacles_ignored(self) -> bool:
+        """
+        True when the checker could not see the scene's 3-D obstacles (asked for with ignore_obstacles)
         """
     @property
     def path(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
@@ -961,6 +949,11 @@ class PlanResult:
     def reproducible(self) -> bool:
         """
         False when the planner draws from a random source the seed does not fix
+        """
+    @property
+    def robot(self) -> Robot | None:
+        """
+        the Robot planned for (None if the input was rejected early)
         """
     @property
     def seed(self) -> int:
@@ -1205,6 +1198,14 @@ class Emulator:
         """
         HOST:PORT for ccplan.stream(udp=...), or '' for a pty
         """
+def _obstacle_surface(obstacle: Obstacle, sides: typing.SupportsInt | typing.SupportsIndex = 32) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"], typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 3]"]]:
+    """
+    (vertices (V, 3) mm in the base frame, triangles (F, 3) int) of an obstacle's surface (C++ obstacleSurface).
+    """
+def _view_html(scene: Scene, path: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], trajectory: Trajectory, plotly_js: str, checker: Checker | None = None, title: str = 'ccplan plan', subtitle: str = '', max_frames: typing.SupportsInt | typing.SupportsIndex = 120) -> str:
+    """
+    The HTML text of the interactive view (C++ viewHtml).
+    """
 def angle_diff(a: typing.SupportsFloat | typing.SupportsIndex, b: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """
     Signed shortest difference b - a in [-pi, pi) (C++ angleDiff).
@@ -1269,9 +1270,9 @@ def load_scene(path: str) -> Scene:
     """
     Same as Scene.from_file(path) (C++ loadScene).
     """
-def make_checker(scene: Scene | dict[str, typing.Any] | str | os.PathLike[str] | None = None, name: str = 'annulus', robot: Robot | None = None, sphere_spacing: typing.SupportsFloat | typing.SupportsIndex = 10.0, body_margin: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> Checker:
+def make_checker(scene: Scene | dict[str, typing.Any] | str | os.PathLike[str] | None = None, name: str | None = None, robot: Robot | None = None, sphere_spacing: typing.SupportsFloat | typing.SupportsIndex = 10.0, body_margin: typing.SupportsFloat | typing.SupportsIndex = 0.0, *, ignore_obstacles: bool = False) -> Checker:
     """
-    A checker by name ('annulus', 'fcl', 'sdf' or 'sdf:CELL_MM') for a scene (None, Scene, dict or path) and robot (None = prototype) (C++ problemChecker). Unknown name -> ValueError.
+    A checker for a scene (None = the default scene, Scene, dict or path) and robot (None = prototype) (C++ makeChecker). name None: the one that sees the whole scene ('annulus' for a cavity alone, 'sdf' with 3-D obstacles); 'annulus', 'fcl', 'sdf' or 'sdf:CELL_MM' to choose. ValueError for an unknown name, and for 'annulus' on a scene with 3-D obstacles unless ignore_obstacles=True (it cannot see them).
     """
 def parse_robot(text_or_dict: typing.Any, source: str = 'robot') -> RobotDescription:
     """
@@ -1281,16 +1282,20 @@ def parse_scene(text: str, base_dir: str = '.', source_name: str = 'scene') -> S
     """
     Same as Scene.from_json (C++ parseScene).
     """
-def plan(start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], goal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], scene: Scene | dict[str, typing.Any] | str | os.PathLike[str] | None = None, planner: str = 'irrt', checker: str | Checker = 'annulus', seed: typing.SupportsInt | typing.SupportsIndex = 0, time_limit: typing.SupportsFloat | typing.SupportsIndex = 1.0, prune: bool = True, *, robot: Robot | None = None, options: PlanOptions | None = None) -> PlanResult:
+def plan(start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], goal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], scene: Scene | dict[str, typing.Any] | str | os.PathLike[str] | None = None, planner: str = 'irrt', checker: str | Checker | None = None, seed: typing.SupportsInt | typing.SupportsIndex = 0, time_limit: typing.SupportsFloat | typing.SupportsIndex = 1.0, prune: bool = True, *, robot: Robot | None = None, options: PlanOptions | None = None, ignore_obstacles: bool = False) -> PlanResult:
     """
     Plans a collision-free C-space path from start to goal (C++ ccplan::plan).
     
     start: q_init (dof values). goal: q_goal (dof values) or a tool position (3 values, mm; every
     IK branch is tried). scene: None (the default scene), a Scene, a dict (the JSON schema) or a
     path to a JSON file. planner: 'irrt' (IRRT-Connect), 'rrtconnect', or an OMPL planner name.
-    checker: 'annulus', 'fcl', 'sdf' or a Checker. seed: same seed, same path. time_limit: s.
-    prune: IRRT-Connect's pruning. robot: None = prototype. options: a PlanOptions for the other
-    settings (the named arguments above override its fields).
+    checker: None (the one that sees the whole scene: 'annulus' for a cavity alone, 'sdf' with
+    3-D obstacles), 'annulus', 'fcl', 'sdf', 'sdf:CELL_MM', or a ready Checker (then scene must be
+    None: the checker carries its scene). 'annulus' on a scene with 3-D obstacles is refused
+    ('invalid_input') unless ignore_obstacles=True. seed: same seed, same path. time_limit: s.
+    prune: IRRT-Connect's pruning. robot: None = the checker's robot, else the prototype. options:
+    a PlanOptions for the other settings (the named arguments above override its fields). The
+    result carries its robot and checker: result.trajectory() uses them.
     
     Bad input is a status, not an exception ('invalid_input', 'out_of_bounds', 'invalid_start',
     ...), except a scene that cannot be loaded (SceneError) or a wrong argument type (TypeError).

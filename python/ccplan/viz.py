@@ -569,7 +569,7 @@ def tip_trajectory(trajectory, title=None):
 def overview(result, trajectory=None, others=(), scene=None, checker=None, title=None):
     """Four panels: cross-section, 3-D, the C-space paths (result and others), the cables."""
     robot, scene, checker = _context(result, scene, checker, trajectory=trajectory)
-    trajectory = trajectory or result.trajectory(robot)
+    trajectory = trajectory or result.trajectory()
     plt = _plt()
     fig = plt.figure(figsize=(13, 10), constrained_layout=True)
     cross_section(result, scene, checker, robot, ax=fig.add_subplot(2, 2, 1))
@@ -703,14 +703,14 @@ def write_view(path, result, trajectory=None, scene=None, checker=None, title=No
     server, opens offline) with the chamber, the obstacles, the arm animated along the
     trajectory (time slider, play button, clearance per frame), the tip path and the joint and
     cable plots; the same file as ``ccplan plan --out DIR``'s view.html. result: a PlanResult
-    (or an (N, dof) path); trajectory: default result.trajectory(robot). Returns the path."""
+    (or an (N, dof) path); trajectory: default result.trajectory() (the plan's robot). Returns the path."""
     robot, scene, checker = _context(result, scene, checker, trajectory=trajectory)
     p = _path_of(result)
     if p is None:
         raise ValueError("write_view: the result has no path (status "
                          f"{getattr(result, 'status', 'unknown')!r})")
     if trajectory is None:
-        trajectory = result.trajectory(robot) if hasattr(result, "trajectory") else _cc.trajectory(p, robot)
+        trajectory = result.trajectory() if hasattr(result, "trajectory") else _cc.trajectory(p, robot)
     if subtitle is None:
         planner = getattr(result, "planner", "")
         subtitle = f"{PLANNER_NAMES.get(planner, planner)}, {checker.name} checker, {len(p)} waypoints, " \

@@ -142,7 +142,7 @@ def test_annulus_radii_and_custom_checkers():
     with pytest.raises(ValueError, match="lidar"):
         ccplan.make_checker(name="lidar")
     with pytest.raises(ValueError, match="cavity"):
-        ccplan.make_checker(ccplan.Scene())
+        ccplan.make_checker(ccplan.Scene(), "annulus")
 
 
 def test_fcl_checker_when_available(checker, rng):

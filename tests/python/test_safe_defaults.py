@@ -127,6 +127,6 @@ def test_robots_and_scenes_are_immutable():
         s.cavity.shell_radius = 1.0
     with pytest.raises(AttributeError):
         s.source = "x"
-    o = ccplan.Scene.from_file(INSULATORS).obstacles[0]
+    o = ccplan.Scene.from_file(str(INSULATORS)).obstacles[0]
     with pytest.raises(AttributeError):
         o.radius = 0.0

@@ -35,10 +35,9 @@ class Case:
         self.scene = ccplan.to_scene(scene)
         self.robot = robot
         self.checker = ccplan.make_checker(self.scene, checker_name, robot=robot)
-        self.result = ccplan.plan(EXAMPLE1_START, EXAMPLE1_GOAL, scene=self.scene, checker=self.checker, seed=0,
-                                  robot=robot)
+        self.result = ccplan.plan(EXAMPLE1_START, EXAMPLE1_GOAL, checker=self.checker, seed=0, robot=robot)
         assert self.result.solved, (name, self.result.status, self.result.message)
-        self.trajectory = self.result.trajectory(robot)
+        self.trajectory = self.result.trajectory()
 
 
 @pytest.fixture(scope="module", params=["example1", "insulators", "four_cables"])
@@ -230,11 +229,8 @@ def test_obstacle_surfaces_match_the_scene():
         # within the obstacle's size (meshes: their own vertices).
         assert np.isfinite(v).all()
     # A sphere obstacle's vertices lie on its radius.
-    o = ccplan.Obstacle()
-    o.type, o.radius = "sphere", 7.0
-    pose = np.eye(4)
-    pose[:3, 3] = [1.0, 2.0, 3.0]
-    o.pose = np.asfortranarray(pose)
+    o = ccplan.Scene.from_dict({"obstacles": [{"type": "sphere", "radius": 7.0,
+                                               "pose": {"xyz": [1.0, 2.0, 3.0]}}]}).obstacles[0]
     v, _ = ccplan._ccplan._obstacle_surface(o)
     assert np.allclose(np.linalg.norm(v - [1.0, 2.0, 3.0], axis=1), 7.0)
     assert checker.name == "fcl"
