@@ -1,5 +1,6 @@
 // trajectory.csv read back (the writer is Trajectory::toCsv) and the command checks.
 #include "ccplan/cable_commands.hpp"
+#include "read_file.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -97,11 +98,14 @@ CableCommands parseCableCommands(const std::string& text, const std::string& sou
 }
 
 CableCommands loadCableCommands(const std::string& path, const Robot* robot) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw CableCommandsError(path + ": cannot open the trajectory file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parseCableCommands(ss.str(), path, robot);
+  std::string text;
+  try {
+    // 1 GiB: the cap of the in-memory sample tables (trajectory.hpp) the file was written from.
+    text = detail::readRegularFile(path, std::size_t{1} << 30, "trajectory file");
+  } catch (const std::runtime_error& e) {
+    throw CableCommandsError(e.what());
+  }
+  return parseCableCommands(text, path, robot);
 }
 
 CableCommands cableCommands(const Trajectory& trajectory, double period) {

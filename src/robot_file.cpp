@@ -1,5 +1,6 @@
 // Robot description files (schema at parseRobot in robot_file.hpp).
 #include "ccplan/robot_file.hpp"
+#include "read_file.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -172,12 +173,13 @@ RobotDescription parseRobot(const std::string& text, const std::string& source) 
 }
 
 RobotDescription loadRobot(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw RobotFileError(path + ": cannot open the robot file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw RobotFileError(path + ": cannot read the robot file");
-  return parseRobot(ss.str(), path);
+  std::string text;
+  try {
+    text = detail::readRegularFile(path, std::size_t{1} << 20, "robot file");  // a robot file is a few hundred bytes
+  } catch (const std::runtime_error& e) {
+    throw RobotFileError(e.what());
+  }
+  return parseRobot(text, path);
 }
 
 std::string robotToJson(const RobotDescription& d) {

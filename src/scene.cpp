@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ccplan/kinematics.hpp"
+#include "read_file.hpp"
 
 namespace ccplan {
 
@@ -386,24 +387,12 @@ Scene parseScene(const std::string& jsonText, const std::string& baseDir, const 
 Scene loadScene(const std::string& path) {
   if (path.empty()) throw SceneError("scene file: empty path");
   if (path == "-") throw SceneError("-: reading a scene from standard input is not supported; give a file path");
-  // Only regular files: a directory reads as garbage, a FIFO or a terminal blocks, /dev/zero
-  // never ends. The size is checked before reading.
-  std::error_code ec;
-  const fs::file_status st = fs::status(path, ec);
-  if (ec || !fs::exists(st)) throw SceneError(path + ": cannot open the scene file (no such file)");
-  if (fs::is_directory(st)) throw SceneError(path + ": is a directory, not a scene file");
-  if (!fs::is_regular_file(st)) throw SceneError(path + ": not a regular file (a device, FIFO or socket)");
-  const std::uintmax_t size = fs::file_size(path, ec);
-  if (ec) throw SceneError(path + ": cannot read the scene file: " + ec.message());
-  if (size > kMaxSceneBytes)
-    throw SceneError(path + ": " + std::to_string(size) + " bytes, more than the " + std::to_string(kMaxSceneBytes) +
-                     " allowed for a scene file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw SceneError(path + ": cannot open the scene file");
-  std::string text(static_cast<std::size_t>(size), '\0');
-  in.read(text.data(), static_cast<std::streamsize>(size));
-  if (in.bad() || static_cast<std::uintmax_t>(in.gcount()) != size)
-    throw SceneError(path + ": cannot read the scene file");
+  std::string text;
+  try {
+    text = detail::readRegularFile(path, kMaxSceneBytes, "scene file");
+  } catch (const std::runtime_error& e) {
+    throw SceneError(e.what());
+  }
   fs::path dir = fs::path(path).parent_path();
   if (dir.empty()) dir = ".";
   return parseScene(text, dir.string(), path);
