@@ -19,6 +19,7 @@
 
 #include "ccplan/motion.hpp"
 #include "ccplan/plan.hpp"
+#include "problem_suite.hpp"
 
 using namespace ccplan;
 
@@ -41,7 +42,17 @@ int main(int argc, char** argv) {
   app.add_option("--max-path-excess", maxPathExcess,
                  "the rule: least work among settings that solve every run and whose mean path is at most this "
                  "fraction longer than the shortest mean path (path length costs execution time at the motors' limits)");
+  int listSuite = 0;
+  app.add_option("--list-suite", listSuite, "print the shared problem suite with N random pairs per part and exit");
   CLI11_PARSE(app, argc, argv);
+  if (listSuite > 0) {
+    bench::SuiteOptions so;
+    so.randomPairs = static_cast<std::size_t>(listSuite);
+    for (const bench::SuiteProblem& p : bench::problemSuite(so))
+      std::cout << p.name << " " << p.sceneName << " " << p.checker->name() << " start " << p.start.transpose()
+                << " goal " << p.goal.transpose() << "\n";
+    return 0;
+  }
 
   PlanProblem base;
   base.scene = sceneFile.empty() ? Scene::defaultScene() : loadScene(sceneFile);
