@@ -72,3 +72,16 @@ if(CCPLAN_BUILD_TESTS)
     endif()
   endforeach()
 endif()
+
+# bench_peers' OMPL benchmark logs have the structure OMPL's ompl_benchmark_statistics.py
+# reads (tests/check_ompl_log.py runs it at a small count and parses every log).
+if(CCPLAN_BUILD_TESTS AND TARGET bench_peers)
+  find_package(Python3 COMPONENTS Interpreter)
+  if(Python3_Interpreter_FOUND)
+    add_test(NAME bench_peers.ompl_log
+             COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tests/check_ompl_log.py
+                     --bench $<TARGET_FILE:bench_peers> --out ${CMAKE_CURRENT_BINARY_DIR}/peers_log_test
+             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties(bench_peers.ompl_log PROPERTIES LABELS "bench" TIMEOUT 600)
+  endif()
+endif()

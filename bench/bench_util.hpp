@@ -141,14 +141,23 @@ inline std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> randomMotions(co
   return out;
 }
 
+/** \brief How a path moves between consecutive waypoints: ccplan's straight C-space motion
+ *  (phi along the shorter arc, motion.hpp), or plain linear interpolation of the four numbers
+ *  (what OMPL's RealVectorStateSpace does with phi as an ordinary bounded real). */
+enum class Interpolation { ShorterArc, Linear };
+
 /** \brief Dense re-check of a straight motion, independent of the motion validator: the
  *  C-space step is chosen from pointSpeedBound so that no backbone point moves more than
  *  maxPointStep (mm) between samples, and every sample is tested with isValid (not with
  *  clearance). Returns the first failing fraction, or -1 when every sample is free. */
 inline double denseFirstCollision(const Checker& checker, const Eigen::VectorXd& a, const Eigen::VectorXd& b,
-                                  double maxPointStep = 0.1) {
+                                  double maxPointStep = 0.1,
+                                  Interpolation interpolation = Interpolation::ShorterArc) {
   Eigen::VectorXd d(a.size());
-  motionDelta(a, b, d);
+  if (interpolation == Interpolation::ShorterArc)
+    motionDelta(a, b, d);
+  else
+    d = b - a;
   const double speed = pointSpeedBound(checker.robot(), a, d);  // mm per unit fraction
   const long n = std::max(1L, static_cast<long>(std::ceil(speed / maxPointStep)));
   Eigen::VectorXd q(a.size());
@@ -164,10 +173,11 @@ inline double denseFirstCollision(const Checker& checker, const Eigen::VectorXd&
 /** \brief A path is free when every waypoint and every straight motion between consecutive
  *  waypoints passes the dense re-check. */
 inline bool densePathFree(const Checker& checker, const std::vector<Eigen::VectorXd>& path,
-                          double maxPointStep = 0.1) {
+                          double maxPointStep = 0.1,
+                          Interpolation interpolation = Interpolation::ShorterArc) {
   if (path.empty()) return false;
   for (std::size_t i = 1; i < path.size(); ++i)
-    if (denseFirstCollision(checker, path[i - 1], path[i], maxPointStep) >= 0.0) return false;
+    if (denseFirstCollision(checker, path[i - 1], path[i], maxPointStep, interpolation) >= 0.0) return false;
   return path.size() > 1 || checker.isValid(path.front());
 }
 
