@@ -34,6 +34,7 @@
 // smoke-args[scenes/gis550_insulators.json]: --pairs 1 --ranges 1 --time-limit 0.2 --recheck-step 0.5 --parts random_3d --families ompl,ccplan_irrt
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <iostream>
 #include <map>
@@ -106,11 +107,18 @@ struct Outcome {
   bool solved = false;
   ob::PlannerStatus::StatusType status = ob::PlannerStatus::UNKNOWN;
   double wallMs = 0.0;    ///< the whole call that turns (start, goal) into a path
+  double cpuMs = 0.0;     ///< the same call's thread CPU time (what preemption on a shared machine does not add)
   double length = 0.0;    ///< C-space length of the motion the robot executes, rad
   double rangeUsed = 0.0; ///< the step the planner ran with (after its own defaulting)
   std::size_t graphStates = 0;
   std::vector<Eigen::VectorXd> path;
 };
+
+double threadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
 
 /** OMPL's state sampler with its generator seeded, so a seed gives the same run for every
  *  competitor family that samples this way. */
@@ -167,6 +175,7 @@ class PlainOmpl {
                 double timeLimit) {
     Outcome out;
     seed_ = seed;
+    const double c0 = threadCpuMs();
     const auto t0 = std::chrono::steady_clock::now();
     ob::ScopedState<ob::RealVectorStateSpace> s(space_), g(space_);
     for (std::size_t i = 0; i < dof_; ++i) {
@@ -179,7 +188,10 @@ class PlainOmpl {
     if (range > 0.0) planner->setRange(range);
     planner->setProblemDefinition(pdef);
     planner->setup();
-    const ob::PlannerStatus status = planner->ob::Planner::solve(timeLimit);
+    // OMPL's solve(double) polls the clock from a second thread for limits of 1 s and more;
+    // creating and joining that thread costs more than planning these problems, so the
+    // deadline is checked in the planner's loop, as plan() does.
+    const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(timeLimit));
     out.status = status;
     out.solved = status == ob::PlannerStatus::EXACT_SOLUTION;
     if (out.solved) {
@@ -190,6 +202,7 @@ class PlainOmpl {
       }
     }
     out.wallMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    out.cpuMs = threadCpuMs() - c0;
     // Outside the timed call: the length as the robot executes it (linear in all four numbers),
     // and the size of the trees.
     for (std::size_t k = 1; k < out.path.size(); ++k) out.length += (out.path[k] - out.path[k - 1]).norm();
@@ -231,10 +244,12 @@ Outcome runCcplan(const CheckerPtr& checker, const Eigen::VectorXd& start, const
     options.planner = "rrtconnect";
     options.range = c.range;
   }
+  const double c0 = threadCpuMs();
   const auto t0 = std::chrono::steady_clock::now();
   PlanResult r = plan(problem, options);
   Outcome out;
   out.wallMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  out.cpuMs = threadCpuMs() - c0;
   out.status = toOmplStatus(r.status);
   out.solved = r.solved();
   out.length = r.metrics.pathLength;
@@ -247,7 +262,7 @@ Outcome runCcplan(const CheckerPtr& checker, const Eigen::VectorXd& start, const
 /** One competitor's numbers on one suite part. */
 struct Cell {
   Competitor competitor;
-  std::vector<double> wallMs, lengths;
+  std::vector<double> wallMs, cpuMs, lengths;
   std::size_t runs = 0, solved = 0, unsafe = 0;
   double rangeUsed = 0.0;
   std::string firstUnsafe;
@@ -447,6 +462,7 @@ int main(int argc, char** argv) {
           o = runCcplan(part.checker, start, goal, c, part.seeds[k], timeLimit);
         ++cell.runs;
         cell.wallMs.push_back(o.wallMs);
+        cell.cpuMs.push_back(o.cpuMs);
         cell.rangeUsed = o.rangeUsed;
         bool unsafe = false;
         if (o.solved) {
@@ -462,6 +478,7 @@ int main(int argc, char** argv) {
         }
         ompl::tools::Benchmark::RunProperties run;
         run["time REAL"] = std::to_string(o.wallMs * 1e-3);
+        run["cpu time REAL"] = std::to_string(o.cpuMs * 1e-3);
         run["solved BOOLEAN"] = o.solved ? "1" : "0";
         run["status ENUM"] = std::to_string(static_cast<int>(o.status));
         run["unsafe BOOLEAN"] = unsafe ? "1" : "0";
@@ -486,13 +503,14 @@ int main(int argc, char** argv) {
       if (a.solved != b.solved) return a.solved > b.solved;
       return bench::median(a.wallMs) < bench::median(b.wallMs);
     };
-    std::printf("\n| competitor | range | median ms | vs ccplan irrt | solved | unsafe | median length |\n");
-    std::printf("|---|---|---|---|---|---|---|\n");
+    std::printf("\n| competitor | range | median ms | vs ccplan irrt | median CPU ms | solved | unsafe | median length |\n");
+    std::printf("|---|---|---|---|---|---|---|---|\n");
     auto row = [&](const Cell& c, const char* tag) {
       const double med = bench::median(c.wallMs);
-      std::printf("| %s%s | %s | %s | %s | %zu/%zu | %zu | %s |\n", familyLabel(c.competitor.family), tag,
+      std::printf("| %s%s | %s | %s | %s | %s | %zu/%zu | %zu | %s |\n", familyLabel(c.competitor.family), tag,
                   c.competitor.family == Family::CcplanIrrt ? "-" : fmt(c.rangeUsed, 2).c_str(), fmt(med, 3).c_str(),
-                  ref ? (fmt(med / refMs, 2) + "x").c_str() : "-", c.solved, c.runs, c.unsafe,
+                  ref ? (fmt(med / refMs, 2) + "x").c_str() : "-", fmt(bench::median(c.cpuMs), 3).c_str(), c.solved,
+                  c.runs, c.unsafe,
                   c.lengths.empty() ? "-" : fmt(bench::median(c.lengths), 2).c_str());
     };
     for (Family f : families) {

@@ -162,7 +162,7 @@ def main():
     if p.returncode != 0:
         print(p.stdout)
         raise LogError("bench_peers exited with %d" % p.returncode)
-    # The table's rows: "| label | range | median | ratio | solved/runs | unsafe | length |", per part.
+    # The table's rows: "| label | range | median | ratio | CPU median | solved/runs | unsafe | length |".
     tables = {}
     for block in p.stdout.split("## ")[1:]:
         tables[block.split()[0]] = block
@@ -180,13 +180,13 @@ def main():
         for name, sec in planners.items():
             if len(sec["runs"]) != runs:
                 raise LogError("%s %s: %d runs, asked for %d" % (part, name, len(sec["runs"]), runs))
-            for prop in ("time", "solved", "status", "unsafe", "seed"):
+            for prop in ("time", "cpu time", "solved", "status", "unsafe", "seed"):
                 if prop not in sec["properties"]:
                     raise LogError("%s %s: no property %r" % (part, name, prop))
             if [int(x["seed"]) for x in sec["runs"]] != list(range(runs)):
                 raise LogError("%s %s: seeds %s" % (part, name, [x["seed"] for x in sec["runs"]]))
         # The irrt row of the printed table against the log.
-        m = re.search(r"\| ccplan plan\(\), irrt defaults[^|]*\| [^|]*\| [^|]*\| [^|]*\| (\d+)/(\d+) \| (\d+) \|",
+        m = re.search(r"\| ccplan plan\(\), irrt defaults[^|]*\| [^|]*\| [^|]*\| [^|]*\| [^|]*\| (\d+)/(\d+) \| (\d+) \|",
                       tables.get(part, ""))
         if not m:
             raise LogError("%s: no ccplan irrt row in the printed table" % part)
