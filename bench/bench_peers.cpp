@@ -3,7 +3,8 @@
 // random pairs in the 3-D insulator scene, that part once with its default checker sdf and
 // once with fcl). Every competitor runs the same problems and seeds in one process,
 // interleaved seed by seed (the order rotating), so machine noise falls on all alike and the
-// ratios to ccplan's default planner are measured in the same run.
+// ratios to ccplan's default planner are measured in the same run (on thread CPU time, which
+// preemption by other processes does not inflate; wall time is printed beside it).
 //
 // Competitors:
 //   ompl            RealVectorStateSpace with the joint bounds (phi an ordinary real in
@@ -15,7 +16,7 @@
 //   ccplan_rrtconnect  plan() with planner "rrtconnect" (certified motions).
 //   ccplan_irrt     plan() with its defaults: the reference (ratio 1).
 // The three RRTConnect families run at their default range and at every --ranges value; the
-// table shows the default and the best (lowest median time) range per suite part.
+// table shows the default and the best (most solved, then lowest median) range per suite part.
 //
 // Every returned path is re-checked densely afterwards, independently of every planner (the
 // 3-D scene with the exact fcl checker), along the motion the robot would execute (ccplan:
@@ -417,10 +418,10 @@ int main(int argc, char** argv) {
 
   std::printf("ccplan %s peer benchmark: time limit %.3g s per plan, dense re-check <= %.3g mm per sample\n",
               CCPLAN_VERSION, timeLimit, recheckStep);
-  std::printf("time = wall time of the call that turns (start, goal) into a path: plan() for ccplan (it builds its\n"
-              "space, planner and metrics each call); for plain OMPL a new ProblemDefinition + RRTConnect + setup +\n"
-              "solve on a SpaceInformation built once per part. Medians over all runs (failures at their time).\n");
-  std::printf("Machine shared with other jobs: compare ratios within one run, not times across runs.\n\n");
+  std::printf("time = the call that turns (start, goal) into a path: plan() for ccplan (it builds its space,\n"
+              "planner and metrics each call); for plain OMPL a new ProblemDefinition + RRTConnect + setup + solve\n"
+              "on a SpaceInformation built once per part. Thread CPU time ranks and compares (wall time beside it\n"
+              "also counts preemption on a shared machine). Medians over all runs (failures at their time).\n\n");
 
   std::size_t ccplanUnsafe = 0;
   struct SummaryCell {
@@ -498,18 +499,18 @@ int main(int argc, char** argv) {
     const Cell* ref = nullptr;
     for (const Cell& c : cells)
       if (c.competitor.family == Family::CcplanIrrt) ref = &c;
-    const double refMs = ref ? bench::median(ref->wallMs) : std::nan("");
+    const double refMs = ref ? bench::median(ref->cpuMs) : std::nan("");
     auto better = [](const Cell& a, const Cell& b) {  // more solved first, then the lower median
       if (a.solved != b.solved) return a.solved > b.solved;
-      return bench::median(a.wallMs) < bench::median(b.wallMs);
+      return bench::median(a.cpuMs) < bench::median(b.cpuMs);
     };
-    std::printf("\n| competitor | range | median ms | vs ccplan irrt | median CPU ms | solved | unsafe | median length |\n");
+    std::printf("\n| competitor | range | median CPU ms | vs ccplan irrt | median wall ms | solved | unsafe | median length |\n");
     std::printf("|---|---|---|---|---|---|---|---|\n");
     auto row = [&](const Cell& c, const char* tag) {
-      const double med = bench::median(c.wallMs);
+      const double med = bench::median(c.cpuMs);
       std::printf("| %s%s | %s | %s | %s | %s | %zu/%zu | %zu | %s |\n", familyLabel(c.competitor.family), tag,
                   c.competitor.family == Family::CcplanIrrt ? "-" : fmt(c.rangeUsed, 2).c_str(), fmt(med, 3).c_str(),
-                  ref ? (fmt(med / refMs, 2) + "x").c_str() : "-", fmt(bench::median(c.cpuMs), 3).c_str(), c.solved,
+                  ref ? (fmt(med / refMs, 2) + "x").c_str() : "-", fmt(bench::median(c.wallMs), 3).c_str(), c.solved,
                   c.runs, c.unsafe,
                   c.lengths.empty() ? "-" : fmt(bench::median(c.lengths), 2).c_str());
     };
@@ -524,7 +525,7 @@ int main(int argc, char** argv) {
       if (def) row(*def, f == Family::CcplanIrrt ? "" : best == def ? ", default range (= best)" : ", default range");
       if (best && best != def) row(*best, ", best range");
       auto cell = [&](const Cell& c) {
-        const double med = bench::median(c.wallMs);
+        const double med = bench::median(c.cpuMs);
         std::string t = fmt(med, med < 10.0 ? 3 : 1) + " ms (" + fmt(med / refMs, 2) + "x), " +
                         std::to_string(c.unsafe) + " unsafe";
         if (c.solved != c.runs) t += ", " + std::to_string(c.solved) + "/" + std::to_string(c.runs) + " solved";
@@ -536,10 +537,10 @@ int main(int argc, char** argv) {
       if (f == Family::CcplanRrtconnect && best) summary.push_back({part.name, "ccplan rrtconnect, best range", cell(*best)});
       if (f == Family::CcplanIrrt && def) summary.push_back({part.name, "ccplan irrt defaults", cell(*def)});
     }
-    std::printf("\nsweep (median ms, solved):");
+    std::printf("\nsweep (median CPU ms, solved):");
     for (const Cell& c : cells)
       if (c.competitor.family != Family::CcplanIrrt)
-        std::printf(" %s %s %zu;", c.competitor.logName().c_str(), fmt(bench::median(c.wallMs), 3).c_str(), c.solved);
+        std::printf(" %s %s %zu;", c.competitor.logName().c_str(), fmt(bench::median(c.cpuMs), 3).c_str(), c.solved);
     std::printf("\n");
     for (const Cell& c : cells) {
       if (!c.firstUnsafe.empty())
@@ -592,7 +593,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> columns;
   for (const SummaryCell& c : summary)
     if (std::find(columns.begin(), columns.end(), c.column) == columns.end()) columns.push_back(c.column);
-  std::printf("## summary: median per plan (vs ccplan irrt defaults), unsafe paths\n\n| part |");
+  std::printf("## summary: median CPU time per plan (vs ccplan irrt defaults), unsafe paths\n\n| part |");
   for (const std::string& c : columns) std::printf(" %s |", c.c_str());
   std::printf("\n|---|");
   for (std::size_t i = 0; i < columns.size(); ++i) std::printf("---|");
