@@ -23,9 +23,9 @@
 // shorter arc in phi; plain OMPL: linear in the four numbers). ccplan must have 0 unsafe
 // paths (exit status 1 otherwise); OMPL's count is reported.
 //
-//   build/bench_peers                                  # 20 runs / pairs per part
-//   build/bench_peers --runs 100 --pairs 60 --ompl-log peers_
-//   build/bench_peers --parts example1,random_default --ranges 0.5,1,3
+//   build/bench/bench_peers                                  # 20 runs / pairs per part
+//   build/bench/bench_peers --runs 100 --pairs 60 --ompl-log peers_
+//   build/bench/bench_peers --parts example1,random_default --ranges 0.5,1,3
 //
 // --ompl-log PREFIX writes one OMPL benchmark log per suite part (PREFIX<part>.log), in the
 // format of ompl::tools::Benchmark::saveResultsToFile (written by that very function), which
