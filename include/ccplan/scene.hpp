@@ -22,6 +22,12 @@ struct Cavity {
   double shellRadius = 250.0;           ///< R, inner radius of the metal shell, mm
   double conductorRadius = 50.0;        ///< r_c, mm
   double dangerThreshold = 10.0;        ///< d_thr, mm: required gap to either surface
+
+  friend bool operator==(const Cavity& a, const Cavity& b) {
+    return a.center == b.center && a.shellRadius == b.shellRadius && a.conductorRadius == b.conductorRadius &&
+           a.dangerThreshold == b.dangerThreshold;
+  }
+  friend bool operator!=(const Cavity& a, const Cavity& b) { return !(a == b); }
 };
 
 /** \brief A triangle mesh in its obstacle's frame, mm (the file's scale already applied).
@@ -30,6 +36,9 @@ struct Cavity {
 struct Mesh {
   std::vector<Eigen::Vector3d> vertices;
   std::vector<std::array<int, 3>> triangles;  ///< indices into vertices
+
+  friend bool operator==(const Mesh& a, const Mesh& b) { return a.vertices == b.vertices && a.triangles == b.triangles; }
+  friend bool operator!=(const Mesh& a, const Mesh& b) { return !(a == b); }
 };
 
 /** \brief One 3-D obstacle. Sizes in mm; pose in the robot base frame (rpy: R = Rz Ry Rx of
@@ -45,6 +54,15 @@ struct Obstacle {
   double scale = 1.0;                    ///< mesh
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   std::shared_ptr<const Mesh> mesh;      ///< mesh: the loaded triangles (null for primitives)
+
+  /** \brief Same shape, pose and name; meshes compare by their triangles, not their address. */
+  friend bool operator==(const Obstacle& a, const Obstacle& b) {
+    const bool sameMesh = a.mesh == b.mesh || (a.mesh && b.mesh && *a.mesh == *b.mesh);
+    return a.type == b.type && a.name == b.name && a.size == b.size && a.radius == b.radius &&
+           a.length == b.length && a.meshFile == b.meshFile && a.scale == b.scale &&
+           a.pose.matrix() == b.pose.matrix() && sameMesh;
+  }
+  friend bool operator!=(const Obstacle& a, const Obstacle& b) { return !(a == b); }
 };
 
 /** \brief "box", "cylinder", "sphere", "capsule" or "mesh": the JSON "type" of an obstacle. */
@@ -55,6 +73,10 @@ struct Scene {
   std::optional<Cavity> cavity;
   std::vector<Obstacle> obstacles;
   std::string source;  ///< file it came from, or "default"
+
+  /** \brief Same cavity and obstacles (what a checker sees); source, a label, is not compared. */
+  friend bool operator==(const Scene& a, const Scene& b) { return a.cavity == b.cavity && a.obstacles == b.obstacles; }
+  friend bool operator!=(const Scene& a, const Scene& b) { return !(a == b); }
 
   /** \brief METHOD.md's default: the prototype's 550 kV chamber, O = (-150, 0), R = 250,
    *  r_c = 50, d_thr = 10 mm, no obstacles. */
