@@ -18,6 +18,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ccplan/annulus.hpp"
@@ -40,6 +41,7 @@ namespace py = pybind11;
 
 void bindSdf(py::module_& m);
 void bindStream(py::module_& m);  // stream_py.cpp
+void bindBatch(py::module_& m);   // batch_py.cpp
 using namespace pybind11::literals;
 
 void bindViz(py::module_& m);  // viz_py.cpp
@@ -193,10 +195,13 @@ std::string fmtVector(const Eigen::VectorXd& v) {
   return os.str();
 }
 
-/** ccplan.plan's core: the goal as q (dof values) or as a tool position (3 values). */
-PlanResult planFor(const Eigen::VectorXd& start, const Eigen::VectorXd& goal, const py::object& scene,
-                   const std::string& planner, const py::object& checker, std::uint32_t seed, double timeLimit,
-                   bool prune, const Robot* robot, const PlanOptions* options, bool ignoreObstacles) {
+/** ccplan.plan's arguments as a problem and options: the goal as q (dof values) or as a tool
+ *  position (3 values). */
+std::pair<PlanProblem, PlanOptions> planArgs(const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
+                                             const py::object& scene, const std::string& planner,
+                                             const py::object& checker, std::uint32_t seed, double timeLimit,
+                                             bool prune, const Robot* robot, const PlanOptions* options,
+                                             bool ignoreObstacles) {
   PlanProblem problem;
   if (robot) problem.robot = *robot;
   // A ready checker carries its scene: a scene given beside it is a conflict plan() reports.
@@ -223,6 +228,14 @@ PlanResult planFor(const Eigen::VectorXd& start, const Eigen::VectorXd& goal, co
   o.seed = seed;
   o.timeLimit = timeLimit;
   o.prune = prune;
+  return {std::move(problem), std::move(o)};
+}
+
+PlanResult planFor(const Eigen::VectorXd& start, const Eigen::VectorXd& goal, const py::object& scene,
+                   const std::string& planner, const py::object& checker, std::uint32_t seed, double timeLimit,
+                   bool prune, const Robot* robot, const PlanOptions* options, bool ignoreObstacles) {
+  auto [problem, o] = planArgs(start, goal, scene, planner, checker, seed, timeLimit, prune, robot, options,
+                               ignoreObstacles);
   if (!o.interrupt) o.interrupt = pythonInterrupt();
   py::gil_scoped_release release;
   return plan(problem, o);
@@ -901,9 +914,15 @@ PYBIND11_MODULE(_ccplan, m) {
       "problem"_a, py::arg_v("options", PlanOptions{}, "PlanOptions()"),
       "Plans a PlanProblem (C++ ccplan::plan). Never raises for bad input: see .status. Releases the GIL.");
 
-  m.def("plan", &planFor, "start"_a, "goal"_a, "scene"_a = py::none(), "planner"_a = "irrt",
-        "checker"_a = py::none(), "seed"_a = 0u, "time_limit"_a = 1.0, "prune"_a = true, py::kw_only(),
-        "robot"_a = nullptr, "options"_a = nullptr, "ignore_obstacles"_a = false,
+  // ccplan.plan's arguments, named once for plan and for the batches' problem dicts.
+  auto planArg = [&m](const char* name, auto function, const char* doc) {
+    m.def(name, function, "start"_a, "goal"_a, "scene"_a = py::none(), "planner"_a = "irrt",
+          "checker"_a = py::none(), "seed"_a = 0u, "time_limit"_a = 1.0, "prune"_a = true, py::kw_only(),
+          "robot"_a = nullptr, "options"_a = nullptr, "ignore_obstacles"_a = false, doc);
+  };
+  planArg("_plan_args", &planArgs,
+          "ccplan.plan's arguments as (PlanProblem, PlanOptions), without planning (ccplan.plan_many's dicts).");
+  planArg("plan", &planFor,
         R"doc(Plans a collision-free C-space path from start to goal (C++ ccplan::plan).
 
 start: q_init (dof values). goal: q_goal (dof values) or a tool position (3 values, mm; every
@@ -921,6 +940,7 @@ Bad input is a status, not an exception ('invalid_input', 'out_of_bounds', 'inva
 ...), except a scene that cannot be loaded (SceneError) or a wrong argument type (TypeError).
 Releases the GIL while planning.)doc");
   bindSdf(m);
+  bindBatch(m);
   bindStream(m);
   bindViz(m);
 }

@@ -21,7 +21,8 @@ from . import _ccplan
 from ._ccplan import *  # noqa: F401,F403
 from ._ccplan import __version__
 from ._robot_arg import wrap_robot_functions as _wrap_robot_functions
+from .batch import plan_many
 
 _wrap_robot_functions(globals(), _ccplan)  # robot= also takes a robot file path or a dict
 
-__all__ = [name for name in dir(_ccplan) if not name.startswith("_")] + ["__version__"]
+__all__ = [name for name in dir(_ccplan) if not name.startswith("_")] + ["__version__", "plan_many"]
