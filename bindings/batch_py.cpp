@@ -15,6 +15,9 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <atomic>
+#include <chrono>
+#include <future>
 #include <memory>
 #include <string>
 #include <vector>
@@ -143,12 +146,6 @@ PlanResult resultFrom(const py::tuple& t) {
   return r;
 }
 
-/** Every problem without an interrupt of its own polls one Ctrl-C check: one signal stops the
- *  whole batch. */
-void interruptible(PlanOptions& o, const std::function<bool()>& ctrlC) {
-  if (!o.interrupt) o.interrupt = ctrlC;
-}
-
 }  // namespace
 
 void bindBatch(py::module_& m) {
@@ -240,12 +237,22 @@ void bindBatch(py::module_& m) {
   m.def(
       "_plan_many",
       [](const std::vector<PlanProblem>& problems, std::vector<PlanOptions> options, unsigned threads) {
+        // Python sees a signal only on its main thread, and planMany's own thread may finish its
+        // share early: the batch runs beside this thread, which polls Ctrl-C until it ends, and
+        // one signal stops every plan.
+        auto stop = std::make_shared<std::atomic<bool>>(false);
+        for (PlanOptions& o : options) o.interrupt = [stop] { return stop->load(std::memory_order_relaxed); };
         const std::function<bool()> ctrlC = pythonInterrupt();
-        for (PlanOptions& o : options) interruptible(o, ctrlC);
         py::gil_scoped_release release;
-        return options.size() == 1 ? planMany(problems, options.front(), threads) : planMany(problems, options, threads);
+        std::future<std::vector<PlanResult>> batch = std::async(std::launch::async, [&] {
+          return options.size() == 1 ? planMany(problems, options.front(), threads)
+                                     : planMany(problems, options, threads);
+        });
+        while (batch.wait_for(std::chrono::milliseconds(20)) != std::future_status::ready)
+          if (ctrlC()) *stop = true;
+        return batch.get();
       },
       "problems"_a, "options"_a, "threads"_a = 0u,
-      "C++ planMany; options: one shared PlanOptions in a list, or one per problem. Releases the GIL. Use "
-      "ccplan.plan_many.");
+      "C++ planMany; options: one shared PlanOptions in a list, or one per problem. Releases the GIL; Ctrl-C "
+      "stops the whole batch (statuses 'interrupted'). Use ccplan.plan_many.");
 }

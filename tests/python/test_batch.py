@@ -3,9 +3,14 @@ seed for seed, on this machine's threads and through executors (threads, process
 Dask cluster); and pickle round trips of what crosses a process boundary."""
 
 import concurrent.futures
+import math
 import multiprocessing
+import os
 import pickle
 import shutil
+import signal
+import threading
+import time
 
 import numpy as np
 import pytest
@@ -92,6 +97,26 @@ def test_bad_input_is_that_problems_status():
     results = ccplan.plan_many(dicts, threads=2)
     assert [r.status for r in results] == ["solved", "invalid_input", "invalid_input", "solved"]
     assert "nope" in results[2].message
+
+
+def test_ctrl_c_stops_the_whole_batch():
+    # The wall of test_hardening's Ctrl-C test: no path exists, and with an infinite limit only
+    # the interrupt ends a plan. Two threads, four problems: the two running end, the two
+    # waiting are not started.
+    scene = {"cavity": {"center": [-150, 0], "shell_radius": 250, "conductor_radius": 50, "danger_threshold": 10},
+             "obstacles": [{"type": "box", "size": [2000, 2, 2000], "pose": {"xyz": [0, 0, 1100]}}]}
+    dicts = [dict(start=EXAMPLE1_START, goal=EXAMPLE1_GOAL, scene=scene, checker="fcl", seed=s, time_limit=math.inf)
+             for s in range(4)]
+    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    t0 = time.monotonic()
+    try:
+        results = ccplan.plan_many(dicts, threads=2)
+    finally:
+        timer.cancel()
+    assert 0.4 < time.monotonic() - t0 < 5.0
+    assert [r.status for r in results] == ["interrupted"] * 4, [r.message for r in results]
+    assert sum("before this problem started" in r.message for r in results) == 2
 
 
 def robots():
