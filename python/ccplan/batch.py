@@ -85,7 +85,8 @@ def _attach_checkers(results, problems, options):
     return out
 
 
-def plan_many(problems, options=None, *, threads=0, executor=None, chunk_size=None, attach_checkers=True):
+def plan_many(problems, options=None, *, threads=0, executor=None, chunk_size=None, attach_checkers=True,
+              timeout=None):
     """Plans every problem; returns the PlanResults in input order (C++ ``planMany``).
 
     problems: an iterable of ``ccplan.PlanProblem`` or of dicts with ``ccplan.plan``'s keywords
@@ -105,7 +106,9 @@ def plan_many(problems, options=None, *, threads=0, executor=None, chunk_size=No
     problem must describe its checker by scene and name (a ready checker does not pickle).
     With ``attach_checkers`` each result gets its checker back (built here once per distinct
     robot, scene and checker), so ``result.trajectory()`` works; off, ``collision_checker`` is
-    None. Ctrl-C cancels the chunks not yet started and raises KeyboardInterrupt.
+    None. ``timeout`` (s, executor only) bounds the wait for each chunk's result; past it the
+    executor's TimeoutError is raised. Ctrl-C cancels the chunks not yet started and raises
+    KeyboardInterrupt.
     """
     problems = list(problems)
     if isinstance(options, (list, tuple)):
@@ -129,7 +132,7 @@ def plan_many(problems, options=None, *, threads=0, executor=None, chunk_size=No
     futures = [_submit(executor, _plan_chunk, probs[i:i + chunk_size], opts[i:i + chunk_size])
                for i in range(0, len(probs), chunk_size)]
     try:
-        results = [r for f in futures for r in f.result()]
+        results = [r for f in futures for r in f.result(timeout=timeout)]
     except BaseException:
         for f in futures:
             f.cancel()

@@ -213,8 +213,8 @@ def test_dask_local_cluster_equals_the_serial_run(suite):
     with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None,
                                   silence_logs=40) as cluster, distributed.Client(cluster, timeout="30s") as client:
         client.wait_for_workers(2, timeout=30)
-        direct = ccplan.plan_many(dicts, executor=client, chunk_size=2)
-        through = ccplan.plan_many(dicts, executor=client.get_executor(), chunk_size=3)
+        direct = ccplan.plan_many(dicts, executor=client, chunk_size=2, timeout=120)
+        through = ccplan.plan_many(dicts, executor=client.get_executor(), chunk_size=3, timeout=120)
         workers = client.run(lambda: 1)
     assert len(workers) == 2
     assert_same_run(direct, reference)
