@@ -80,8 +80,11 @@ def _attach_checkers(results, problems, options):
             continue
         key = pickle.dumps((p.robot, p.scene, p.checker_name, p.ignore_obstacles, o.sphere_spacing, o.body_margin))
         if key not in cache:
-            cache[key] = _ccplan.problem_checker(p, o)
-        out.append(r.with_checker(cache[key]))
+            try:
+                cache[key] = _ccplan.problem_checker(p, o)
+            except ValueError:  # the problem's conflict is already the result's status
+                cache[key] = None
+        out.append(r.with_checker(cache[key]) if cache[key] is not None else r)
     return out
 
 

@@ -93,10 +93,14 @@ def test_plan_problems_with_shared_and_per_problem_options(suite):
 
 def test_bad_input_is_that_problems_status():
     dicts = [dict(start=EXAMPLE1_START, goal=EXAMPLE2_GOAL), dict(start=[np.nan, 0, 0, 0], goal=EXAMPLE1_GOAL),
-             dict(start=EXAMPLE1_START, goal=EXAMPLE2_GOAL, planner="nope"), dict(start=EXAMPLE1_START, goal=EXAMPLE2_GOAL)]
-    results = ccplan.plan_many(dicts, threads=2)
-    assert [r.status for r in results] == ["solved", "invalid_input", "invalid_input", "solved"]
-    assert "nope" in results[2].message
+             dict(start=EXAMPLE1_START, goal=EXAMPLE2_GOAL, planner="nope"), dict(start=EXAMPLE1_START, goal=EXAMPLE2_GOAL),
+             dict(start=EXAMPLE1_START, goal=EXAMPLE2_GOAL, scene=str(INSULATORS), checker="annulus")]
+    expected = ["solved", "invalid_input", "invalid_input", "solved", "invalid_input"]
+    assert [r.status for r in ccplan.plan_many(dicts, threads=2)] == expected
+    with concurrent.futures.ThreadPoolExecutor(2) as pool:
+        results = ccplan.plan_many(dicts, executor=pool, chunk_size=2)
+    assert [r.status for r in results] == expected
+    assert "nope" in results[2].message and "annulus" in results[4].message
 
 
 def test_ctrl_c_stops_the_whole_batch():
