@@ -54,7 +54,8 @@ void bindSdf(py::module_& m) {
            "disk_cache"_a = true, "threads"_a = 0)
       .def_property_readonly("options", &SdfChecker::options)
       .def_property_readonly("interpolation_error", &SdfChecker::interpolationError, "h sqrt(3)/2, mm")
-      .def_property_readonly("lipschitz", &SdfChecker::lipschitz, "the bound positive values are divided by")
+      .def_property_readonly("lipschitz", &SdfChecker::lipschitz,
+                             "the largest slope bound L(level) of the rescaling phi, in [1, sqrt(3)]")
       .def_property_readonly("grid_source", [](const SdfChecker& c) { return c.gridInfo().source; },
                              "'built', 'disk' or 'memory'")
       .def_property_readonly("grid_seconds", [](const SdfChecker& c) { return c.gridInfo().seconds; })

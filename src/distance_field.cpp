@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <limits>
 #include <map>
@@ -27,7 +28,7 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 /** \brief Cache file magic and format version (a new layout gets a new version). */
 constexpr char kMagic[8] = {'C', 'C', 'P', 'L', 'S', 'D', 'F', '\n'};
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;
 
 void requirePositive(double v, const std::string& what) {
   if (!(v > 0.0) || !std::isfinite(v))
@@ -73,10 +74,20 @@ class Hasher {
   std::uint64_t h_;
 };
 
-std::uint64_t checksum(const std::vector<float>& v) {
+/** \brief The payload's checksum: samples, level slopes and block minima. */
+std::uint64_t checksum(const std::vector<float>& v, const std::vector<double>& slopes, const std::vector<float>& blocks) {
   Hasher h(0x84222325cbf29ce4ULL);
   h.bytes(v.data(), v.size() * sizeof(float));
+  h.bytes(slopes.data(), slopes.size() * sizeof(double));
+  h.bytes(blocks.data(), blocks.size() * sizeof(float));
   return h.value();
+}
+
+/** \brief Blocks of DistanceGrid::kBlock cells per axis for n nodes. */
+std::array<int, 3> blockCounts(const std::array<int, 3>& n) {
+  std::array<int, 3> b{};
+  for (std::size_t a = 0; a < 3; ++a) b[a] = (n[a] - 2) / DistanceGrid::kBlock + 1;
+  return b;
 }
 
 /** \brief Everything the samples depend on, hashed twice with different seeds (128 bits). */
@@ -124,6 +135,8 @@ struct Header {
   double cell = 0.0, band = 0.0, maxAbs = 0.0;
   std::int32_t n[3] = {0, 0, 0};
   std::uint64_t payloadChecksum = 0;
+  std::int32_t bins = 0;  // level bins (DistanceGrid::levelSlope)
+  double levelLo = 0.0, levelWidth = 0.0;
 };
 
 std::uint64_t parseHex(const std::string& s) { return std::strtoull(s.c_str(), nullptr, 16); }
@@ -277,7 +290,10 @@ void DistanceGrid::save(const std::string& path) const {
   h.cell = cell_;
   h.band = band_;
   h.maxAbs = maxAbs_;
-  h.payloadChecksum = checksum(values_);
+  h.payloadChecksum = checksum(values_, levelSlope_, blockMin_);
+  h.bins = static_cast<std::int32_t>(levelSlope_.size());
+  h.levelLo = levelLo_;
+  h.levelWidth = levelWidth_;
   const std::string tmp = path + ".tmp" + std::to_string(::getpid());
   {
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
@@ -291,7 +307,13 @@ void DistanceGrid::save(const std::string& path) const {
     f.write(reinterpret_cast<const char*>(&h.maxAbs), 8);
     f.write(reinterpret_cast<const char*>(h.n), 12);
     f.write(reinterpret_cast<const char*>(&h.payloadChecksum), 8);
+    f.write(reinterpret_cast<const char*>(&h.bins), 4);
+    f.write(reinterpret_cast<const char*>(&h.levelLo), 8);
+    f.write(reinterpret_cast<const char*>(&h.levelWidth), 8);
     f.write(reinterpret_cast<const char*>(values_.data()), static_cast<std::streamsize>(bytes()));
+    f.write(reinterpret_cast<const char*>(levelSlope_.data()),
+            static_cast<std::streamsize>(levelSlope_.size() * sizeof(double)));
+    f.write(reinterpret_cast<const char*>(blockMin_.data()), static_cast<std::streamsize>(blockMin_.size() * sizeof(float)));
     if (!f) {
       std::remove(tmp.c_str());
       throw std::runtime_error("cannot write the distance-field cache " + tmp);
@@ -322,6 +344,9 @@ std::shared_ptr<DistanceGrid> DistanceGrid::load(const std::string& path, const 
   f.read(reinterpret_cast<char*>(&h.maxAbs), 8);
   f.read(reinterpret_cast<char*>(h.n), 12);
   f.read(reinterpret_cast<char*>(&h.payloadChecksum), 8);
+  f.read(reinterpret_cast<char*>(&h.bins), 4);
+  f.read(reinterpret_cast<char*>(&h.levelLo), 8);
+  f.read(reinterpret_cast<char*>(&h.levelWidth), 8);
   if (!f) return fail("truncated header");
   if (std::memcmp(magic, kMagic, 8) != 0) return fail("not a ccplan distance-field file");
   if (version != kVersion) return fail("format version " + std::to_string(version));
@@ -329,22 +354,36 @@ std::shared_ptr<DistanceGrid> DistanceGrid::load(const std::string& path, const 
     return fail("key mismatch (stale)");
   for (int k = 0; k < 3; ++k)
     if (h.n[k] < 2 || h.n[k] > 4096) return fail("bad grid size");
+  if (h.bins < 1 || h.bins > (1 << 24)) return fail("bad level bin count");
   const std::size_t count = static_cast<std::size_t>(h.n[0]) * static_cast<std::size_t>(h.n[1]) *
                             static_cast<std::size_t>(h.n[2]);
+  const std::array<int, 3> blocks = blockCounts({h.n[0], h.n[1], h.n[2]});
+  const std::size_t blockCount =
+      static_cast<std::size_t>(blocks[0]) * static_cast<std::size_t>(blocks[1]) * static_cast<std::size_t>(blocks[2]);
+  const std::size_t payload =
+      count * sizeof(float) + static_cast<std::size_t>(h.bins) * sizeof(double) + blockCount * sizeof(float);
   // The payload's size is checked before it is allocated (a damaged size field must not ask
   // for gigabytes).
   const std::streamoff headerEnd = f.tellg();
   f.seekg(0, std::ios::end);
   const std::streamoff fileSize = f.tellg();
-  if (fileSize - headerEnd < static_cast<std::streamoff>(count * sizeof(float))) return fail("truncated payload");
-  if (fileSize - headerEnd > static_cast<std::streamoff>(count * sizeof(float))) return fail("trailing bytes");
+  if (fileSize - headerEnd < static_cast<std::streamoff>(payload)) return fail("truncated payload");
+  if (fileSize - headerEnd > static_cast<std::streamoff>(payload)) return fail("trailing bytes");
   f.seekg(headerEnd);
   auto g = std::make_shared<DistanceGrid>();
   g->values_.resize(count);
+  g->levelSlope_.resize(static_cast<std::size_t>(h.bins));
+  g->blockMin_.resize(blockCount);
   f.read(reinterpret_cast<char*>(g->values_.data()), static_cast<std::streamsize>(count * sizeof(float)));
-  if (!f || f.gcount() != static_cast<std::streamsize>(count * sizeof(float))) return fail("truncated payload");
+  f.read(reinterpret_cast<char*>(g->levelSlope_.data()),
+         static_cast<std::streamsize>(g->levelSlope_.size() * sizeof(double)));
+  f.read(reinterpret_cast<char*>(g->blockMin_.data()), static_cast<std::streamsize>(blockCount * sizeof(float)));
+  if (!f) return fail("truncated payload");
   if (f.peek() != std::char_traits<char>::eof()) return fail("trailing bytes");
-  if (checksum(g->values_) != h.payloadChecksum) return fail("checksum mismatch (damaged)");
+  if (checksum(g->values_, g->levelSlope_, g->blockMin_) != h.payloadChecksum) return fail("checksum mismatch (damaged)");
+  g->blocks_ = blocks;
+  g->levelLo_ = h.levelLo;
+  g->levelWidth_ = h.levelWidth;
   for (int k = 0; k < 3; ++k) {
     g->origin_[k] = h.origin[k];
     g->n_[static_cast<std::size_t>(k)] = h.n[k];
@@ -353,9 +392,66 @@ std::shared_ptr<DistanceGrid> DistanceGrid::load(const std::string& path, const 
   g->band_ = h.band;
   g->maxAbs_ = h.maxAbs;
   g->key_ = key;
-  if (!(std::isfinite(g->cell_) && g->cell_ > 0.0 && std::isfinite(g->maxAbs_)) || !g->origin_.allFinite())
+  if (!(std::isfinite(g->cell_) && g->cell_ > 0.0 && std::isfinite(g->maxAbs_)) || !g->origin_.allFinite() ||
+      !(std::isfinite(g->levelLo_) && g->levelWidth_ > 0.0 && std::isfinite(g->levelWidth_)))
     return fail("bad header numbers");
   return g;
+}
+
+void DistanceGrid::computeLevelSlopes(int threads) {
+  const auto [mn, mx] = std::minmax_element(values_.begin(), values_.end());
+  levelWidth_ = 0.25 * cell_;
+  levelLo_ = std::floor(static_cast<double>(*mn) / levelWidth_) * levelWidth_ - levelWidth_;
+  const double inv = 1.0 / levelWidth_;
+  const auto bins = static_cast<std::size_t>((static_cast<double>(*mx) - levelLo_) * inv) + 3;
+  const std::ptrdiff_t nx = n_[0], nxy = nx * n_[1];
+  const float* v = values_.data();
+  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::vector<std::vector<double>> partial(static_cast<std::size_t>(threads), std::vector<double>(bins, 0.0));
+  blocks_ = blockCounts(n_);
+  blockMin_.assign(static_cast<std::size_t>(blocks_[0]) * static_cast<std::size_t>(blocks_[1]) *
+                       static_cast<std::size_t>(blocks_[2]),
+                   std::numeric_limits<float>::infinity());
+  std::atomic<int> next{0};
+  // Threads take whole z-slabs of blocks, so no two write the same block minimum.
+  auto work = [&](std::vector<double>& s2) {
+    for (int kb = next++; kb < blocks_[2]; kb = next++)
+      for (int k = kb * kBlock; k < std::min(n_[2] - 1, (kb + 1) * kBlock); ++k)
+      for (int j = 0; j + 1 < n_[1]; ++j) {
+        float* bmin = blockMin_.data() + (static_cast<std::size_t>(kb) * static_cast<std::size_t>(blocks_[1]) +
+                                          static_cast<std::size_t>(j / kBlock)) * static_cast<std::size_t>(blocks_[0]);
+        const float* a = v + k * nxy + j * nx;
+        const float *b = a + nx, *c = a + nxy, *d = c + nx;
+        for (std::ptrdiff_t i = 0; i + 1 < nx; ++i) {
+          const double c000 = a[i], c100 = a[i + 1], c010 = b[i], c110 = b[i + 1];
+          const double c001 = c[i], c101 = c[i + 1], c011 = d[i], c111 = d[i + 1];
+          const double lo = std::min({c000, c100, c010, c110, c001, c101, c011, c111});
+          const double hi = std::max({c000, c100, c010, c110, c001, c101, c011, c111});
+          float& m = bmin[i / kBlock];
+          m = std::min(m, static_cast<float>(lo));  // lo is one of the float samples
+          if (lo == hi) continue;  // a constant cell: I is constant there
+          const double ax = std::max({std::abs(c100 - c000), std::abs(c110 - c010), std::abs(c101 - c001),
+                                      std::abs(c111 - c011)});
+          const double ay = std::max({std::abs(c010 - c000), std::abs(c110 - c100), std::abs(c011 - c001),
+                                      std::abs(c111 - c101)});
+          const double az = std::max({std::abs(c001 - c000), std::abs(c101 - c100), std::abs(c011 - c010),
+                                      std::abs(c111 - c110)});
+          const double g2 = ax * ax + ay * ay + az * az;
+          // One bin of margin on each side: a reader's bin of the same level may round apart.
+          const auto b0 = static_cast<std::size_t>((lo - levelLo_) * inv) - 1;
+          const auto b1 = std::min(bins - 1, static_cast<std::size_t>((hi - levelLo_) * inv) + 1);
+          for (std::size_t bin = b0; bin <= b1; ++bin) s2[bin] = std::max(s2[bin], g2);
+        }
+      }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work, std::ref(partial[static_cast<std::size_t>(t)]));
+  work(partial[0]);
+  for (std::thread& t : pool) t.join();
+  levelSlope_.assign(bins, 0.0);
+  for (const std::vector<double>& p : partial)
+    for (std::size_t b = 0; b < bins; ++b) levelSlope_[b] = std::max(levelSlope_[b], p[b]);
+  for (double& s : levelSlope_) s = std::sqrt(s) / cell_;
 }
 
 std::shared_ptr<const DistanceGrid> DistanceGrid::obtain(const Scene& scene, const ObstacleDistance& obstacles,
@@ -452,6 +548,7 @@ std::shared_ptr<const DistanceGrid> DistanceGrid::obtain(const Scene& scene, con
   work();
   for (std::thread& t : pool) t.join();
   g->maxAbs_ = *std::max_element(slabMax.begin(), slabMax.end());
+  g->computeLevelSlopes(threads);
   if (!file.empty()) {
     try {
       makeDirs(file.substr(0, file.rfind('/')));

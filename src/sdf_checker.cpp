@@ -17,6 +17,10 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 /** \brief Slack for the double-precision evaluation of the interpolant (its value is below a
  *  few hundred mm, so its rounding is below 1e-12 mm). */
 constexpr double kEvalSlack = 1e-9;
+/** \brief m: within about m of contact a sphere's value is its exact clearance (G = min(t,
+ *  2 m - phi)); G >= min(t, m) everywhere, so with m above the motion floor no configuration the
+ *  exact test calls free is refused by it. */
+constexpr double kExactMargin = 1.0;
 /** \brief Below this many configurations a batch runs on the calling thread only. */
 constexpr Eigen::Index kMinParallelBatch = 512;
 }  // namespace
@@ -34,13 +38,13 @@ SdfChecker::SdfChecker(BodyModel body, const Scene& scene, SdfOptions options)
   double dThr = 0.0;
   if (scene.cavity) {
     const Cavity& c = *scene.cavity;
-    validateCavity(c);
+    cavity_.emplace(this->body(), c);  // validates the cavity
     hasCavity_ = true;
     dThr = c.dangerThreshold;
     ox_ = c.center.x();
     oy_ = c.center.y();
-    rMin_ = c.conductorRadius + dThr + rho;
-    rMax_ = c.shellRadius - dThr - rho;
+    rMin_ = cavity_->minRadius();
+    rMax_ = cavity_->maxRadius();
   }
   inflate_ = rho + dThr;
   obstacles_ = std::make_shared<const ObstacleDistance>(scene);
@@ -69,28 +73,57 @@ SdfChecker::SdfChecker(BodyModel body, const Scene& scene, SdfOptions options)
   maxU_ = grid_->nx() - 1;
   maxV_ = grid_->ny() - 1;
   maxW_ = grid_->nz() - 1;
-  // Trilinear interpolation of samples s_v <= d(v) of a 1-Lipschitz d: I(x) <= d(x) + h sqrt(3)/2
-  // (Jensen over the corner weights), and each partial derivative of I is a convex combination
-  // of edge slopes |s_v - s_w| / h <= 1 + delta / h, delta the samples' float rounding
-  // (below one float ulp of the largest |sample|): |grad I| <= sqrt(3) (1 + delta / h).
-  const double delta = grid_->maxAbs() * std::ldexp(1.0, -23);
+  // Samples s_v <= d(v) of a 1-Lipschitz d: I(x) <= d(x) + h sqrt(3)/2 (Jensen over the corner
+  // weights, docs/sdf.md), so o = I - error - r <= t = d - r.
   error_ = 0.5 * std::sqrt(3.0) * grid_->cell() + kEvalSlack;
   offset_ = error_ + inflate_;
+  // The other side: s_v >= min(d(v), band) - u (u: one float ulp of the largest sample), so
+  // I(x) >= min(d(x), band) - h sqrt(3)/2 - u, and I < r - error - u proves d < r (band > r).
+  const double ulp = grid_->maxAbs() * std::ldexp(1.0, -23);
+  rejectLevel_ = options_.band > inflate_ ? inflate_ - error_ - ulp - kEvalSlack : -kInf;
+  // phi(I) = Psi(I) - Psi(offset), Psi' = 1 / max(1, slope bound of the level): phi o I is
+  // 1-Lipschitz and phi(v + offset) <= v for v >= 0 (docs/sdf.md).
+  const std::vector<double>& slope = grid_->levelSlope();
+  levelLo_ = grid_->levelLo();
+  levelWidth_ = grid_->levelWidth();
+  invLevelWidth_ = 1.0 / levelWidth_;
+  levels_.resize(slope.size());
+  double psi = 0.0, maxSlope = 1.0;
+  for (std::size_t b = 0; b < slope.size(); ++b) {
+    const double l = std::max(1.0, slope[b]) * (1.0 + 1e-12);
+    maxSlope = std::max(maxSlope, l);
+    const double start = levelLo_ + static_cast<double>(b) * levelWidth_;
+    levels_[b] = {psi - start / l, 1.0 / l};
+    psi += levelWidth_ / l;
+  }
+  maxLipschitz_ = maxSlope;
+  const double psiOffset = phi(offset_);  // Psi(offset): the bins' bases are not shifted yet
+  for (LevelBin& b : levels_) b.base -= psiOffset;
+  // G(x) >= levelBound(I(x)) (levelBound is non-decreasing), and I >= the block's smallest
+  // sample: so G >= the block bound everywhere in the block (rounded down to float).
+  bx_ = static_cast<std::size_t>(grid_->blocks()[0]);
+  bxy_ = bx_ * static_cast<std::size_t>(grid_->blocks()[1]);
+  blockBounds_.resize(grid_->blockMin().size());
+  for (std::size_t b = 0; b < blockBounds_.size(); ++b) {
+    const double v = levelBound(grid_->blockMin()[b]);
+    float f = static_cast<float>(v);
+    if (static_cast<double>(f) > v) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+    blockBounds_[b] = f;
+  }
   // Outside the grid but band + a cell from every obstacle's box, d >= band: the samples of the
-  // grid's outer cells there are all the band, so this constant continues I - error - r.
+  // grid's outer cells there are all the band, so this level continues I.
   boundsLo_ = obstacles_->bounds().min();
   boundsHi_ = obstacles_->bounds().max();
   farSq_ = (options_.band + h) * (options_.band + h);
   float band = static_cast<float>(options_.band);
   if (static_cast<double>(band) > options_.band) band = std::nextafter(band, 0.0f);
-  farTerm_ = static_cast<double>(band) - offset_;
-  invLipschitz_ = 1.0 / (std::sqrt(3.0) * (1.0 + delta / grid_->cell()) * (1.0 + 1e-12));
+  farLevel_ = static_cast<double>(band);
 }
 
-__attribute__((always_inline)) inline double SdfChecker::gridTerm(const Eigen::Vector3d& x) const {
+__attribute__((always_inline)) inline double SdfChecker::level(const Eigen::Vector3d& x) const {
   const double u = (x.x() - gx_) * invCell_, v = (x.y() - gy_) * invCell_, w = (x.z() - gz_) * invCell_;
   if (!(u >= 0.0 && u <= maxU_ && v >= 0.0 && v <= maxV_ && w >= 0.0 && w <= maxW_)) {
-    if ((boundsLo_ - x).cwiseMax(x - boundsHi_).cwiseMax(0.0).squaredNorm() >= farSq_) return farTerm_;
+    if ((boundsLo_ - x).cwiseMax(x - boundsHi_).cwiseMax(0.0).squaredNorm() >= farSq_) return farLevel_;
     return std::numeric_limits<double>::quiet_NaN();  // not reachable by the body: measured exactly
   }
   const int i = std::min(static_cast<int>(u), ix_), j = std::min(static_cast<int>(v), iy_),
@@ -102,29 +135,52 @@ __attribute__((always_inline)) inline double SdfChecker::gridTerm(const Eigen::V
   const double c01 = c[nxy_] + tx * (c[nxy_ + 1] - c[nxy_]);
   const double c11 = c[nxy_ + nx_] + tx * (c[nxy_ + nx_ + 1] - c[nxy_ + nx_]);
   const double c0 = c00 + ty * (c10 - c00), c1 = c01 + ty * (c11 - c01);
-  return c0 + tz * (c1 - c0) - offset_;
+  return c0 + tz * (c1 - c0);
 }
 
-double SdfChecker::exactNegative(const Eigen::Vector3d& x) const {
-  return obstacles_->distance(x, inflate_) - inflate_;
+__attribute__((always_inline)) inline double SdfChecker::phi(double level) const {
+  const double b = (level - levelLo_) * invLevelWidth_;
+  const std::size_t k = std::min(static_cast<std::size_t>(std::max(b, 0.0)), levels_.size() - 1);
+  return levels_[k].base + level * levels_[k].invSlope;
+}
+
+__attribute__((always_inline)) inline double SdfChecker::blockBound(const Eigen::Vector3d& x) const {
+  if (!grid_) return -kInf;
+  const double u = (x.x() - gx_) * invCell_, v = (x.y() - gy_) * invCell_, w = (x.z() - gz_) * invCell_;
+  if (!(u >= 0.0 && u <= maxU_ && v >= 0.0 && v <= maxV_ && w >= 0.0 && w <= maxW_)) return -kInf;
+  constexpr int b = DistanceGrid::kBlock;
+  const int i = std::min(static_cast<int>(u), ix_) / b, j = std::min(static_cast<int>(v), iy_) / b,
+            k = std::min(static_cast<int>(w), iz_) / b;
+  return blockBounds_[static_cast<std::size_t>(k) * bxy_ + static_cast<std::size_t>(j) * bx_ +
+                      static_cast<std::size_t>(i)];
+}
+
+double SdfChecker::levelBound(double level) const {
+  const double f = phi(level);
+  return f >= kExactMargin ? f : std::min(level - offset_, kExactMargin);
 }
 
 double SdfChecker::sphereObstacleClearance(const Eigen::Vector3d& x) const {
   if (obstacles_->empty()) return kInf;
-  const double o = grid_ ? gridTerm(x) : std::numeric_limits<double>::quiet_NaN();
-  if (o >= 0.0) return o * invLipschitz_;
-  if (o < 0.0) return exactNegative(x);
-  return obstacles_->distance(x, kInf) - inflate_;  // outside the grid: exact
+  const double lv = grid_ ? level(x) : std::numeric_limits<double>::quiet_NaN();
+  if (!(lv == lv)) return obstacles_->distance(x, kInf) - inflate_;  // outside the grid: exact
+  const double f = phi(lv);
+  if (f >= kExactMargin) return f;
+  // G = min(t, 2 m - phi): equal to phi where phi = m, and to t within m of contact.
+  const double cap = 2.0 * kExactMargin - f;
+  return obstacles_->distance(x, inflate_ + cap) - inflate_;
 }
 
 double SdfChecker::clearance(const Eigen::Ref<const Eigen::VectorXd>& q) const {
   if (!robot().inBounds(q)) return -kInf;
-  // Pass 1: the cavity terms (exact, cheap) of every sphere, and the centres into a stack
-  // buffer. Pass 2: the obstacle terms. G is 1-Lipschitz and consecutive centres are at most
-  // `step` apart, so a sphere's G is at least the last computed G minus the path walked since:
-  // a sphere whose bound already reaches the running minimum cannot lower it and is skipped.
+  // Pass 1: the cavity terms (exact, cheap) of every sphere, the centres and each centre's
+  // block bound (G >= it, one read of a small table) into stack buffers. Pass 2: the spheres in
+  // increasing order of their block bounds, each looked up in the grid, until the next bound
+  // reaches the running minimum: no sphere left can lower it, so the result is the minimum
+  // over all of them.
   constexpr std::size_t kStack = 512;
   std::array<Eigen::Vector3d, kStack> centres;  // trivially constructed: not zeroed per call
+  std::array<double, kStack> bounds;
   std::size_t n = 0;
   double lo = kInf, hi = 0.0;
   const bool cavity = hasCavity_;
@@ -134,42 +190,51 @@ double SdfChecker::clearance(const Eigen::Ref<const Eigen::VectorXd>& q) const {
       lo = std::min(lo, d2);
       hi = std::max(hi, d2);
     }
-    if (n < kStack) centres[n] = p;
+    if (n < kStack) {
+      centres[n] = p;
+      bounds[n] = blockBound(p);
+    }
     ++n;
     return true;
   });
   double best = cavity ? std::min(std::sqrt(lo) - rMin_, rMax_ - std::sqrt(hi)) : kInf;
   if (obstacles_->empty()) return best;
-  auto sphereTerm = [&](const Eigen::Vector3d& p) {
-    const double o = grid_ ? gridTerm(p) : std::numeric_limits<double>::quiet_NaN();
-    return o >= 0.0 ? o * invLipschitz_ : (o < 0.0 ? exactNegative(p) : obstacles_->distance(p, kInf) - inflate_);
-  };
   if (n > kStack) {  // a body of more than kStack spheres: one more pass over the backbone
     body().grid().forEachPoint(q, [&](std::size_t, const Eigen::Vector3d& p) {
-      best = std::min(best, sphereTerm(p));
+      best = std::min(best, sphereObstacleClearance(p));
       return true;
     });
     return best;
   }
-  const double step = body().spacing();
-  double bound = -kInf;
-  for (std::size_t i = 0; i < n; ++i) {
-    bound -= step;
-    if (bound >= best) continue;
-    const Eigen::Vector3d& p = centres[i];
-    const double o = grid_ ? gridTerm(p) : std::numeric_limits<double>::quiet_NaN();
-    if (o >= 0.0) {
-      bound = o * invLipschitz_;
-    } else if (o < 0.0) {
-      // G = min(0, t) >= o (o <= t): the exact query can only matter if o is below the best.
-      bound = o;
-      if (o < best) bound = exactNegative(p);
+  for (;;) {
+    std::size_t next = n;
+    double bound = best;
+    for (std::size_t i = 0; i < n; ++i)
+      if (bounds[i] < bound) {
+        bound = bounds[i];
+        next = i;
+      }
+    if (next == n) return best;  // every bound left reaches best
+    bounds[next] = kInf;
+    const Eigen::Vector3d& p = centres[next];
+    const double lv = grid_ ? level(p) : std::numeric_limits<double>::quiet_NaN();
+    double g;
+    if (!(lv == lv)) {
+      g = obstacles_->distance(p, kInf) - inflate_;
     } else {
-      bound = obstacles_->distance(p, kInf) - inflate_;
+      const double f = phi(lv);
+      if (f >= kExactMargin) {
+        g = f;
+      } else {
+        // G = min(t, cap) >= min(o, cap) (o <= t): the exact query can only matter below best,
+        // and min(G, best) is all the running minimum needs.
+        const double cap = 2.0 * kExactMargin - f;
+        g = std::min(lv - offset_, cap);
+        if (g < best) g = obstacles_->distance(p, inflate_ + std::min(cap, best)) - inflate_;
+      }
     }
-    best = std::min(best, bound);
+    best = std::min(best, g);
   }
-  return best;
 }
 
 bool SdfChecker::isValid(const Eigen::Ref<const Eigen::VectorXd>& q) const {
@@ -186,12 +251,15 @@ bool SdfChecker::isValid(const Eigen::Ref<const Eigen::VectorXd>& q) const {
     }
     if (obstacles) {
       bound -= step;  // as in clearance(): G >= bound >= 0 needs no look-up
+      if (bound < 0.0) bound = blockBound(p);  // G >= the block bound
       if (bound < 0.0) {
-        const double o = grid_ ? gridTerm(p) : std::numeric_limits<double>::quiet_NaN();
-        if (o >= 0.0) {
-          bound = o * invLipschitz_;
+        const double lv = grid_ ? level(p) : std::numeric_limits<double>::quiet_NaN();
+        if (lv >= offset_) {
+          bound = phi(lv);  // t >= o >= 0
+        } else if (lv < rejectLevel_) {
+          return false;  // d < r without an exact query
         } else {
-          // Within reach of contact the exact distance decides (G >= 0 iff d >= r).
+          // Within reach of contact (or outside the grid) the exact distance decides.
           if (obstacles_->distance(p, inflate_) < inflate_) return false;
           bound = 0.0;
         }
@@ -205,46 +273,34 @@ bool SdfChecker::isValid(const Eigen::Ref<const Eigen::VectorXd>& q) const {
 }
 
 Contact SdfChecker::closest(const Eigen::Ref<const Eigen::VectorXd>& q) const {
+  // The cavity's closest sphere is the annulus test's; the obstacles' then compete with it.
   Contact c;
-  if (!robot().inBounds(q)) {
+  if (cavity_) {
+    c = cavity_->closest(q);
+  } else if (!robot().inBounds(q)) {
     c.clearance = -kInf;
     c.obstacle = "joint limits";
-    return c;
   }
+  if (c.obstacle == "joint limits" || obstacles_->empty()) return c;
   int obstacleSphere = -1;
+  Eigen::Vector3d at = Eigen::Vector3d::Zero();
   body().grid().forEachPoint(q, [&](std::size_t k, const Eigen::Vector3d& p) {
-    if (hasCavity_) {
-      const double d = std::hypot(p.x() - ox_, p.y() - oy_);
-      const double toConductor = d - rMin_, toShell = rMax_ - d;
-      if (toConductor < c.clearance) {
-        c.clearance = toConductor;
-        c.sphere = static_cast<int>(k);
-        c.obstacle = "conductor";
-      }
-      if (toShell < c.clearance) {
-        c.clearance = toShell;
-        c.sphere = static_cast<int>(k);
-        c.obstacle = "shell";
-      }
-    }
     const double g = sphereObstacleClearance(p);
     if (g < c.clearance) {
       c.clearance = g;
-      c.sphere = static_cast<int>(k);
-      obstacleSphere = c.sphere;
-      c.obstacle.clear();
+      obstacleSphere = static_cast<int>(k);
+      at = p;
     }
     return true;
   });
-  if (c.sphere >= 0 && c.obstacle.empty() && obstacleSphere >= 0) {
+  if (obstacleSphere >= 0) {
     // Name the obstacle nearest to that sphere's centre.
-    Eigen::Matrix3Xd centres(3, static_cast<Eigen::Index>(body().numSpheres()));
-    body().centres(q, centres);
     int which = -1;
-    obstacles_->distance(centres.col(obstacleSphere), kInf, &which);
+    obstacles_->distance(at, kInf, &which);
+    c.sphere = obstacleSphere;
     c.obstacle = which >= 0 ? obstacles_->name(static_cast<std::size_t>(which)) : "obstacle";
+    c.arcLength = body().grid().arcLengths()[static_cast<std::size_t>(obstacleSphere)];
   }
-  if (c.sphere >= 0) c.arcLength = body().grid().arcLengths()[static_cast<std::size_t>(c.sphere)];
   return c;
 }
 

@@ -217,6 +217,83 @@ TEST(Sdf, SphereTermIsOneLipschitz) {
   EXPECT_GT(worst, 0.5);  // the pairs do see the slope
 }
 
+TEST(Sdf, LevelSlopeBoundsTheInterpolantsGradient) {
+  // An independent trilinear interpolant of the stored samples, differentiated by central
+  // differences inside random cells: its gradient never exceeds the slope bound of its level.
+  const BodyModel body(Robot::prototype());
+  const SdfChecker sdf(body, insulators(), options(sharedDir()));
+  const DistanceGrid& g = *sdf.grid();
+  auto interp = [&](int i, int j, int k, const Eigen::Vector3d& t) {
+    double v = 0.0;
+    for (int c = 0; c < 8; ++c) {
+      const int a = c & 1, b = (c >> 1) & 1, e = (c >> 2) & 1;
+      v += (a ? t.x() : 1 - t.x()) * (b ? t.y() : 1 - t.y()) * (e ? t.z() : 1 - t.z()) * g.at(i + a, j + b, k + e);
+    }
+    return v;
+  };
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int n = test::randomCount(100000);
+  double worst = 0.0, steepest = 0.0;
+  for (int s = 0; s < n; ++s) {
+    const int i = static_cast<int>(u(rng) * (g.nx() - 1)), j = static_cast<int>(u(rng) * (g.ny() - 1)),
+              k = static_cast<int>(u(rng) * (g.nz() - 1));
+    const Eigen::Vector3d t(0.01 + 0.98 * u(rng), 0.01 + 0.98 * u(rng), 0.01 + 0.98 * u(rng));
+    Eigen::Vector3d grad;
+    for (int a = 0; a < 3; ++a) {
+      const Eigen::Vector3d e = 1e-4 * Eigen::Vector3d::Unit(a);
+      grad[a] = (interp(i, j, k, t + e) - interp(i, j, k, t - e)) / (2e-4 * g.cell());
+    }
+    const double level = interp(i, j, k, t);
+    const auto bin = static_cast<std::size_t>((level - g.levelLo()) / g.levelWidth());
+    ASSERT_LT(bin, g.levelSlope().size());
+    ASSERT_LE(grad.norm(), g.levelSlope()[bin] * (1.0 + 1e-6) + 1e-9) << "cell " << i << " " << j << " " << k;
+    worst = std::max(worst, grad.norm() / std::max(g.levelSlope()[bin], 1e-12));
+    steepest = std::max(steepest, grad.norm());
+  }
+  EXPECT_GT(worst, 0.8);      // the bound is not loose everywhere
+  EXPECT_GT(steepest, 0.99);  // the samples do have unit slopes
+  // Exact samples of a 1-Lipschitz function: no level's bound exceeds sqrt(3) (plus rounding).
+  for (double l : g.levelSlope()) EXPECT_LE(l, std::sqrt(3.0) * (1.0 + 1e-5));
+  EXPECT_GE(sdf.lipschitz(), 1.0);
+  EXPECT_LT(sdf.lipschitz(), std::sqrt(3.0));
+}
+
+TEST(Sdf, ExactWithinTheMarginOfContactAndFreeAsTheExactTest) {
+  // Within m = 1 mm of contact a sphere's value is its exact clearance; everywhere it is at
+  // least min(t, m), so "free" (clearance >= the motion floor) means the same as by FCL.
+  const BodyModel body(Robot::prototype());
+  const SdfChecker sdf(body, insulators(), options(sharedDir()));
+  const ObstacleDistance exact(insulators());
+  const double r = body.sphereRadius() + insulators().cavity->dangerThreshold;
+  std::mt19937 rng(15);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const Eigen::AlignedBox3d& b = exact.bounds();
+  const double reach = Robot::prototype().totalLength();
+  int within = 0;
+  const int n = test::randomCount(40000);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d x = b.min() + (b.max() - b.min()).cwiseProduct(Eigen::Vector3d(u(rng), u(rng), u(rng)));
+    if (x.norm() > reach) continue;
+    const double t = exact.distance(x, 1e9) - r, g = sdf.sphereObstacleClearance(x);
+    ASSERT_LE(g, t + 1e-9);
+    ASSERT_GE(g, std::min(t, 1.0) - 1e-9) << x.transpose();
+    if (t <= 1.0) {
+      ++within;
+      ASSERT_NEAR(g, t, 1e-9) << x.transpose();
+    }
+  }
+  EXPECT_GT(within, n / 50);
+  const FclChecker fcl(body, insulators());
+  const int m = test::randomCount(3000);
+  for (int i = 0; i < m; ++i) {
+    const Eigen::VectorXd q = randomConfig(rng);
+    const double c = fcl.clearance(q);
+    if (std::abs(c - 0.1) <= fcl.representationError() + 1e-6) continue;  // the FCL polygon's sagitta
+    ASSERT_EQ(isFree(sdf, q), isFree(fcl, q)) << "q " << q.transpose();
+  }
+}
+
 TEST(Sdf, ClearanceIsOneLipschitzInTheCentres) {
   // Pairs of nearby configurations: |c(a) - c(b)| <= the largest centre displacement.
   const BodyModel body(Robot::prototype());

@@ -107,6 +107,24 @@ class DistanceGrid {
   std::size_t bytes() const { return values_.size() * sizeof(float); }
   /** \brief Largest |sample|, mm (bounds the float rounding of the samples). */
   double maxAbs() const { return maxAbs_; }
+  /** \brief Slope bound of the trilinear interpolant I of the samples by level: wherever
+   *  I(x) lies in level bin b = [levelLo() + b levelWidth(), levelLo() + (b + 1) levelWidth()],
+   *  |grad I(x)| <= levelSlope()[b]. Computed from the samples (docs/sdf.md, "Lipschitz
+   *  constant by level"): for each cell, each partial derivative of I is a bilinear blend of
+   *  the cell's four edge slopes along that axis, so |grad I| <= sqrt(a_x^2 + a_y^2 + a_z^2)
+   *  with a_k the largest |edge slope| along axis k, and the cell's values lie between its
+   *  smallest and largest corner; that cell bound is entered in every bin the range meets. */
+  const std::vector<double>& levelSlope() const { return levelSlope_; }
+  double levelLo() const { return levelLo_; }
+  double levelWidth() const { return levelWidth_; }
+  /** \brief Cells per block edge of blockMin(). */
+  static constexpr int kBlock = 4;
+  /** \brief Blocks per axis: block (a, b, c) holds the cells (i, j, k) with i / kBlock = a, ... */
+  const std::array<int, 3>& blocks() const { return blocks_; }
+  /** \brief The smallest sample at the corners of each block's cells (x fastest): a lower
+   *  bound of I over the block, since I is a convex combination of its cell's corners. */
+  const std::vector<float>& blockMin() const { return blockMin_; }
+
   /** \brief The 128-bit key (hex) the caches use. */
   const std::string& key() const { return key_; }
   float at(int i, int j, int k) const {
@@ -126,7 +144,14 @@ class DistanceGrid {
   Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
   double cell_ = 0.0, band_ = 0.0, maxAbs_ = 0.0;
   std::array<int, 3> n_{{0, 0, 0}};
+  /** \brief Fills levelSlope_ and blockMin_ from the samples on `threads` threads. */
+  void computeLevelSlopes(int threads);
+
   std::vector<float> values_;
+  std::vector<double> levelSlope_;
+  std::vector<float> blockMin_;
+  std::array<int, 3> blocks_{{0, 0, 0}};
+  double levelLo_ = 0.0, levelWidth_ = 1.0;
   std::string key_;
 };
 

@@ -4,21 +4,27 @@
  *  the annulus test does, and the scene's 3-D obstacles from a grid of exact distance samples
  *  (distance_field.hpp), read by trilinear interpolation with its error bound subtracted.
  *
- *  Per sphere of centre x (r = sphere radius + danger threshold), with I(x) the trilinear
- *  interpolant of the samples, h the cell and L the interpolant's Lipschitz bound
- *  (sqrt(3) plus the float rounding of the samples; docs/sdf.md proves both):
- *      o(x) = I(x) - h sqrt(3)/2 - r              (o(x) <= t(x) = d(x) - r, d the exact distance)
- *      G(x) = o(x) / L                  if o(x) >= 0
- *           = min(0, t(x)) by an exact query  otherwise (within about 2 h of contact).
- *  G = min(max(o, 0) / L, t) everywhere, a minimum of two 1-Lipschitz functions that are both
- *  <= t: so G is 1-Lipschitz and never above the exact clearance, and G >= 0 exactly when
- *  t >= 0 (isValid is exact). clearance(q) is the minimum of G over the spheres and of the
+ *  Per sphere of centre x (r = sphere radius + danger threshold, t(x) = d(x) - r its exact
+ *  obstacle clearance), with I(x) the trilinear interpolant of the samples, h the cell, e =
+ *  h sqrt(3)/2 and o(x) = I(x) - e - r <= t(x) (docs/sdf.md proves every step):
+ *      phi(I) = Psi(I) - Psi(e + r), Psi' = 1 / L(level), L(level) >= 1 the grid's own bound on
+ *               |grad I| where I takes that level (DistanceGrid::levelSlope), so phi o I is
+ *               1-Lipschitz and phi(I) <= o wherever o >= 0;
+ *      G(x) = phi(I(x))                    if phi(I(x)) >= m (m = 1 mm),
+ *           = min(t(x), 2 m - phi(I(x)))   otherwise, by an exact query (within a few mm of contact).
+ *  G = min(t, m + |phi(I) - m|) everywhere: a minimum of two 1-Lipschitz functions, never above
+ *  t, and at least min(t, m); G >= 0 exactly when t >= 0 (isValid is exact, and decides most
+ *  spheres without an exact query: o >= 0 proves t >= 0, I < r - e - ulp proves t < 0).
+ *  clearance(q) is the minimum of G over the spheres and of the
  *  exact cavity terms. The grid covers every point a sphere centre can reach (the ball of the
  *  robot's length about the base); a centre outside it is measured exactly. */
 
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
+#include "ccplan/annulus.hpp"
 #include "ccplan/checker.hpp"
 #include "ccplan/distance_field.hpp"
 #include "ccplan/scene.hpp"
@@ -55,17 +61,24 @@ class SdfChecker final : public Checker {
   const GridInfo& gridInfo() const { return info_; }
   /** \brief h sqrt(3) / 2 (plus rounding): the bound on I - d. */
   double interpolationError() const { return error_; }
-  /** \brief L, the Lipschitz bound of I that positive values are divided by. */
-  double lipschitz() const { return 1.0 / invLipschitz_; }
+  /** \brief The largest L(level) of phi (1 <= it <= sqrt(3) for exact samples): the worst
+   *  factor by which phi(I) falls below o. */
+  double lipschitz() const { return maxLipschitz_; }
 
  private:
-  /** \brief o(x) = I(x) - error - r, or NaN when x is outside the grid. */
-  double gridTerm(const Eigen::Vector3d& x) const;
-  /** \brief min(0, t(x)) by an exact query. */
-  double exactNegative(const Eigen::Vector3d& x) const;
+  /** \brief I(x), the band where x is outside the grid but far from every obstacle, or NaN
+   *  when x is outside the grid (then measured exactly). */
+  double level(const Eigen::Vector3d& x) const;
+  /** \brief phi(I) (the class comment). */
+  double phi(double level) const;
+  /** \brief A lower bound of G at any centre whose I is at least this level. */
+  double levelBound(double level) const;
+  /** \brief A lower bound of G over x's grid block (-inf outside the grid). */
+  double blockBound(const Eigen::Vector3d& x) const;
 
   Scene scene_;
   SdfOptions options_;
+  std::optional<AnnulusChecker> cavity_;  // the exact cavity terms; none without a cavity
   bool hasCavity_ = false;
   double ox_ = 0.0, oy_ = 0.0, rMin_ = 0.0, rMax_ = 0.0;
   double inflate_ = 0.0;  // r: sphere radius + danger threshold
@@ -77,9 +90,17 @@ class SdfChecker final : public Checker {
   double gx_ = 0.0, gy_ = 0.0, gz_ = 0.0, invCell_ = 0.0, maxU_ = 0.0, maxV_ = 0.0, maxW_ = 0.0;
   std::ptrdiff_t nx_ = 0, nxy_ = 0;
   int ix_ = 0, iy_ = 0, iz_ = 0;  // largest cell index per axis
-  double error_ = 0.0, offset_ = 0.0, invLipschitz_ = 1.0;
+  double error_ = 0.0, offset_ = 0.0, rejectLevel_ = 0.0, maxLipschitz_ = 1.0;
+  /** \brief phi on level bin b: base + level * invSlope. */
+  struct LevelBin {
+    double base, invSlope;
+  };
+  std::vector<LevelBin> levels_;
+  std::vector<float> blockBounds_;  // levelBound of each block's smallest sample
+  std::size_t bx_ = 0, bxy_ = 0;
+  double levelLo_ = 0.0, levelWidth_ = 1.0, invLevelWidth_ = 1.0;
   Eigen::Vector3d boundsLo_ = Eigen::Vector3d::Zero(), boundsHi_ = Eigen::Vector3d::Zero();
-  double farSq_ = 0.0, farTerm_ = 0.0;
+  double farSq_ = 0.0, farLevel_ = 0.0;
 };
 
 /** \brief The options of a checker name "sdf" (defaults) or "sdf:CELL" (grid spacing CELL mm,

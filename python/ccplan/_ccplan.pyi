@@ -1048,7 +1048,7 @@ class SdfChecker(Checker):
     @property
     def lipschitz(self) -> float:
         """
-        the bound positive values are divided by
+        the largest slope bound L(level) of the rescaling phi, in [1, sqrt(3)]
         """
     @property
     def options(self) -> SdfOptions:

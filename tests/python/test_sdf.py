@@ -22,7 +22,7 @@ def test_sdf_by_name_is_the_default_for_3d_scenes(cache_dir):
     assert c.grid_source in ("built", "disk", "memory")
     assert c.grid_file.startswith(str(cache_dir))
     assert c.grid_bytes == 4 * np.prod(c.grid_shape)
-    assert c.options.cell == 3.0 and c.lipschitz == pytest.approx(np.sqrt(3.0), rel=1e-4)
+    assert c.options.cell == 3.0 and 1.0 <= c.lipschitz < np.sqrt(3.0)
     assert ccplan.make_checker(INSULATORS, "sdf:6").options.cell == 6.0
     with pytest.raises(ValueError, match="sdf:CELL"):
         ccplan.make_checker(INSULATORS, "sdf:abc")
