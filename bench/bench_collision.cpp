@@ -5,6 +5,7 @@
 //   bench_collision --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <random>
 #include <vector>
 
@@ -139,6 +140,17 @@ void BM_Sdf3dCachedLoad(benchmark::State& s) {
     if (!loaded) s.SkipWithError(why.c_str());
     benchmark::DoNotOptimize(loaded.get());
   }
+  // The rescaling's slope bounds: the largest, and the largest within 20 mm of contact.
+  const DistanceGrid& g = *sdf3d().grid();
+  const double contact = sdf3d().interpolationError() + body().sphereRadius() + insulators().cavity->dangerThreshold;
+  double near = 1.0;
+  for (std::size_t b = 0; b < g.levelSlope().size(); ++b) {
+    const double level = g.levelLo() + static_cast<double>(b) * g.levelWidth();
+    if (level >= contact - 5.0 && level <= contact + 20.0) near = std::max(near, g.levelSlope()[b]);
+  }
+  s.counters["L_max"] = sdf3d().lipschitz();
+  s.counters["L_contact_20mm"] = near;
+  s.counters["MB"] = static_cast<double>(g.bytes()) / 1e6;
 }
 
 }  // namespace

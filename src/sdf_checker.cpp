@@ -17,10 +17,6 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 /** \brief Slack for the double-precision evaluation of the interpolant (its value is below a
  *  few hundred mm, so its rounding is below 1e-12 mm). */
 constexpr double kEvalSlack = 1e-9;
-/** \brief m: within about m of contact a sphere's value is its exact clearance (G = min(t,
- *  2 m - phi)); G >= min(t, m) everywhere, so with m above the motion floor no configuration the
- *  exact test calls free is refused by it. */
-constexpr double kExactMargin = 1.0;
 /** \brief Below this many configurations a batch runs on the calling thread only. */
 constexpr Eigen::Index kMinParallelBatch = 512;
 }  // namespace

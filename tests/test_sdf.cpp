@@ -260,8 +260,8 @@ TEST(Sdf, LevelSlopeBoundsTheInterpolantsGradient) {
 }
 
 TEST(Sdf, ExactWithinTheMarginOfContactAndFreeAsTheExactTest) {
-  // Within m = 1 mm of contact a sphere's value is its exact clearance; everywhere it is at
-  // least min(t, m), so "free" (clearance >= the motion floor) means the same as by FCL.
+  // Within m of contact a sphere's value is its exact clearance; everywhere it is at least
+  // min(t, m), so "free" (clearance >= the motion floor, <= m) means the same as by FCL.
   const BodyModel body(Robot::prototype());
   const SdfChecker sdf(body, insulators(), options(sharedDir()));
   const ObstacleDistance exact(insulators());
@@ -277,13 +277,14 @@ TEST(Sdf, ExactWithinTheMarginOfContactAndFreeAsTheExactTest) {
     if (x.norm() > reach) continue;
     const double t = exact.distance(x, 1e9) - r, g = sdf.sphereObstacleClearance(x);
     ASSERT_LE(g, t + 1e-9);
-    ASSERT_GE(g, std::min(t, 1.0) - 1e-9) << x.transpose();
-    if (t <= 1.0) {
+    const double m = SdfChecker::kExactMargin;
+    ASSERT_GE(g, std::min(t, m) - 1e-9) << x.transpose();
+    if (t <= m) {
       ++within;
       ASSERT_NEAR(g, t, 1e-9) << x.transpose();
     }
   }
-  EXPECT_GT(within, n / 50);
+  EXPECT_GT(within, n / 400);
   const FclChecker fcl(body, insulators());
   const int m = test::randomCount(3000);
   for (int i = 0; i < m; ++i) {

@@ -10,7 +10,7 @@
  *      phi(I) = Psi(I) - Psi(e + r), Psi' = 1 / L(level), L(level) >= 1 the grid's own bound on
  *               |grad I| where I takes that level (DistanceGrid::levelSlope), so phi o I is
  *               1-Lipschitz and phi(I) <= o wherever o >= 0;
- *      G(x) = phi(I(x))                    if phi(I(x)) >= m (m = 1 mm),
+ *      G(x) = phi(I(x))                    if phi(I(x)) >= m (kExactMargin),
  *           = min(t(x), 2 m - phi(I(x)))   otherwise, by an exact query (within a few mm of contact).
  *  G = min(t, m + |phi(I) - m|) everywhere: a minimum of two 1-Lipschitz functions, never above
  *  t, and at least min(t, m); G >= 0 exactly when t >= 0 (isValid is exact, and decides most
@@ -36,6 +36,12 @@ class SdfChecker final : public Checker {
   /** \brief Builds or loads the grid (DistanceGrid::obtain). Throws SceneError for an invalid
    *  cavity and std::invalid_argument for bad obstacles or options. */
   SdfChecker(BodyModel body, const Scene& scene, SdfOptions options = {});
+
+  /** \brief m: within m of contact a sphere's value is its exact clearance (G = min(t,
+   *  2 m - phi)); G >= min(t, m) everywhere, so with m at least the motion floor (0.1 mm by
+   *  default) no configuration the exact test calls free is refused. A larger m widens the
+   *  zone of exact queries (about m + 2e from contact). */
+  static constexpr double kExactMargin = 2.0;
 
   std::string name() const override { return "sdf"; }
   bool isValid(const Eigen::Ref<const Eigen::VectorXd>& q) const override;
