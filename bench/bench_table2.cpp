@@ -143,7 +143,7 @@ int main(int argc, char** argv) {
   std::uint32_t seed = 0;
   std::string scenePath, checkerName, jsonPath, planners = "irrt,rrtconnect", examples = "1,2";
   double timeLimit = 1.0, recheckStep = 0.1;
-  IRRTSettings irrt;
+  IRRTSettings irrt = IRRTSettings::paper();  // Table 2 is the paper's algorithm, not the tuned defaults
   app.add_option("--runs", runs, "runs per cell (seeds seed .. seed + runs - 1)")->check(CLI::PositiveNumber);
   app.add_option("--seed", seed, "first seed");
   app.add_option("--scene", scenePath, "scene JSON (default: METHOD.md's default scene)");

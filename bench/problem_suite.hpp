@@ -4,7 +4,9 @@
  *  and on which ccplan is compared with its peers (bench/): the paper's Examples 1 and 2 in the
  *  default scene, random start/goal pairs in the default scene and random pairs in the 3-D
  *  insulator scene. Random pairs are free configurations whose straight motion collides (pairs
- *  that connect directly need no planner and say nothing about one). Every draw comes from a
+ *  that connect directly need no planner and say nothing about one) and that stock RRTConnect
+ *  solves within a generous time limit (a pair in two disconnected free regions measures only
+ *  the time limit). Every draw comes from a
  *  fixed seed, so the suite is the same problems in every executable and every run.
  *  Header-only, like bench_util.hpp. */
 
@@ -43,16 +45,32 @@ struct SuiteOptions {
   std::string checkerDefault = "annulus";  ///< the default scene's checker (its default)
 };
 
-/** \brief n free pairs whose straight motion collides under checker: consecutive draws of
- *  randomFreeConfigs, a fresh batch (next seed) until n are found. */
-inline std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> collidingPairs(const Checker& checker, std::size_t n,
-                                                                               std::uint32_t seed) {
+/** \brief Stock RRTConnect (OMPL's default range) finds a path within 2 s. */
+inline bool solvable(const CheckerPtr& checker, const Eigen::VectorXd& start, const Eigen::VectorXd& goal) {
+  PlanProblem p;
+  p.robot = checker->robot();
+  p.checker = checker;
+  p.start = start;
+  p.goal = goal;
+  PlanOptions o;
+  o.planner = "rrtconnect";
+  o.range = 1.87;
+  o.timeLimit = 2.0;
+  return plan(p, o).solved();
+}
+
+/** \brief n free, solvable pairs whose straight motion collides under checker: consecutive
+ *  draws of randomFreeConfigs, a fresh batch (next seed) until n are found. */
+inline std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> collidingPairs(const CheckerPtr& checkerPtr,
+                                                                               std::size_t n, std::uint32_t seed) {
+  const Checker& checker = *checkerPtr;
   std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> out;
   for (std::uint32_t batch = 0; out.size() < n; ++batch) {
     if (batch > 1000) throw std::runtime_error("could not draw enough colliding start/goal pairs");
     std::vector<Eigen::VectorXd> q = randomFreeConfigs(checker, 8 * n, seed + 7919u * batch);
     for (std::size_t k = 0; k + 1 < q.size() && out.size() < n; k += 2)
-      if (!certifiedMotionCheck(checker, q[k], q[k + 1]).valid) out.emplace_back(std::move(q[k]), std::move(q[k + 1]));
+      if (!certifiedMotionCheck(checker, q[k], q[k + 1]).valid && solvable(checkerPtr, q[k], q[k + 1]))
+        out.emplace_back(std::move(q[k]), std::move(q[k + 1]));
   }
   return out;
 }
@@ -66,7 +84,7 @@ inline std::vector<SuiteProblem> problemSuite(const SuiteOptions& options = {}) 
     CheckerPtr checker = makeBenchChecker(checkerName, *scene);
     if (withExamples)
       for (const Example& e : paperExamples()) out.push_back({e.name, e.name, sceneName, scene, checker, e.start, e.goal});
-    const auto pairs = collidingPairs(*checker, options.randomPairs, seed);
+    const auto pairs = collidingPairs(checker, options.randomPairs, seed);
     for (std::size_t i = 0; i < pairs.size(); ++i)
       out.push_back({randomPart, randomPart + "/" + std::to_string(i), sceneName, scene, checker, pairs[i].first,
                      pairs[i].second});

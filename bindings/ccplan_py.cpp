@@ -806,8 +806,17 @@ PYBIND11_MODULE(_ccplan, m) {
       .def_readwrite("multipliers", &IRRTSettings::multipliers, "greedy step multiples of eps, increasing")
       .def_readwrite("step_prior", &IRRTSettings::stepPrior)
       .def_readwrite("greedy_step", &IRRTSettings::greedyStep)
+      .def_readwrite("greedy_connect", &IRRTSettings::greedyConnect,
+                     "greedy step in the connect step too (the paper); False: steps of the largest multiple")
+      .def_readwrite("largest_first", &IRRTSettings::largestFirst,
+                     "greedy candidates largest first, keep the first free (False: the paper's increasing order)")
+      .def_readwrite("try_direct", &IRRTSettings::tryDirect,
+                     "test the straight motion start -> goal first and return it when free (not in the paper)")
       .def_readwrite("balance", &IRRTSettings::balance)
-      .def_readwrite("prune", &IRRTSettings::prune, "overridden by PlanOptions.prune");
+      .def_readwrite("prune", &IRRTSettings::prune, "overridden by PlanOptions.prune")
+      .def_static("paper", &IRRTSettings::paper,
+                  "The paper's IRRT-Connect, all four changes as its Table 1 states them (options.irrt = "
+                  "IRRTSettings.paper() reproduces Table 2; the defaults are tuned, docs/planning.md).");
 
   py::class_<PlanOptions>(m, "PlanOptions", "How to plan (C++ PlanOptions).")
       .def(py::init<>())

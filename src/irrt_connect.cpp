@@ -56,6 +56,11 @@ IRRTConnect::IRRTConnect(const ob::SpaceInformationPtr& si, const IRRTSettings& 
   Planner::declareParam<bool>("greedy_step", this, &IRRTConnect::setGreedyStep, &IRRTConnect::getGreedyStep, "0,1");
   Planner::declareParam<bool>("balance", this, &IRRTConnect::setBalance, &IRRTConnect::getBalance, "0,1");
   Planner::declareParam<bool>("prune", this, &IRRTConnect::setPrune, &IRRTConnect::getPrune, "0,1");
+  Planner::declareParam<bool>("greedy_connect", this, &IRRTConnect::setGreedyConnect, &IRRTConnect::getGreedyConnect,
+                              "0,1");
+  Planner::declareParam<bool>("try_direct", this, &IRRTConnect::setTryDirect, &IRRTConnect::getTryDirect, "0,1");
+  Planner::declareParam<bool>("largest_first", this, &IRRTConnect::setLargestFirst, &IRRTConnect::getLargestFirst,
+                              "0,1");
 }
 
 IRRTConnect::~IRRTConnect() = default;
@@ -112,30 +117,54 @@ bool IRRTConnect::validEdge(bool startTree, const ob::State* from, const ob::Sta
   return startTree ? si_->checkMotion(from, to) : (si_->isValid(to) && si_->checkMotion(to, from));
 }
 
-og::RRTConnect::GrowState IRRTConnect::growGreedy(TreeData& tree, TreeGrowingInfo& tgi, Motion* rmotion, double eps) {
+og::RRTConnect::GrowState IRRTConnect::growGreedy(TreeData& tree, TreeGrowingInfo& tgi, Motion* rmotion, double eps,
+                                                  const std::vector<double>& mult) {
   Motion* nmotion = tree->nearest(rmotion);
   const double d = si_->distance(nmotion->state, rmotion->state);
-  static const std::vector<double> kSingle{1.0};
-  const std::vector<double>& mult = settings_.greedyStep ? settings_.multipliers : kSingle;
-  // Change 2: test the multiples of eps in order along the same straight segment; each test
-  // only checks the piece from the last accepted point, so the union is near -> candidate.
-  const ob::State* prev = nmotion->state;
   bool any = false, reached = false;
-  for (double m : mult) {
-    const double step = m * eps;
-    const ob::State* target = rmotion->state;
-    const bool reach = step >= d;
-    if (!reach) {
-      si_->getStateSpace()->interpolate(nmotion->state, rmotion->state, step / d, candidate_);
-      target = candidate_;
+  if (settings_.largestFirst) {
+    // Largest multiple first; the first whose whole motion from the tree is free wins. All
+    // multiples at or beyond the sample are one candidate: the sample itself.
+    for (std::size_t k = mult.size(); k-- > 0;) {
+      const double step = mult[k] * eps;
+      const bool reach = step >= d;
+      if (reach && k + 1 < mult.size()) continue;  // the sample was already tried
+      const ob::State* target = rmotion->state;
+      if (!reach) {
+        si_->getStateSpace()->interpolate(nmotion->state, rmotion->state, step / d, best_);
+        target = best_;
+      }
+      if (validEdge(tgi.start, nmotion->state, target)) {
+        if (reach) si_->copyState(best_, target);
+        any = true;
+        reached = reach;
+        break;
+      }
     }
-    if (!validEdge(tgi.start, prev, target)) break;
-    si_->copyState(best_, target);
-    prev = best_;
-    any = true;
-    if (reach) {
-      reached = true;
-      break;
+  } else {
+    // Change 2: test the multiples of eps in order along the same straight segment; each test
+    // only checks the piece from the last accepted point, so the union is near -> candidate.
+    const ob::State* prev = nmotion->state;
+    for (double m : mult) {
+      const double step = m * eps;
+      const ob::State* target = rmotion->state;
+      const bool reach = step >= d;
+      if (!reach) {
+        si_->getStateSpace()->interpolate(nmotion->state, rmotion->state, step / d, candidate_);
+        target = candidate_;
+      }
+      if (!validEdge(tgi.start, prev, target)) break;
+      // Swap instead of copying: best_ holds the last accepted candidate.
+      if (reach)
+        si_->copyState(best_, target);
+      else
+        std::swap(best_, candidate_);
+      prev = best_;
+      any = true;
+      if (reach) {
+        reached = true;
+        break;
+      }
     }
   }
   if (!any) return TRAPPED;
@@ -221,6 +250,35 @@ ob::PlannerStatus IRRTConnect::solve(const ob::PlannerTerminationCondition& ptc)
   }
   stats_.eps = eps;
 
+  // The candidates of change 2 in the extend and in the connect step (ablations: one step of
+  // eps; connect without greediness: the largest multiple, as RRTConnect steps by its range).
+  const std::vector<double> extendMult = settings_.greedyStep ? settings_.multipliers : std::vector<double>{1.0};
+  const std::vector<double> connectMult =
+      !settings_.greedyStep ? extendMult
+      : settings_.greedyConnect ? settings_.multipliers
+                                : std::vector<double>{settings_.multipliers.back()};
+
+  const unsigned dim = si_->getStateDimension();
+  auto finish = [&](std::vector<const ob::State*> states) {
+    stats_.rawPathNodes = states.size();
+    rawPath_.clear();
+    for (const ob::State* s : states)
+      rawPath_.emplace_back(Eigen::Map<const Eigen::VectorXd>(s->as<ob::RealVectorStateSpace::StateType>()->values, dim));
+    if (settings_.prune) states = prunePath(si_, states);  // change 4
+    stats_.prunedPathNodes = states.size();
+    auto path = std::make_shared<og::PathGeometric>(si_);
+    for (const ob::State* s : states) path->append(s);
+    pdef_->addSolutionPath(path, false, 0.0, getName());
+  };
+
+  // The straight motion first: when it is free, no path is shorter and pruning would end there.
+  if (settings_.tryDirect && roots.size() == 1 && goals.size() == 1 &&
+      goal->isStartGoalPairValid(roots.front()->state, goals.front()->state) &&
+      si_->checkMotion(roots.front()->state, goals.front()->state)) {
+    finish({roots.front()->state, goals.front()->state});
+    return ob::PlannerStatus::EXACT_SOLUTION;
+  }
+
   TreeGrowingInfo tgi{};
   tgi.xstate = si_->allocState();
   candidate_ = si_->allocState();
@@ -249,14 +307,14 @@ ob::PlannerStatus IRRTConnect::solve(const ob::PlannerTerminationCondition& ptc)
     sampler_->sampleUniform(rstate);
     ++stats_.iterations;
 
-    GrowState gs = growGreedy(tree, tgi, rmotion, eps);
+    GrowState gs = growGreedy(tree, tgi, rmotion, eps, extendMult);
     if (gs != TRAPPED) {
       Motion* addedMotion = tgi.xmotion;
       // Connect: grow the other tree towards the new node until blocked or reached.
       if (gs != REACHED) si_->copyState(rstate, addedMotion->state);
       GrowState gsc = ADVANCED;
       tgi.start = startTree;
-      while (gsc == ADVANCED && !ptc) gsc = growGreedy(otherTree, tgi, rmotion, eps);
+      while (gsc == ADVANCED && !ptc) gsc = growGreedy(otherTree, tgi, rmotion, eps, connectMult);
 
       Motion* startMotion = startTree ? tgi.xmotion : addedMotion;
       Motion* goalMotion = startTree ? addedMotion : tgi.xmotion;
@@ -272,18 +330,7 @@ ob::PlannerStatus IRRTConnect::solve(const ob::PlannerTerminationCondition& ptc)
         for (Motion* m = startMotion; m; m = m->parent) states.push_back(m->state);
         std::reverse(states.begin(), states.end());
         for (Motion* m = goalMotion; m; m = m->parent) states.push_back(m->state);
-        stats_.rawPathNodes = states.size();
-        rawPath_.clear();
-        const unsigned dim = si_->getStateDimension();
-        for (const ob::State* s : states)
-          rawPath_.emplace_back(Eigen::Map<const Eigen::VectorXd>(
-              s->as<ob::RealVectorStateSpace::StateType>()->values, dim));
-        if (settings_.prune) states = prunePath(si_, states);  // change 4
-        stats_.prunedPathNodes = states.size();
-
-        auto path = std::make_shared<og::PathGeometric>(si_);
-        for (const ob::State* s : states) path->append(s);
-        pdef_->addSolutionPath(path, false, 0.0, getName());
+        finish(std::move(states));
         solved = true;
         break;
       }

@@ -14,6 +14,7 @@
 #include "ccplan/irrt_connect.hpp"
 #include "ccplan/kinematics.hpp"
 #include "ccplan/ompl_adapters.hpp"
+#include "../bench/problem_suite.hpp"
 #include "scenarios.hpp"
 #include "test_util.hpp"
 
@@ -80,7 +81,11 @@ TEST_P(PaperExamples, EverySeedSolvedAndDenselyFree) {
     EXPECT_LE(test::pathLength(r.path), test::pathLength(r.rawPath) + 1e-9);
     EXPECT_LE(r.path.size(), r.rawPath.size());
     EXPECT_EQ(r.metrics.pathNodes, r.path.size());
-    EXPECT_GT(r.metrics.iterations, 0u);
+    // Example 2's straight motion is free: the defaults' direct test returns it unsampled.
+    if (planner == "irrt" && example == 2)
+      EXPECT_EQ(r.path.size(), 2u);
+    else
+      EXPECT_GT(r.metrics.iterations, 0u);
     EXPECT_GE(r.metrics.treeNodes, 2u);
     EXPECT_GT(r.metrics.motionChecks, 0u);
     EXPECT_NEAR(r.metrics.pathLength, test::pathLength(r.path), 1e-9);
@@ -244,6 +249,56 @@ TEST(Planner, SameSeedSamePathAlsoInParallel) {
   EXPECT_FALSE(samePath(run("irrt", 0), run("irrt", 1)) && samePath(run("irrt", 1), run("irrt", 2)));
 }
 
+TEST(IRRTSettings, PaperPresetIsThePapersAlgorithm) {
+  // Table 1: multiples 0.5, 1, 1.5, 2 of eps in increasing order, in extend and connect; all four
+  // changes on; nothing that is not in the paper.
+  const IRRTSettings s = IRRTSettings::paper();
+  EXPECT_EQ(s.multipliers, (std::vector<double>{0.5, 1.0, 1.5, 2.0}));
+  EXPECT_TRUE(s.stepPrior && s.greedyStep && s.greedyConnect && s.balance && s.prune);
+  EXPECT_FALSE(s.largestFirst);
+  EXPECT_FALSE(s.tryDirect);
+  EXPECT_GE(s.t1, s.t2);
+  // Behaviour, not only fields: on Example 2 (straight motion free, checked densely here) the
+  // paper grows trees and prunes down to the straight motion; the defaults return it unsampled.
+  const auto checker = test::defaultAnnulus();
+  ASSERT_TRUE(test::densePathFree(*checker, {test::example1Start(), test::example2Goal()}));
+  PlanProblem p = problem(test::example1Start(), test::example2Goal());
+  p.checker = checker;
+  PlanOptions paper;
+  paper.irrt = s;
+  const PlanResult rp = plan(p, paper);
+  ASSERT_TRUE(rp.solved()) << rp.message;
+  EXPECT_GT(rp.metrics.iterations, 0u);
+  EXPECT_EQ(rp.path.size(), 2u);
+  const PlanResult rd = plan(p, PlanOptions{});
+  ASSERT_TRUE(rd.solved()) << rd.message;
+  EXPECT_EQ(rd.metrics.iterations, 0u);
+  EXPECT_EQ(rd.path.size(), 2u);
+}
+
+TEST(IRRTSettings, DefaultsSolveTheSuiteCertified) {
+  // The paper's examples and random colliding pairs in the default scene (the tuning suite's
+  // first parts), every path re-checked densely.
+  bench::SuiteOptions so;
+  so.randomPairs = static_cast<std::size_t>(test::randomCount(6));
+  so.include3d = false;
+  const auto suite = bench::problemSuite(so);
+  ASSERT_GE(suite.size(), 4u);
+  for (const bench::SuiteProblem& sp : suite)
+    for (std::uint32_t seed = 0; seed < 3; ++seed) {
+      PlanProblem p = problem(sp.start, sp.goal);
+      p.checker = sp.checker;
+      PlanOptions o;
+      o.seed = seed;
+      const PlanResult r = plan(p, o);
+      ASSERT_TRUE(r.solved()) << sp.name << " seed " << seed << ": " << r.message;
+      EXPECT_LT(configDistance(r.path.front(), sp.start), 1e-9);
+      EXPECT_LT(configDistance(r.path.back(), sp.goal), 1e-9);
+      EXPECT_TRUE(test::densePathFree(*sp.checker, r.path)) << sp.name << " seed " << seed;
+      if (sp.part == "random_default") EXPECT_GE(r.path.size(), 3u) << "the straight motion collides";
+    }
+}
+
 TEST(IRRTConnect, ParametersAreOmplParams) {
   auto space = std::make_shared<ConfigSpace>(Robot::prototype());
   auto si = std::make_shared<ompl::base::SpaceInformation>(space);
@@ -251,7 +306,8 @@ TEST(IRRTConnect, ParametersAreOmplParams) {
   si->setup();
   IRRTConnect planner(si);
   EXPECT_EQ(planner.getName(), "IRRTConnect");
-  for (const char* name : {"delta", "t1", "t2", "multipliers", "step_prior", "greedy_step", "balance", "prune", "range"})
+  for (const char* name : {"delta", "t1", "t2", "multipliers", "step_prior", "greedy_step", "greedy_connect",
+                           "largest_first", "try_direct", "balance", "prune", "range"})
     EXPECT_TRUE(planner.params().hasParam(name)) << name;
   EXPECT_TRUE(planner.params().setParam("delta", "0.25"));
   EXPECT_DOUBLE_EQ(planner.getDelta(), 0.25);

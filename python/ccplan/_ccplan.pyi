@@ -712,6 +712,11 @@ class IRRTSettings:
     balance: bool
     greedy_step: bool
     step_prior: bool
+    @staticmethod
+    def paper() -> IRRTSettings:
+        """
+        The paper's IRRT-Connect, all four changes as its Table 1 states them (options.irrt = IRRTSettings.paper() reproduces Table 2; the defaults are tuned, docs/planning.md).
+        """
     def __init__(self) -> None:
         ...
     @property
@@ -721,6 +726,22 @@ class IRRTSettings:
         """
     @delta.setter
     def delta(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def greedy_connect(self) -> bool:
+        """
+        greedy step in the connect step too (the paper); False: steps of the largest multiple
+        """
+    @greedy_connect.setter
+    def greedy_connect(self, arg0: bool) -> None:
+        ...
+    @property
+    def largest_first(self) -> bool:
+        """
+        greedy candidates largest first, keep the first free (False: the paper's increasing order)
+        """
+    @largest_first.setter
+    def largest_first(self, arg0: bool) -> None:
         ...
     @property
     def multipliers(self) -> list[float]:
@@ -737,6 +758,14 @@ class IRRTSettings:
         """
     @prune.setter
     def prune(self, arg0: bool) -> None:
+        ...
+    @property
+    def try_direct(self) -> bool:
+        """
+        test the straight motion start -> goal first and return it when free (not in the paper)
+        """
+    @try_direct.setter
+    def try_direct(self, arg0: bool) -> None:
         ...
     @property
     def t1(self) -> float:

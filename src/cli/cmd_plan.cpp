@@ -29,6 +29,7 @@ struct PlanArgs {
   std::optional<double> duration;  ///< --duration; unset: the shortest the limits allow
   bool blend = false;
   bool noPrune = false, simplify = false, json = false, ignoreObstacles = false, noView = false;
+  bool paper = false;  ///< --paper: IRRTSettings::paper() instead of the defaults
   std::string robot;               ///< --robot FILE
   TrajectoryLimits limits;         ///< the robot file's, then the limit options'
   std::map<std::string, double> limitOptions;  ///< --cable-velocity ... as given
@@ -162,6 +163,8 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
     c->add_option("--time-limit", a->timeLimit, "seconds, > 0 (inf: until solved or interrupted)")
         ->capture_default_str();
     c->add_flag("--no-prune", a->noPrune, "skip IRRT-Connect's path pruning");
+    c->add_flag("--paper", a->paper,
+                "IRRT-Connect exactly as the paper states it (its Table 2 settings) instead of the tuned defaults");
     c->add_flag("--simplify", a->simplify, "also run OMPL's path simplifier");
     c->add_option("--out", a->out, "write path.csv, trajectory.csv and summary.json into this directory");
     auto* period = c->add_option("--period", a->period, "trajectory.csv sampling period, s (the prototype's motor command period)")
@@ -208,6 +211,7 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
       o.planner = a->planner;
       o.seed = a->seed;
       o.timeLimit = a->timeLimit;
+      if (a->paper) o.irrt = IRRTSettings::paper();
       o.prune = !a->noPrune;
       o.simplify = a->simplify;
       const PlanResult r = plan(p, o);
