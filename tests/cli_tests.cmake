@@ -194,6 +194,10 @@ ccplan_cli_test(check.below_motion_floor 1 "\"valid\":false,\"clearance_mm\":0\\
                 check 1.6018878173828126,3.638560180664063,1.166741943359375,2.18498779296875 --json)
 ccplan_cli_test(plan.goal_below_motion_floor 1 "status invalid_goal: goal has clearance 0\\.028 mm, below .* floor of 0\\.100 mm"
                 plan --goal 1.6018878173828126,3.638560180664063,1.166741943359375,2.18498779296875)
+# Example 1's D_q = pi lies between T2 and T1, so eps = 1.6 Delta: 0.8 rad with the paper's
+# Delta 0.5 (--paper), 4.8 rad with the tuned default Delta 3.
+ccplan_cli_test(plan.paper_preset_step 0 "\"step_eps\":0\\.8(0*[0-9])?[,}]" plan --paper --json)
+ccplan_cli_test(plan.default_step 0 "\"step_eps\":4\\.8(0*[0-9])?[,}]" plan --json)
 ccplan_cli_test(plan.huge_time_limit 0 "status solved" plan --time-limit 1e10)
 ccplan_cli_test(plan.infinite_time_limit 0 "status solved" plan --time-limit inf)
 ccplan_cli_test(plan.zero_time_limit 2 "^ccplan: time limit must be > 0 s" plan --time-limit 0)
