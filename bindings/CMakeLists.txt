@@ -13,7 +13,7 @@ if(NOT pybind11_FOUND)
   find_package(pybind11 2.10 CONFIG REQUIRED HINTS "${CCPLAN_PIP_PYBIND11_DIR}")
 endif()
 
-pybind11_add_module(_ccplan MODULE ccplan_py.cpp sdf_py.cpp stream_py.cpp viz_py.cpp)
+pybind11_add_module(_ccplan MODULE ccplan_py.cpp planner_py.cpp sdf_py.cpp stream_py.cpp viz_py.cpp)
 target_link_libraries(_ccplan PRIVATE ccplan::ccplan ccplan_warnings)
 
 # In the build tree, ccplan/ is a complete package next to the module, so

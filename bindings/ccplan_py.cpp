@@ -35,6 +35,7 @@
 #include "ccplan/version.hpp"
 #include "ccplan/checkers.hpp"
 #include "interrupt_py.hpp"
+#include "plan_args_py.hpp"
 
 namespace py = pybind11;
 
@@ -43,6 +44,7 @@ void bindStream(py::module_& m);  // stream_py.cpp
 using namespace pybind11::literals;
 
 void bindViz(py::module_& m);  // viz_py.cpp
+void bindPlanner(py::module_& m);  // planner_py.cpp
 
 namespace ccplan {
 namespace {
@@ -193,10 +195,10 @@ std::string fmtVector(const Eigen::VectorXd& v) {
   return os.str();
 }
 
-/** ccplan.plan's core: the goal as q (dof values) or as a tool position (3 values). */
-PlanResult planFor(const Eigen::VectorXd& start, const Eigen::VectorXd& goal, const py::object& scene,
-                   const std::string& planner, const py::object& checker, std::uint32_t seed, double timeLimit,
-                   bool prune, const Robot* robot, const PlanOptions* options, bool ignoreObstacles) {
+}  // namespace
+
+/** What to plan in, from ccplan.plan's and ccplan.Planner's arguments (plan_args_py.hpp). */
+PlanProblem problemFor(const py::object& scene, const py::object& checker, const Robot* robot, bool ignoreObstacles) {
   PlanProblem problem;
   if (robot) problem.robot = *robot;
   // A ready checker carries its scene: a scene given beside it is a conflict plan() reports.
@@ -212,17 +214,37 @@ PlanResult planFor(const Eigen::VectorXd& start, const Eigen::VectorXd& goal, co
     throw py::type_error("checker must be None (the one that sees the whole scene), a name ('annulus', 'fcl', "
                          "'sdf', 'sdf:CELL_MM') or a ccplan.Checker");
   }
-  problem.start = start;
+  return problem;
+}
+
+void setGoal(PlanProblem& problem, const Eigen::VectorXd& goal) {
   // The dof is even (2 per segment), so 3 values are never a configuration.
   if (goal.size() == 3)
     problem.goalPosition = Eigen::Vector3d(goal);
   else
     problem.goal = goal;
+}
+
+PlanOptions optionsFor(const PlanOptions* options, const std::string& planner, std::uint32_t seed, double timeLimit,
+                       bool prune) {
   PlanOptions o = options ? *options : PlanOptions{};
   o.planner = planner;
   o.seed = seed;
   o.timeLimit = timeLimit;
   o.prune = prune;
+  return o;
+}
+
+namespace {
+
+/** ccplan.plan's core: the goal as q (dof values) or as a tool position (3 values). */
+PlanResult planFor(const Eigen::VectorXd& start, const Eigen::VectorXd& goal, const py::object& scene,
+                   const std::string& planner, const py::object& checker, std::uint32_t seed, double timeLimit,
+                   bool prune, const Robot* robot, const PlanOptions* options, bool ignoreObstacles) {
+  PlanProblem problem = problemFor(scene, checker, robot, ignoreObstacles);
+  problem.start = start;
+  setGoal(problem, goal);
+  PlanOptions o = optionsFor(options, planner, seed, timeLimit, prune);
   if (!o.interrupt) o.interrupt = pythonInterrupt();
   py::gil_scoped_release release;
   return plan(problem, o);
@@ -923,4 +945,5 @@ Releases the GIL while planning.)doc");
   bindSdf(m);
   bindStream(m);
   bindViz(m);
+  bindPlanner(m);
 }

@@ -13,7 +13,7 @@
 #include <Eigen/Core>
 
 #include "ccplan/checker.hpp"
-#include "ccplan/irrt_connect.hpp"
+#include "ccplan/irrt_settings.hpp"
 #include "ccplan/scene.hpp"
 #include "ccplan/trajectory.hpp"
 

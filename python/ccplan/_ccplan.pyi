@@ -9,7 +9,7 @@ import os
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AnnulusChecker', 'BackboneGrid', 'BackbonePoint', 'BodyModel', 'CableCommands', 'CableCommandsError', 'CableSolution', 'Cavity', 'Checker', 'Contact', 'Emulator', 'IRRTSettings', 'IkOptions', 'IkResult', 'IkSolution', 'LinkError', 'MotionCheck', 'Obstacle', 'PI', 'PlanOptions', 'PlanProblem', 'PlanResult', 'Robot', 'RobotDescription', 'RobotFileError', 'Scene', 'SceneError', 'SdfChecker', 'SdfOptions', 'Segment', 'StreamReport', 'Trajectory', 'TrajectoryLimits', 'TrajectorySegmentInfo', 'angle_diff', 'backbone', 'backbone_point', 'cable_commands', 'cable_jacobian', 'cables', 'cables_to_q', 'config_distance', 'default_scene', 'euler_zyx', 'fk', 'ik', 'interpolate', 'load_cable_commands', 'load_robot', 'load_scene', 'make_checker', 'parse_robot', 'parse_scene', 'plan', 'plan_problem', 'pose_vector', 'rotation_zyx', 'segment_frames', 'stream', 'to_scene', 'tool_jacobian', 'tool_pose', 'trajectory', 'validate_cable_commands', 'wrap_angle']
+__all__: list[str] = ['AnnulusChecker', 'BackboneGrid', 'BackbonePoint', 'BodyModel', 'CableCommands', 'CableCommandsError', 'CableSolution', 'Cavity', 'Checker', 'Contact', 'Emulator', 'IRRTSettings', 'IkOptions', 'IkResult', 'IkSolution', 'LinkError', 'MotionCheck', 'Obstacle', 'PI', 'PlanOptions', 'PlanProblem', 'PlanResult', 'Planner', 'Robot', 'RobotDescription', 'RobotFileError', 'Scene', 'SceneError', 'SdfChecker', 'SdfOptions', 'Segment', 'StreamReport', 'Trajectory', 'TrajectoryLimits', 'TrajectorySegmentInfo', 'angle_diff', 'backbone', 'backbone_point', 'cable_commands', 'cable_jacobian', 'cables', 'cables_to_q', 'config_distance', 'default_scene', 'euler_zyx', 'fk', 'ik', 'interpolate', 'load_cable_commands', 'load_robot', 'load_scene', 'make_checker', 'parse_robot', 'parse_scene', 'plan', 'plan_problem', 'pose_vector', 'rotation_zyx', 'segment_frames', 'stream', 'to_scene', 'tool_jacobian', 'tool_pose', 'trajectory', 'validate_cable_commands', 'wrap_angle']
 class SceneError(ValueError):
     pass
 class Segment:
@@ -1198,6 +1198,42 @@ class Emulator:
         """
         HOST:PORT for ccplan.stream(udp=...), or '' for a pty
         """
+class Planner:
+    """
+    A reusable planner (C++ ccplan::Planner): built once for a robot and a
+    collision checker, then solve(start, goal) any number of times without rebuilding the state
+    space, the checker or the OMPL planner. solve(..., seed=s) returns what ccplan.plan(...,
+    seed=s) returns for the same arguments.
+    
+    The arguments are ccplan.plan's: scene (None, Scene, dict or path), checker (None, a name or a
+    ready Checker: then scene must be None), planner ('irrt', 'rrtconnect' or an OMPL planner
+    name), time_limit (s), prune, seed (the default seed of solve), robot, options (a PlanOptions;
+    the named arguments override its fields), ignore_obstacles. Bad arguments raise ValueError
+    (unknown planner or checker, bad option, a checker given with a scene).
+    
+    One Planner per thread: solve() releases the GIL, and calling it from a second thread while
+    one runs raises RuntimeError.
+    """
+    def __init__(self, scene: Scene | dict[str, typing.Any] | str | os.PathLike[str] | None = None, checker: str | Checker | None = None, *, robot: Robot | None = None, planner: str = 'irrt', time_limit: typing.SupportsFloat | typing.SupportsIndex = 1.0, prune: bool = True, seed: typing.SupportsInt | typing.SupportsIndex = 0, options: PlanOptions | None = None, ignore_obstacles: bool = False) -> None:
+        ...
+    def solve(self, start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], goal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], seed: typing.SupportsInt | typing.SupportsIndex | None = None) -> PlanResult:
+        """
+        Plans from start to goal: q_goal (dof values) or a tool position (3 values, mm; every IK branch is tried). seed: None = the Planner's seed. Bad start or goal is a status ('invalid_input', 'out_of_bounds', 'invalid_start', ...), as for ccplan.plan. Releases the GIL.
+        """
+    @property
+    def checker(self) -> Checker:
+        ...
+    @property
+    def options(self) -> PlanOptions:
+        ...
+    @property
+    def planner(self) -> str:
+        """
+        the planner's name as results report it
+        """
+    @property
+    def robot(self) -> Robot:
+        ...
 def _obstacle_surface(obstacle: Obstacle, sides: typing.SupportsInt | typing.SupportsIndex = 32) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"], typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 3]"]]:
     """
     (vertices (V, 3) mm in the base frame, triangles (F, 3) int) of an obstacle's surface (C++ obstacleSurface).

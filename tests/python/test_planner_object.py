@@ -1,0 +1,85 @@
+"""The reusable planner through Python (tests/test_planner_object.cpp's scenarios): a
+Planner's solve gives ccplan.plan's result seed for seed, bad arguments raise ValueError, and
+two Planners in two threads repeat the serial results."""
+
+import concurrent.futures
+
+import numpy as np
+import pytest
+
+import ccplan
+from conftest import EXAMPLE1_GOAL, EXAMPLE1_START, EXAMPLE2_GOAL, dense_path_free
+
+SAME_WORK = ("iterations", "tree_nodes", "leaf_nodes", "path_nodes_raw", "path_nodes", "validity_checks",
+             "motion_checks")
+
+
+def assert_same_run(a, b):
+    assert type(a) is type(b)
+    assert a.status == b.status, (a.message, b.message)
+    np.testing.assert_array_equal(a.path, b.path)
+    assert a.seed == b.seed and a.planner == b.planner and a.checker == b.checker
+    ma, mb = a.metrics, b.metrics
+    for key in SAME_WORK:
+        assert ma[key] == mb[key], key
+
+
+@pytest.mark.parametrize("planner", ["irrt", "rrtconnect", "RRT"])
+def test_solve_equals_plan_seed_for_seed(planner, checker):
+    p = ccplan.Planner(checker=checker, planner=planner, time_limit=5.0)
+    assert p.planner == planner and p.checker is not None and p.robot.dof == 4
+    for seed in (3, 0, 7, 0):
+        for goal in (EXAMPLE1_GOAL, EXAMPLE2_GOAL):
+            got = p.solve(EXAMPLE1_START, goal, seed=seed)
+            expected = ccplan.plan(EXAMPLE1_START, goal, planner=planner, checker=checker, seed=seed,
+                                   time_limit=5.0)
+            assert got.status == "solved", got.message
+            assert_same_run(got, expected)
+            assert dense_path_free(checker, got.path)
+
+
+def test_scene_goal_position_and_default_seed():
+    # Built from the default scene (no checker given); the goal as a tool position.
+    p = ccplan.Planner(seed=2)
+    target = [-195.35, -109.28, 110.14]
+    assert_same_run(p.solve(EXAMPLE1_START, target), ccplan.plan(EXAMPLE1_START, target, seed=2))
+    assert_same_run(p.solve(EXAMPLE1_START, EXAMPLE1_GOAL), ccplan.plan(EXAMPLE1_START, EXAMPLE1_GOAL, seed=2))
+    r = p.solve(EXAMPLE1_START, EXAMPLE1_GOAL)
+    traj = r.trajectory()  # a result like any other: it carries its robot and checker
+    assert traj.duration > 0
+
+
+def test_bad_arguments_raise_value_error_and_bad_endpoints_are_statuses(checker):
+    with pytest.raises(ValueError, match="nope"):
+        ccplan.Planner(planner="nope")
+    with pytest.raises(ValueError, match="time limit"):
+        ccplan.Planner(time_limit=-1.0)
+    with pytest.raises(ValueError, match="lidar"):
+        ccplan.Planner(checker="lidar")
+    with pytest.raises(ValueError, match="scene"):
+        ccplan.Planner(scene={"cavity": {"center": [-150, 0], "shell_radius": 250, "conductor_radius": 50,
+                                         "danger_threshold": 10}}, checker=checker)
+    o = ccplan.PlanOptions()
+    o.irrt.delta = 0.0
+    with pytest.raises(ValueError, match="delta"):
+        ccplan.Planner(options=o)
+    with pytest.raises(TypeError):
+        ccplan.Planner(checker=3)
+    p = ccplan.Planner(checker=checker)
+    assert p.solve([np.nan, 0, 0, 0], EXAMPLE1_GOAL).status == "invalid_input"
+    assert p.solve(EXAMPLE1_START, [2.5, 0, 0, 0]).status == "out_of_bounds"
+    assert p.solve(EXAMPLE1_START, [0, 0]).status == "invalid_input"
+    assert p.solve(EXAMPLE1_START, EXAMPLE1_GOAL).status == "solved"
+
+
+def test_two_planners_in_two_threads_repeat_the_serial_results(checker):
+    def run(planner):
+        p = ccplan.Planner(checker=checker, planner=planner)
+        return [p.solve(EXAMPLE1_START, EXAMPLE1_GOAL if s % 2 else EXAMPLE2_GOAL, seed=s) for s in range(8)]
+
+    serial = [run("irrt"), run("rrtconnect")]
+    with concurrent.futures.ThreadPoolExecutor(2) as pool:
+        threaded = list(pool.map(run, ["irrt", "rrtconnect"]))
+    for a, b in zip(serial, threaded):
+        for x, y in zip(a, b):
+            assert_same_run(x, y)

@@ -1,0 +1,252 @@
+// The reusable Planner: solve() on one Planner gives plan()'s path and metrics seed for seed
+// (whatever was solved before on it), tree counts without PlannerData agree with PlannerData's
+// graph, two Planners in two threads repeat the serial results, the configured SimpleSetup
+// solves to a certified path, and bad input is named.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <thread>
+
+#include <ompl/base/PlannerData.h>
+#include <ompl/geometric/PathGeometric.h>
+
+#include "alloc_counter.hpp"
+#include "ccplan/ompl_setup.hpp"
+#include "ccplan/planner.hpp"
+#include "scenarios.hpp"
+
+using namespace ccplan;
+
+namespace {
+
+PlanProblem withChecker(const CheckerPtr& checker, const Eigen::VectorXd& start, const Eigen::VectorXd& goal) {
+  PlanProblem p;
+  p.checker = checker;
+  p.start = start;
+  p.goal = goal;
+  return p;
+}
+
+/** The same search: the same waypoints and the same counted work. */
+void expectSameRun(const PlanResult& a, const PlanResult& b, const std::string& what) {
+  ASSERT_EQ(a.status, b.status) << what << ": " << a.message << " / " << b.message;
+  ASSERT_EQ(a.path.size(), b.path.size()) << what;
+  for (std::size_t i = 0; i < a.path.size(); ++i) EXPECT_EQ(a.path[i], b.path[i]) << what << " waypoint " << i;
+  EXPECT_EQ(a.rawPath.size(), b.rawPath.size()) << what;
+  EXPECT_EQ(a.metrics.iterations, b.metrics.iterations) << what;
+  EXPECT_EQ(a.metrics.treeNodes, b.metrics.treeNodes) << what;
+  EXPECT_EQ(a.metrics.leafNodes, b.metrics.leafNodes) << what;
+  EXPECT_EQ(a.metrics.validityChecks, b.metrics.validityChecks) << what;
+  EXPECT_EQ(a.metrics.motionChecks, b.metrics.motionChecks) << what;
+  EXPECT_EQ(a.planner, b.planner) << what;
+  EXPECT_EQ(a.seed, b.seed) << what;
+}
+
+/** Vertices and vertices of degree <= 1 of OMPL's own graph of a planner. */
+std::pair<std::uint64_t, std::uint64_t> plannerDataCounts(const ompl::base::PlannerData& data) {
+  std::vector<unsigned> degree(data.numVertices(), 0), edges;
+  for (unsigned v = 0; v < data.numVertices(); ++v) {
+    data.getEdges(v, edges);
+    for (unsigned e : edges) {
+      ++degree[v];
+      ++degree[e];
+    }
+  }
+  return {data.numVertices(),
+          static_cast<std::uint64_t>(std::count_if(degree.begin(), degree.end(), [](unsigned d) { return d <= 1; }))};
+}
+
+}  // namespace
+
+TEST(PlannerObject, SolveOnAReusedPlannerEqualsPlanSeedForSeed) {
+  const auto checker = test::defaultAnnulus();
+  // Every planner ccplan reuses with clear() (the others are made anew per solve).
+  for (const char* name : {"irrt", "rrtconnect", "RRT", "EST", "BiEST", "SBL", "LazyRRT", "TRRT", "BiTRRT"}) {
+    PlanOptions o;
+    o.planner = name;
+    o.timeLimit = 5.0;
+    Planner planner(checker, o);
+    // Seeds out of order and the two examples interleaved: nothing of one solve leaks into the next.
+    for (std::uint32_t seed : {3u, 0u, 7u, 0u, 12u}) {
+      for (int example = 1; example <= 2; ++example) {
+        const Eigen::VectorXd start = example == 1 ? test::example1Start() : test::example2Start();
+        const Eigen::VectorXd goal = example == 1 ? test::example1Goal() : test::example2Goal();
+        PlanOptions fresh = o;
+        fresh.seed = seed;
+        const PlanResult expected = plan(withChecker(checker, start, goal), fresh);
+        const PlanResult got = planner.solve(start, goal, seed);
+        const std::string what = std::string(name) + " example " + std::to_string(example) + " seed " +
+                                 std::to_string(seed);
+        if (std::string(name) == "BiTRRT") {  // unseeded: only the outcome is comparable
+          EXPECT_EQ(got.status, expected.status) << what;
+          continue;
+        }
+        ASSERT_TRUE(expected.solved()) << what << ": " << expected.message;
+        expectSameRun(got, expected, what);
+        EXPECT_TRUE(test::densePathFree(*checker, got.path)) << what;
+      }
+    }
+  }
+}
+
+TEST(PlannerObject, GoalPositionAndSimplifyAndOptionsSeedMatchPlan) {
+  const auto checker = test::defaultAnnulus();
+  PlanOptions o;
+  o.simplify = true;
+  o.seed = 5;
+  Planner planner(checker, o);
+  const Eigen::Vector3d target(-195.35, -109.28, 110.14);  // Example 1's goal position
+  for (int round = 0; round < 2; ++round) {
+    PlanProblem p;
+    p.checker = checker;
+    p.start = test::example1Start();
+    p.goalPosition = target;
+    expectSameRun(planner.solveToPosition(test::example1Start(), target), plan(p, o), "goal position");
+    expectSameRun(planner.solve(test::example1Start(), test::example1Goal()),
+                  plan(withChecker(checker, test::example1Start(), test::example1Goal()), o), "options' seed");
+  }
+}
+
+TEST(PlannerObject, TreeCountsWithoutPlannerDataMatchOmplsGraph) {
+  // The planner counts its own trees; OMPL's PlannerData of the same search (the SimpleSetup
+  // plan() solves, same seed) is the independent count.
+  const auto checker = test::defaultAnnulus();
+  for (const char* name : {"irrt", "rrtconnect"})
+    for (std::uint32_t seed = 0; seed < 6; ++seed)
+      for (int example = 1; example <= 2; ++example) {
+        PlanProblem p = example == 1 ? withChecker(checker, test::example1Start(), test::example1Goal())
+                                     : withChecker(checker, test::example2Start(), test::example2Goal());
+        PlanOptions o;
+        o.planner = name;
+        o.seed = seed;
+        const PlanResult r = plan(p, o);
+        ASSERT_TRUE(r.solved()) << r.message;
+        auto setup = ompl_setup::makeSimpleSetup(p, o);
+        ASSERT_EQ(setup->solve(5.0), ompl::base::PlannerStatus::EXACT_SOLUTION);
+        ompl::base::PlannerData data(setup->getSpaceInformation());
+        setup->getPlannerData(data);
+        const auto counts = plannerDataCounts(data);
+        EXPECT_EQ(r.metrics.treeNodes, counts.first) << name << " seed " << seed;
+        EXPECT_EQ(r.metrics.leafNodes, counts.second) << name << " seed " << seed;
+        EXPECT_TRUE(r.metrics.graphCounted);
+        EXPECT_GT(r.metrics.leafNodes, 0u);
+        EXPECT_LT(r.metrics.leafNodes, r.metrics.treeNodes + 1);
+      }
+}
+
+TEST(PlannerObject, SimpleSetupSolvesToPlansPathAndItIsCertified) {
+  const auto checker = test::defaultAnnulus();
+  PlanProblem p = withChecker(checker, test::example1Start(), test::example1Goal());
+  PlanOptions o;
+  o.seed = 4;
+  auto setup = ompl_setup::makeSimpleSetup(p, o);
+  EXPECT_EQ(setup->getPlanner()->getName(), "IRRTConnect");
+  EXPECT_TRUE(setup->getPlanner()->params().setParam("delta", "0.5"));  // OMPL's generic parameters reach it
+  ASSERT_EQ(setup->solve(5.0), ompl::base::PlannerStatus::EXACT_SOLUTION);
+  const auto& path = setup->getSolutionPath();
+  std::vector<Eigen::VectorXd> waypoints;
+  for (std::size_t i = 0; i < path.getStateCount(); ++i)
+    waypoints.emplace_back(ConfigSpace::view(path.getState(i), checker->robot().dof()));
+  EXPECT_TRUE(test::densePathFree(*checker, waypoints));
+  const PlanResult r = plan(p, o);
+  ASSERT_EQ(waypoints.size(), r.path.size());
+  for (std::size_t i = 0; i < waypoints.size(); ++i) EXPECT_EQ(waypoints[i], r.path[i]);
+  // Another OMPL planner by name, and what plan() rejects is rejected with the same message.
+  o.planner = "RRT";
+  auto rrt = ompl_setup::makeSimpleSetup(p, o);
+  ASSERT_EQ(rrt->solve(5.0), ompl::base::PlannerStatus::EXACT_SOLUTION);
+  p.start = Eigen::Vector4d(0.0, 0.0, 0.0, 0.0);
+  p.start[0] = 5.0;
+  try {
+    ompl_setup::makeSimpleSetup(p, o);
+    ADD_FAILURE() << "out-of-bounds start accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()), plan(p, o).message);
+  }
+}
+
+TEST(PlannerObject, TwoPlannersInTwoThreadsRepeatTheSerialResults) {
+  const auto checker = test::defaultAnnulus();
+  auto runAll = [&](const std::string& name, std::vector<PlanResult>& out) {
+    PlanOptions o;
+    o.planner = name;
+    Planner planner(checker, o);
+    for (std::uint32_t seed = 0; seed < 12; ++seed)
+      out.push_back(seed % 2 ? planner.solve(test::example2Start(), test::example2Goal(), seed)
+                             : planner.solve(test::example1Start(), test::example1Goal(), seed));
+  };
+  std::vector<PlanResult> serialIrrt, serialRrtc, threadIrrt, threadRrtc;
+  runAll("irrt", serialIrrt);
+  runAll("rrtconnect", serialRrtc);
+  std::thread a([&] { runAll("irrt", threadIrrt); });
+  std::thread b([&] { runAll("rrtconnect", threadRrtc); });
+  a.join();
+  b.join();
+  for (std::size_t i = 0; i < serialIrrt.size(); ++i) {
+    expectSameRun(threadIrrt[i], serialIrrt[i], "irrt " + std::to_string(i));
+    expectSameRun(threadRrtc[i], serialRrtc[i], "rrtconnect " + std::to_string(i));
+  }
+}
+
+TEST(PlannerObject, BadInputIsNamed) {
+  const auto checker = test::defaultAnnulus();
+  auto throwsNaming = [](const std::function<void()>& f, const std::string& word) {
+    try {
+      f();
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(word), std::string::npos) << e.what();
+      return;
+    }
+    ADD_FAILURE() << "no exception naming " << word;
+  };
+  PlanOptions o;
+  o.planner = "nope";
+  throwsNaming([&] { Planner(checker, o); }, "nope");
+  o = PlanOptions{};
+  o.timeLimit = 0.0;
+  throwsNaming([&] { Planner(checker, o); }, "time limit");
+  o = PlanOptions{};
+  o.irrt.delta = -1.0;
+  throwsNaming([&] { Planner(checker, o); }, "delta");
+  o = PlanOptions{};
+  o.bodyMargin = 2.0;
+  throwsNaming([&] { Planner(checker, o); }, "bodyMargin");
+  throwsNaming([&] { Planner(CheckerPtr{}, PlanOptions{}); }, "checker");
+  PlanProblem named;
+  named.checkerName = "lidar";
+  throwsNaming([&] { Planner{named}; }, "lidar");
+
+  // Per-solve input is a status, and the planner stays usable.
+  Planner planner(checker);
+  EXPECT_EQ(planner.solve(Eigen::Vector4d(NAN, 0, 0, 0), test::example1Goal()).status, PlanStatus::InvalidInput);
+  EXPECT_EQ(planner.solve(test::example1Start(), Eigen::Vector4d(2.5, 0, 0, 0)).status, PlanStatus::OutOfBounds);
+  EXPECT_EQ(planner.solve(test::example1Start(), Eigen::Vector3d(0, 0, 0)).status, PlanStatus::InvalidInput);
+  EXPECT_EQ(planner.solve(test::example1Start(), std::nullopt, std::nullopt, 0).status, PlanStatus::InvalidInput);
+  EXPECT_TRUE(planner.solve(test::example1Start(), test::example1Goal()).solved());
+}
+
+TEST(PlannerObject, ReusedSolveAllocatesLessThanABuild) {
+  // A reused solve allocates the search's trees, the path and the result; a plan() builds the
+  // space, SpaceInformation, checkers' adapters and planner besides. Counted, not timed.
+  const auto checker = test::defaultAnnulus();
+  const PlanProblem p = withChecker(checker, test::example2Start(), test::example2Goal());
+  Planner planner(checker);
+  planner.solve(p.start, *p.goal, 1);  // warm-up: the scratch vectors grow once
+  gAllocations = 0;
+  gCounting = true;
+  const PlanResult reused = planner.solve(p.start, *p.goal, 1);
+  gCounting = false;
+  const long reusedAllocations = gAllocations.load();
+  gAllocations = 0;
+  gCounting = true;
+  PlanOptions o;
+  o.seed = 1;
+  const PlanResult built = plan(p, o);
+  gCounting = false;
+  const long builtAllocations = gAllocations.load();
+  expectSameRun(reused, built, "example 2");
+  EXPECT_LT(reusedAllocations, builtAllocations);
+  RecordProperty("reused_allocations", static_cast<int>(reusedAllocations));
+  RecordProperty("plan_allocations", static_cast<int>(builtAllocations));
+  std::printf("allocations per solve: reused %ld, plan() %ld\n", reusedAllocations, builtAllocations);
+}
