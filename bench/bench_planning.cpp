@@ -43,7 +43,7 @@ const std::vector<Variant>& variants() {
       {"irrt_no_step_prior", [](PlanOptions& o) { o.planner = "irrt"; o.irrt.stepPrior = false; }},
       {"irrt_no_greedy_step", [](PlanOptions& o) { o.planner = "irrt"; o.irrt.greedyStep = false; }},
       {"irrt_no_balance", [](PlanOptions& o) { o.planner = "irrt"; o.irrt.balance = false; }},
-      {"irrt_no_prune", [](PlanOptions& o) { o.planner = "irrt"; o.prune = false; }},
+      {"irrt_no_prune", [](PlanOptions& o) { o.planner = "irrt"; o.irrt.prune = false; }},
   };
   return v;
 }

@@ -231,7 +231,7 @@ PlanOptions optionsFor(const PlanOptions* options, const std::string& planner, s
   o.planner = planner;
   o.seed = seed;
   o.timeLimit = timeLimit;
-  o.prune = prune;
+  o.irrt.prune = prune;
   return o;
 }
 
@@ -829,17 +829,17 @@ PYBIND11_MODULE(_ccplan, m) {
       .def_readwrite("step_prior", &IRRTSettings::stepPrior)
       .def_readwrite("greedy_step", &IRRTSettings::greedyStep)
       .def_readwrite("balance", &IRRTSettings::balance)
-      .def_readwrite("prune", &IRRTSettings::prune, "overridden by PlanOptions.prune");
+      .def_readwrite("prune", &IRRTSettings::prune, "change 4: pruning (plan's and Planner's prune= write it)");
 
   py::class_<PlanOptions>(m, "PlanOptions", "How to plan (C++ PlanOptions).")
       .def(py::init<>())
       .def_readwrite("planner", &PlanOptions::planner, "'irrt', 'rrtconnect' or an OMPL planner name ('RRT', 'PRM', ...)")
       .def_readwrite("seed", &PlanOptions::seed)
       .def_readwrite("time_limit", &PlanOptions::timeLimit, "s")
-      .def_readwrite("prune", &PlanOptions::prune)
       .def_readwrite("simplify", &PlanOptions::simplify, "OMPL's PathSimplifier afterwards")
       .def_readwrite("irrt", &PlanOptions::irrt)
-      .def_readwrite("range", &PlanOptions::range, "step of rrtconnect and others; 0 = irrt.delta")
+      .def_readwrite("range", &PlanOptions::range,
+                     "rad, > 0: step of rrtconnect and the other planners with a range; None: irrt.delta")
       .def_readwrite("sphere_spacing", &PlanOptions::sphereSpacing,
                      "mm, or None (10 mm); only for a checker built from the scene")
       .def_readwrite("body_margin", &PlanOptions::bodyMargin, "mm, or None (0); only for a checker built from the scene")

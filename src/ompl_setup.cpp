@@ -193,16 +193,14 @@ ob::PlannerPtr makePlanner(const std::string& name, const ob::SpaceInformationPt
                            std::uint32_t seed) {
   ob::PlannerPtr planner;
   if (name == "irrt") {
-    IRRTSettings settings = options.irrt;
-    settings.prune = options.prune;
-    planner = std::make_shared<TreeCounted<IRRTConnect>>(seed, true, si, settings);
+    planner = std::make_shared<TreeCounted<IRRTConnect>>(seed, true, si, options.irrt);
   } else {
     const auto it = plannerRegistry().find(name);
     if (it == plannerRegistry().end())
       throw std::invalid_argument("unknown planner '" + name + "' (known: " + plannerNames() + ")");
     planner = it->second(si, seed);
   }
-  const double range = options.range > 0.0 ? options.range : options.irrt.delta;
+  const double range = options.range.value_or(options.irrt.delta);
   if (planner->params().hasParam("range")) planner->params().setParam("range", fullPrecision(range));
   return planner;
 }

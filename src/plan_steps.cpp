@@ -92,7 +92,8 @@ std::string optionsError(const PlanOptions& options) {
   } catch (const std::invalid_argument& e) {
     return e.what();
   }
-  if (!(options.range >= 0.0) || !std::isfinite(options.range)) return "range must be >= 0";
+  if (options.range && (!(*options.range > 0.0) || !std::isfinite(*options.range)))
+    return "range must be > 0 (or unset: irrt.delta), got " + fixed(*options.range, 6);
   return "";
 }
 

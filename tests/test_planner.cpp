@@ -102,7 +102,7 @@ TEST(Planner, AblationsAndOtherOmplPlannersSolve) {
     o.irrt.stepPrior = off != 0;
     o.irrt.greedyStep = off != 1;
     o.irrt.balance = off != 2;
-    o.prune = off != 3;
+    o.irrt.prune = off != 3;
     for (std::uint32_t seed = 0; seed < 10; ++seed) {
       o.seed = seed;
       const PlanResult r = plan(p, o);

@@ -165,6 +165,22 @@ TEST(PlannerObject, SimpleSetupSolvesToPlansPathAndItIsCertified) {
   }
 }
 
+TEST(PlannerObject, UnsetRangeIsIrrtDelta) {
+  const auto checker = test::defaultAnnulus();
+  const PlanProblem p = withChecker(checker, test::example1Start(), test::example1Goal());
+  PlanOptions unset;
+  unset.planner = "rrtconnect";
+  unset.irrt.delta = 0.7;
+  PlanOptions explicitRange = unset;
+  explicitRange.range = 0.7;
+  PlanOptions otherRange = unset;
+  otherRange.range = 0.3;
+  const PlanResult a = plan(p, unset), b = plan(p, explicitRange), c = plan(p, otherRange);
+  ASSERT_TRUE(a.solved() && b.solved() && c.solved());
+  expectSameRun(a, b, "range unset vs irrt.delta");
+  EXPECT_NE(a.metrics.iterations + a.metrics.motionChecks, c.metrics.iterations + c.metrics.motionChecks);
+}
+
 TEST(PlannerObject, TwoPlannersInTwoThreadsRepeatTheSerialResults) {
   const auto checker = test::defaultAnnulus();
   auto runAll = [&](const std::string& name, std::vector<PlanResult>& out) {
@@ -208,6 +224,9 @@ TEST(PlannerObject, BadInputIsNamed) {
   o = PlanOptions{};
   o.irrt.delta = -1.0;
   throwsNaming([&] { Planner(checker, o); }, "delta");
+  o = PlanOptions{};
+  o.range = 0.0;  // unset means irrt.delta; zero is no step
+  throwsNaming([&] { Planner(checker, o); }, "range");
   o = PlanOptions{};
   o.bodyMargin = 2.0;
   throwsNaming([&] { Planner(checker, o); }, "bodyMargin");

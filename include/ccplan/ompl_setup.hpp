@@ -57,9 +57,9 @@ std::string canonicalPlannerName(const std::string& name);
 /** \brief The known planner names, for messages. */
 std::string plannerNames();
 
-/** \brief The planner of a canonical name on si: IRRT-Connect with options.irrt (its prune
- *  flag from options.prune), otherwise OMPL's planner; seeded with seed where OMPL allows, its
- *  "range" parameter options.range (0: options.irrt.delta). Not set up. Throws
+/** \brief The planner of a canonical name on si: IRRT-Connect with options.irrt, otherwise
+ *  OMPL's planner; seeded with seed where OMPL allows, its "range" parameter options.range
+ *  (unset: options.irrt.delta). Not set up. Throws
  *  std::invalid_argument for an unknown name or bad IRRT-Connect settings. */
 ompl::base::PlannerPtr makePlanner(const std::string& canonicalName, const ompl::base::SpaceInformationPtr& si,
                                    const PlanOptions& options, std::uint32_t seed);

@@ -61,10 +61,12 @@ struct PlanOptions {
   std::string planner = "irrt";   ///< "irrt", "rrtconnect", or an OMPL geometric planner name (e.g. "RRT", "PRM", "BITstar")
   std::uint32_t seed = 0;         ///< same seed, same path (also across threads), except reproducible() == false
   double timeLimit = 1.0;         ///< s, > 0; infinity: until solved or interrupted
-  bool prune = true;              ///< IRRT-Connect's change 4 (ignored by other planners)
   bool simplify = false;          ///< OMPL's PathSimplifier afterwards (any planner)
-  IRRTSettings irrt;              ///< IRRT-Connect's settings (prune above overrides irrt.prune)
-  double range = 0.0;             ///< step of rrtconnect and other planners with "range"; 0 = irrt.delta
+  IRRTSettings irrt;              ///< IRRT-Connect's settings (irrt.prune: change 4), for planner "irrt"
+  /** rad, > 0: the "range" (step) of the other planners that have one; unset: irrt.delta, so
+   *  stock RRT-Connect steps as far as IRRT-Connect's base step (the paper's comparison).
+   *  IRRT-Connect's own step is irrt.delta. */
+  std::optional<double> range;
   /** mm, body model of a checker built from the scene (unset: BodyModel's default, 10 mm).
    *  Must stay unset when PlanProblem::checker is given. */
   std::optional<double> sphereSpacing;

@@ -733,7 +733,7 @@ class IRRTSettings:
     @property
     def prune(self) -> bool:
         """
-        overridden by PlanOptions.prune
+        change 4: pruning (plan's and Planner's prune= write it)
         """
     @prune.setter
     def prune(self, arg0: bool) -> None:
@@ -759,7 +759,6 @@ class PlanOptions:
     How to plan (C++ PlanOptions).
     """
     irrt: IRRTSettings
-    prune: bool
     def __init__(self) -> None:
         ...
     @property
@@ -787,12 +786,12 @@ class PlanOptions:
     def planner(self, arg0: str) -> None:
         ...
     @property
-    def range(self) -> float:
+    def range(self) -> float | None:
         """
-        step of rrtconnect and others; 0 = irrt.delta
+        rad, > 0: step of rrtconnect and the other planners with a range; None: irrt.delta
         """
     @range.setter
-    def range(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def range(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
         ...
     @property
     def seed(self) -> int:

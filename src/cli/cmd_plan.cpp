@@ -208,7 +208,7 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
       o.planner = a->planner;
       o.seed = a->seed;
       o.timeLimit = a->timeLimit;
-      o.prune = !a->noPrune;
+      o.irrt.prune = !a->noPrune;
       o.simplify = a->simplify;
       const PlanResult r = plan(p, o);
       // Malformed input and a start or goal beyond the joint limits are bad input (exit 2, one

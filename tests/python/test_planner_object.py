@@ -63,6 +63,11 @@ def test_bad_arguments_raise_value_error_and_bad_endpoints_are_statuses(checker)
     o.irrt.delta = 0.0
     with pytest.raises(ValueError, match="delta"):
         ccplan.Planner(options=o)
+    o = ccplan.PlanOptions()
+    assert o.range is None  # unset: irrt.delta
+    o.range = 0.0
+    with pytest.raises(ValueError, match="range"):
+        ccplan.Planner(options=o)
     with pytest.raises(TypeError):
         ccplan.Planner(checker=3)
     p = ccplan.Planner(checker=checker)
