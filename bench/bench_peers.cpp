@@ -243,7 +243,7 @@ Outcome runCcplan(const CheckerPtr& checker, const Eigen::VectorXd& start, const
   options.timeLimit = timeLimit;
   if (c.family == Family::CcplanRrtconnect) {
     options.planner = "rrtconnect";
-    options.range = c.range;
+    if (c.range > 0.0) options.range = c.range;  // 0: the planner's own default
   }
   const double c0 = threadCpuMs();
   const auto t0 = std::chrono::steady_clock::now();

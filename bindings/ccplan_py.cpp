@@ -36,6 +36,7 @@
 #include "ccplan/version.hpp"
 #include "ccplan/checkers.hpp"
 #include "interrupt_py.hpp"
+#include "plan_args_py.hpp"
 
 namespace py = pybind11;
 
@@ -45,6 +46,7 @@ void bindBatch(py::module_& m);   // batch_py.cpp
 using namespace pybind11::literals;
 
 void bindViz(py::module_& m);  // viz_py.cpp
+void bindPlanner(py::module_& m);  // planner_py.cpp
 
 namespace ccplan {
 namespace {
@@ -195,13 +197,10 @@ std::string fmtVector(const Eigen::VectorXd& v) {
   return os.str();
 }
 
-/** ccplan.plan's arguments as a problem and options: the goal as q (dof values) or as a tool
- *  position (3 values). */
-std::pair<PlanProblem, PlanOptions> planArgs(const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
-                                             const py::object& scene, const std::string& planner,
-                                             const py::object& checker, std::uint32_t seed, double timeLimit,
-                                             bool prune, const Robot* robot, const PlanOptions* options,
-                                             bool ignoreObstacles) {
+}  // namespace
+
+/** What to plan in, from ccplan.plan's and ccplan.Planner's arguments (plan_args_py.hpp). */
+PlanProblem problemFor(const py::object& scene, const py::object& checker, const Robot* robot, bool ignoreObstacles) {
   PlanProblem problem;
   if (robot) problem.robot = *robot;
   // A ready checker carries its scene: a scene given beside it is a conflict plan() reports.
@@ -217,20 +216,43 @@ std::pair<PlanProblem, PlanOptions> planArgs(const Eigen::VectorXd& start, const
     throw py::type_error("checker must be None (the one that sees the whole scene), a name ('annulus', 'fcl', "
                          "'sdf', 'sdf:CELL_MM') or a ccplan.Checker");
   }
-  problem.start = start;
+  return problem;
+}
+
+void setGoal(PlanProblem& problem, const Eigen::VectorXd& goal) {
   // The dof is even (2 per segment), so 3 values are never a configuration.
   if (goal.size() == 3)
     problem.goalPosition = Eigen::Vector3d(goal);
   else
     problem.goal = goal;
+}
+
+PlanOptions optionsFor(const PlanOptions* options, const std::string& planner, std::uint32_t seed, double timeLimit,
+                       bool prune) {
   PlanOptions o = options ? *options : PlanOptions{};
   o.planner = planner;
   o.seed = seed;
   o.timeLimit = timeLimit;
-  o.prune = prune;
-  return {std::move(problem), std::move(o)};
+  o.irrt.prune = prune;
+  return o;
 }
 
+namespace {
+
+/** ccplan.plan's arguments as a problem and options: the goal as q (dof values) or as a tool
+ *  position (3 values). */
+std::pair<PlanProblem, PlanOptions> planArgs(const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
+                                             const py::object& scene, const std::string& planner,
+                                             const py::object& checker, std::uint32_t seed, double timeLimit,
+                                             bool prune, const Robot* robot, const PlanOptions* options,
+                                             bool ignoreObstacles) {
+  PlanProblem problem = problemFor(scene, checker, robot, ignoreObstacles);
+  problem.start = start;
+  setGoal(problem, goal);
+  return {std::move(problem), optionsFor(options, planner, seed, timeLimit, prune)};
+}
+
+/** ccplan.plan's core. */
 PlanResult planFor(const Eigen::VectorXd& start, const Eigen::VectorXd& goal, const py::object& scene,
                    const std::string& planner, const py::object& checker, std::uint32_t seed, double timeLimit,
                    bool prune, const Robot* robot, const PlanOptions* options, bool ignoreObstacles) {
@@ -826,7 +848,7 @@ PYBIND11_MODULE(_ccplan, m) {
       .def_readwrite("try_direct", &IRRTSettings::tryDirect,
                      "test the straight motion start -> goal first and return it when free (not in the paper)")
       .def_readwrite("balance", &IRRTSettings::balance)
-      .def_readwrite("prune", &IRRTSettings::prune, "overridden by PlanOptions.prune")
+      .def_readwrite("prune", &IRRTSettings::prune, "change 4: pruning (plan's and Planner's prune= write it)")
       .def_static("paper", &IRRTSettings::paper,
                   "The paper's IRRT-Connect, all four changes as its Table 1 states them (options.irrt = "
                   "IRRTSettings.paper() reproduces Table 2; the defaults are tuned, docs/planning.md).");
@@ -836,10 +858,10 @@ PYBIND11_MODULE(_ccplan, m) {
       .def_readwrite("planner", &PlanOptions::planner, "'irrt', 'rrtconnect' or an OMPL planner name ('RRT', 'PRM', ...)")
       .def_readwrite("seed", &PlanOptions::seed)
       .def_readwrite("time_limit", &PlanOptions::timeLimit, "s")
-      .def_readwrite("prune", &PlanOptions::prune)
       .def_readwrite("simplify", &PlanOptions::simplify, "OMPL's PathSimplifier afterwards")
       .def_readwrite("irrt", &PlanOptions::irrt)
-      .def_readwrite("range", &PlanOptions::range, "step of rrtconnect and others; 0 = irrt.delta")
+      .def_readwrite("range", &PlanOptions::range,
+                     "rad, > 0: step of rrtconnect and the other planners with a range; None: irrt.delta")
       .def_readwrite("sphere_spacing", &PlanOptions::sphereSpacing,
                      "mm, or None (10 mm); only for a checker built from the scene")
       .def_readwrite("body_margin", &PlanOptions::bodyMargin, "mm, or None (0); only for a checker built from the scene")
@@ -952,4 +974,5 @@ Releases the GIL while planning.)doc");
   bindBatch(m);
   bindStream(m);
   bindViz(m);
+  bindPlanner(m);
 }

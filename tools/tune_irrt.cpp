@@ -81,14 +81,12 @@ Run solveOnce(const bench::SuiteProblem& sp, const PlanOptions& o) {
   pdef->setStartAndGoalStates(a, b, 1e-9);
   ob::PlannerPtr planner;
   if (o.planner == "irrt") {
-    IRRTSettings st = o.irrt;
-    st.prune = o.prune;
-    auto irrt = std::make_shared<IRRTConnect>(si, st);
+    auto irrt = std::make_shared<IRRTConnect>(si, o.irrt);
     irrt->setSeed(seed);
     planner = irrt;
   } else {
     auto rrtc = std::make_shared<og::RRTConnect>(si);
-    rrtc->setRange(o.range);
+    rrtc->setRange(o.range.value_or(o.irrt.delta));
     planner = rrtc;
   }
   planner->setProblemDefinition(pdef);
@@ -215,7 +213,6 @@ int main(int argc, char** argv) {
                   s.balance = balance != 0;
                   s.prune = prune != 0;
                   s.tryDirect = direct != 0;
-                  c.options.prune = s.prune;
                   c.label = describe(s);
                   c.recheck = recheckAll;
                   configs.push_back(c);
@@ -261,7 +258,7 @@ int main(int argc, char** argv) {
   for (std::size_t i = 0; i < parts.size(); ++i) std::printf("---|");
   std::printf("\n");
   for (std::size_t k = 0; k < firstCandidate; ++k) {
-    std::printf("| %.2f |", configs[k].options.range);
+    std::printf("| %.2f |", configs[k].options.range.value_or(configs[k].options.irrt.delta));
     for (const std::string& part : parts) {
       const Cell& c = cells[k][part];
       std::printf(" %.3f%s (%d/%d), path %.2f |", bench::median(c.ms), best.count(part) && best[part] == k ? "*" : "",

@@ -9,26 +9,18 @@ import os
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AnnulusChecker', 'BackboneGrid', 'BackbonePoint', 'BodyModel', 'CableCommands', 'CableCommandsError', 'CableSolution', 'Cavity', 'Checker', 'Contact', 'Emulator', 'IRRTSettings', 'IkOptions', 'IkResult', 'IkSolution', 'LinkError', 'MotionCheck', 'Obstacle', 'PI', 'PlanOptions', 'PlanProblem', 'PlanResult', 'Robot', 'RobotDescription', 'RobotFileError', 'Scene', 'SceneError', 'SdfChecker', 'SdfOptions', 'Segment', 'StreamReport', 'Trajectory', 'TrajectoryLimits', 'TrajectorySegmentInfo', 'angle_diff', 'backbone', 'backbone_point', 'cable_commands', 'cable_jacobian', 'cables', 'cables_to_q', 'config_distance', 'default_scene', 'euler_zyx', 'fk', 'ik', 'interpolate', 'load_cable_commands', 'load_robot', 'load_scene', 'make_checker', 'parse_robot', 'parse_scene', 'plan', 'plan_problem', 'pose_vector', 'problem_checker', 'rotation_zyx', 'segment_frames', 'stream', 'to_scene', 'tool_jacobian', 'tool_pose', 'trajectory', 'validate_cable_commands', 'wrap_angle']
+__all__: list[str] = ['AnnulusChecker', 'BackboneGrid', 'BackbonePoint', 'BodyModel', 'CableCommands', 'CableCommandsError', 'CableSolution', 'Cavity', 'Checker', 'Contact', 'Emulator', 'IRRTSettings', 'IkOptions', 'IkResult', 'IkSolution', 'LinkError', 'MotionCheck', 'Obstacle', 'PI', 'PlanOptions', 'PlanProblem', 'PlanResult', 'Planner', 'Robot', 'RobotDescription', 'RobotFileError', 'Scene', 'SceneError', 'SdfChecker', 'SdfOptions', 'Segment', 'StreamReport', 'Trajectory', 'TrajectoryLimits', 'TrajectorySegmentInfo', 'angle_diff', 'backbone', 'backbone_point', 'cable_commands', 'cable_jacobian', 'cables', 'cables_to_q', 'config_distance', 'default_scene', 'euler_zyx', 'fk', 'ik', 'interpolate', 'load_cable_commands', 'load_robot', 'load_scene', 'make_checker', 'parse_robot', 'parse_scene', 'plan', 'plan_problem', 'pose_vector', 'rotation_zyx', 'segment_frames', 'stream', 'to_scene', 'tool_jacobian', 'tool_pose', 'trajectory', 'validate_cable_commands', 'wrap_angle']
 class SceneError(ValueError):
     pass
 class Segment:
     """
     One bending (constant-curvature) section and the rigid section after it (C++ ccplan::Segment). Lengths in mm, angles in rad. Read-only: a Robot validates its segments when it is built, so they cannot change afterwards.
     """
-    def __eq__(self, arg0: Segment) -> bool:
-        ...
-    def __getstate__(self) -> tuple[float, float, list[float], float, float, float]:
-        ...
-    def __hash__(self) -> int:
-        ...
     def __init__(self, bending_length: typing.SupportsFloat | typing.SupportsIndex, rigid_length: typing.SupportsFloat | typing.SupportsIndex = 0.0, hole_angles: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] = [0.0, 2.0943951023931953, 4.1887902047863905], cable_radius: typing.SupportsFloat | typing.SupportsIndex = 7.25, theta_min: typing.SupportsFloat | typing.SupportsIndex = 0.0, theta_max: typing.SupportsFloat | typing.SupportsIndex = 2.0943951023931953) -> None:
         """
         A segment; hole_angles are the angles psi of the cables that end at this segment.
         """
     def __repr__(self) -> str:
-        ...
-    def __setstate__(self, arg0: tuple) -> None:
         ...
     @property
     def bending_length(self) -> float:
@@ -69,19 +61,9 @@ class Robot:
         """
         The paper's prototype: l = (173, 101) mm, L = (18, 12) mm, r = 7.25 mm, 3 cables per segment (0/120/240 and 60/180/300 deg), 0 <= theta <= 2 pi/3, body diameter 20 mm.
         """
-    def __eq__(self, arg0: Robot) -> bool:
-        """
-        Same geometry and limits (C++ operator==)
-        """
-    def __getstate__(self) -> tuple[list[Segment], float]:
-        ...
-    def __hash__(self) -> int:
-        ...
     def __init__(self, segments: collections.abc.Sequence[Segment], body_radius: typing.SupportsFloat | typing.SupportsIndex = 10.0) -> None:
         ...
     def __repr__(self) -> str:
-        ...
-    def __setstate__(self, arg0: tuple) -> None:
         ...
     def check_config(self, q: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> None:
         """
@@ -299,16 +281,9 @@ class Cavity:
     """
     The annular GIS cavity between conductor and shell, axes parallel to the base z axis (C++ Cavity; the paper's Fig. 7). mm.
     """
-    __hash__: typing.ClassVar[None] = None
-    def __eq__(self, arg0: Cavity) -> bool:
-        ...
-    def __getstate__(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"], float, float, float]:
-        ...
     def __init__(self, center: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"] = ..., shell_radius: typing.SupportsFloat | typing.SupportsIndex = 250.0, conductor_radius: typing.SupportsFloat | typing.SupportsIndex = 50.0, danger_threshold: typing.SupportsFloat | typing.SupportsIndex = 10.0) -> None:
         ...
     def __repr__(self) -> str:
-        ...
-    def __setstate__(self, arg0: tuple) -> None:
         ...
     def validate(self) -> None:
         """
@@ -338,16 +313,7 @@ class Obstacle:
     """
     A 3-D obstacle of a scene (C++ Obstacle). mm; pose in the base frame. Read-only: scenes are built from their JSON schema (Scene.from_dict / from_json / from_file), which validates every obstacle.
     """
-    __hash__: typing.ClassVar[None] = None
-    def __eq__(self, arg0: Obstacle) -> bool:
-        """
-        Same shape, pose and name; meshes compare by their triangles
-        """
-    def __getstate__(self) -> tuple:
-        ...
     def __repr__(self) -> str:
-        ...
-    def __setstate__(self, arg0: tuple) -> None:
         ...
     @property
     def length(self) -> float:
@@ -383,7 +349,6 @@ class Scene:
     """
     A GIS scene: an optional cavity and 3-D obstacles (C++ Scene). Build with Scene.default(), Scene.from_file(path), Scene.from_json(text) or Scene.from_dict(d).
     """
-    __hash__: typing.ClassVar[None] = None
     @staticmethod
     def default() -> Scene:
         """
@@ -404,19 +369,11 @@ class Scene:
         """
         Parses JSON text; relative mesh paths against base_dir (C++ parseScene). Raises SceneError.
         """
-    def __eq__(self, arg0: Scene) -> bool:
-        """
-        Same cavity and obstacles (the source label is not compared)
-        """
-    def __getstate__(self) -> tuple[Cavity | None, list, str]:
-        ...
     def __init__(self) -> None:
         """
         An empty scene (no cavity, no obstacles).
         """
     def __repr__(self) -> str:
-        ...
-    def __setstate__(self, arg0: tuple) -> None:
         ...
     @property
     def cavity(self) -> Cavity | None:
@@ -755,11 +712,6 @@ class IRRTSettings:
     balance: bool
     greedy_step: bool
     step_prior: bool
-    @staticmethod
-    def paper() -> IRRTSettings:
-        """
-        The paper's IRRT-Connect, all four changes as its Table 1 states them (options.irrt = IRRTSettings.paper() reproduces Table 2; the defaults are tuned, docs/planning.md).
-        """
     def __init__(self) -> None:
         ...
     @property
@@ -769,22 +721,6 @@ class IRRTSettings:
         """
     @delta.setter
     def delta(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def greedy_connect(self) -> bool:
-        """
-        greedy step in the connect step too (the paper); False: steps of the largest multiple
-        """
-    @greedy_connect.setter
-    def greedy_connect(self, arg0: bool) -> None:
-        ...
-    @property
-    def largest_first(self) -> bool:
-        """
-        greedy candidates largest first, keep the first free (False: the paper's increasing order)
-        """
-    @largest_first.setter
-    def largest_first(self, arg0: bool) -> None:
         ...
     @property
     def multipliers(self) -> list[float]:
@@ -797,18 +733,10 @@ class IRRTSettings:
     @property
     def prune(self) -> bool:
         """
-        overridden by PlanOptions.prune
+        change 4: pruning (plan's and Planner's prune= write it)
         """
     @prune.setter
     def prune(self, arg0: bool) -> None:
-        ...
-    @property
-    def try_direct(self) -> bool:
-        """
-        test the straight motion start -> goal first and return it when free (not in the paper)
-        """
-    @try_direct.setter
-    def try_direct(self, arg0: bool) -> None:
         ...
     @property
     def t1(self) -> float:
@@ -831,7 +759,6 @@ class PlanOptions:
     How to plan (C++ PlanOptions).
     """
     irrt: IRRTSettings
-    prune: bool
     def __init__(self) -> None:
         ...
     @property
@@ -859,12 +786,12 @@ class PlanOptions:
     def planner(self, arg0: str) -> None:
         ...
     @property
-    def range(self) -> float:
+    def range(self) -> float | None:
         """
-        step of rrtconnect and others; 0 = irrt.delta
+        rad, > 0: step of rrtconnect and the other planners with a range; None: irrt.delta
         """
     @range.setter
-    def range(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def range(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
         ...
     @property
     def seed(self) -> int:
@@ -970,19 +897,11 @@ class PlanResult:
     """
     def __bool__(self) -> bool:
         ...
-    def __getstate__(self) -> tuple:
-        ...
     def __repr__(self) -> str:
-        ...
-    def __setstate__(self, arg0: tuple) -> None:
         ...
     def trajectory(self, limits: TrajectoryLimits | None = None, duration: typing.SupportsFloat | typing.SupportsIndex | None = None, blend: bool = False, period: typing.SupportsFloat | typing.SupportsIndex = 0.05, enforce_limits: bool = True) -> Trajectory:
         """
         The timed path with the plan's own robot and checker (C++ makeTrajectory(result, ...)): cable columns of the robot that was planned for, blends certified by the checker that certified the path.
-        """
-    def with_checker(self, checker: Checker) -> PlanResult:
-        """
-        A copy carrying checker as its collision_checker (a pickled result carries none); the checker must have the plan's robot and checker name.
         """
     @property
     def checker(self) -> str:
@@ -1128,7 +1047,7 @@ class SdfChecker(Checker):
     @property
     def lipschitz(self) -> float:
         """
-        the largest slope bound L(level) of the rescaling phi, in [1, sqrt(3)]
+        the bound positive values are divided by
         """
     @property
     def options(self) -> SdfOptions:
@@ -1278,17 +1197,45 @@ class Emulator:
         """
         HOST:PORT for ccplan.stream(udp=...), or '' for a pty
         """
+class Planner:
+    """
+    A reusable planner (C++ ccplan::Planner): built once for a robot and a
+    collision checker, then solve(start, goal) any number of times without rebuilding the state
+    space, the checker or the OMPL planner. solve(..., seed=s) returns what ccplan.plan(...,
+    seed=s) returns for the same arguments.
+    
+    The arguments are ccplan.plan's: scene (None, Scene, dict or path), checker (None, a name or a
+    ready Checker: then scene must be None), planner ('irrt', 'rrtconnect' or an OMPL planner
+    name), time_limit (s), prune, seed (the default seed of solve), robot, options (a PlanOptions;
+    the named arguments override its fields), ignore_obstacles. Bad arguments raise ValueError
+    (unknown planner or checker, bad option, a checker given with a scene).
+    
+    One Planner per thread: solve() releases the GIL, and calling it from a second thread while
+    one runs raises RuntimeError.
+    """
+    def __init__(self, scene: Scene | dict[str, typing.Any] | str | os.PathLike[str] | None = None, checker: str | Checker | None = None, *, robot: Robot | None = None, planner: str = 'irrt', time_limit: typing.SupportsFloat | typing.SupportsIndex = 1.0, prune: bool = True, seed: typing.SupportsInt | typing.SupportsIndex = 0, options: PlanOptions | None = None, ignore_obstacles: bool = False) -> None:
+        ...
+    def solve(self, start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], goal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], seed: typing.SupportsInt | typing.SupportsIndex | None = None) -> PlanResult:
+        """
+        Plans from start to goal: q_goal (dof values) or a tool position (3 values, mm; every IK branch is tried). seed: None = the Planner's seed. Bad start or goal is a status ('invalid_input', 'out_of_bounds', 'invalid_start', ...), as for ccplan.plan. Releases the GIL.
+        """
+    @property
+    def checker(self) -> Checker:
+        ...
+    @property
+    def options(self) -> PlanOptions:
+        ...
+    @property
+    def planner(self) -> str:
+        """
+        the planner's name as results report it
+        """
+    @property
+    def robot(self) -> Robot:
+        ...
 def _obstacle_surface(obstacle: Obstacle, sides: typing.SupportsInt | typing.SupportsIndex = 32) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"], typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 3]"]]:
     """
     (vertices (V, 3) mm in the base frame, triangles (F, 3) int) of an obstacle's surface (C++ obstacleSurface).
-    """
-def _plan_args(start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], goal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], scene: Scene | dict[str, typing.Any] | str | os.PathLike[str] | None = None, planner: str = 'irrt', checker: str | Checker | None = None, seed: typing.SupportsInt | typing.SupportsIndex = 0, time_limit: typing.SupportsFloat | typing.SupportsIndex = 1.0, prune: bool = True, *, robot: Robot | None = None, options: PlanOptions | None = None, ignore_obstacles: bool = False) -> tuple[PlanProblem, PlanOptions]:
-    """
-    ccplan.plan's arguments as (PlanProblem, PlanOptions), without planning (ccplan.plan_many's dicts).
-    """
-def _plan_many(problems: collections.abc.Sequence[PlanProblem], options: collections.abc.Sequence[PlanOptions], threads: typing.SupportsInt | typing.SupportsIndex = 0) -> list[PlanResult]:
-    """
-    C++ planMany; options: one shared PlanOptions in a list, or one per problem. Releases the GIL. Use ccplan.plan_many.
     """
 def _view_html(scene: Scene, path: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], trajectory: Trajectory, plotly_js: str, checker: Checker | None = None, title: str = 'ccplan plan', subtitle: str = '', max_frames: typing.SupportsInt | typing.SupportsIndex = 120) -> str:
     """
@@ -1396,10 +1343,6 @@ def plan_problem(problem: PlanProblem, options: PlanOptions = ...) -> PlanResult
 def pose_vector(T: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]", "flags.f_contiguous"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
     """
     A 4x4 frame as (x, y, z, yaw, pitch, roll) (C++ poseVector).
-    """
-def problem_checker(problem: PlanProblem, options: PlanOptions = ...) -> Checker:
-    """
-    The checker a problem describes, as plan() builds it (C++ problemChecker). Raises ValueError for a conflict.
     """
 def rotation_zyx(yaw: typing.SupportsFloat | typing.SupportsIndex, pitch: typing.SupportsFloat | typing.SupportsIndex, roll: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
     """
