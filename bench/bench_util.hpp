@@ -98,13 +98,14 @@ inline std::vector<Eigen::VectorXd> randomConfigs(const Robot& robot, std::size_
   return out;
 }
 
-/** \brief Collision-free configurations (rejection sampling from a fixed seed). */
+/** \brief Configurations a plan may start or end at (isFree: clearance at least the certified
+ *  motion check's default floor), by rejection sampling from a fixed seed. */
 inline std::vector<Eigen::VectorXd> randomFreeConfigs(const Checker& checker, std::size_t n, std::uint32_t seed) {
   std::vector<Eigen::VectorXd> out;
   std::uint32_t s = seed;
   while (out.size() < n) {
     for (Eigen::VectorXd& q : randomConfigs(checker.robot(), 4 * n, s++))
-      if (out.size() < n && checker.isValid(q)) out.push_back(std::move(q));
+      if (out.size() < n && isFree(checker, q)) out.push_back(std::move(q));
     if (s - seed > 1000) throw std::runtime_error("the scene has (almost) no free configurations");
   }
   return out;
