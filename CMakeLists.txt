@@ -20,7 +20,7 @@ list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
 include(CompilerSettings)
 include(Dependencies)
 
-file(GLOB CCPLAN_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/src/*.cpp")
+file(GLOB_RECURSE CCPLAN_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/src/*.cpp")
 add_library(ccplan ${CCPLAN_SOURCES})
 add_library(ccplan::ccplan ALIAS ccplan)
 set_target_properties(ccplan PROPERTIES POSITION_INDEPENDENT_CODE ON
@@ -29,17 +29,19 @@ target_compile_features(ccplan PUBLIC cxx_std_17)
 target_include_directories(ccplan PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# The library's internal headers (src/io/...), never installed.
+target_include_directories(ccplan PRIVATE "${PROJECT_SOURCE_DIR}/src")
 target_compile_definitions(ccplan PUBLIC CCPLAN_VERSION="${PROJECT_VERSION}")
 target_link_libraries(ccplan
   PUBLIC Eigen3::Eigen ompl::ompl fcl assimp::assimp
   PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:ccplan_warnings>)
 
 if(CCPLAN_BUILD_CLI)
-  file(GLOB CCPLAN_CLI_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/src/cli/*.cpp")
+  file(GLOB CCPLAN_CLI_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/apps/cli/*.cpp")
   add_executable(ccplan_cli ${CCPLAN_CLI_SOURCES})
   set_target_properties(ccplan_cli PROPERTIES OUTPUT_NAME ccplan)
   target_link_libraries(ccplan_cli PRIVATE ccplan CLI11::CLI11 nlohmann_json::nlohmann_json ccplan_warnings)
-  add_executable(ccplan_emulator tools/ccplan_emulator.cpp)  # the controller emulator of docs/streaming.md
+  add_executable(ccplan_emulator apps/emulator/ccplan_emulator.cpp)  # the controller emulator of docs/streaming.md
   target_link_libraries(ccplan_emulator PRIVATE ccplan CLI11::CLI11 ccplan_warnings)
   include(ccplanPlotlyJs)
 endif()
@@ -56,7 +58,7 @@ if(CCPLAN_BUILD_EXAMPLES AND EXISTS "${PROJECT_SOURCE_DIR}/examples/CMakeLists.t
   add_subdirectory(examples)
 endif()
 if(CCPLAN_BUILD_PYTHON)
-  add_subdirectory(bindings)
+  add_subdirectory(bindings/python)
 endif()
 if(CCPLAN_BUILD_FUZZERS AND EXISTS "${PROJECT_SOURCE_DIR}/tests/fuzz/CMakeLists.txt")
   enable_testing()  # here too: ctest -L fuzz in a build with CCPLAN_BUILD_TESTS=OFF

@@ -11,7 +11,7 @@
 #include <thread>
 
 #include "bench_util.hpp"
-#include "ccplan/plan_many.hpp"
+#include "ccplan/planning/plan_many.hpp"
 
 namespace {
 

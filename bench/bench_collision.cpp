@@ -9,7 +9,7 @@
 #include <random>
 #include <vector>
 
-#include "ccplan/checkers.hpp"
+#include "ccplan/collision/make_checker.hpp"
 
 using namespace ccplan;
 

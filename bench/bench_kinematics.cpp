@@ -7,9 +7,9 @@
 #include <benchmark/benchmark.h>
 
 #include "bench_util.hpp"
-#include "ccplan/body.hpp"
-#include "ccplan/cables.hpp"
-#include "ccplan/kinematics.hpp"
+#include "ccplan/collision/body_model.hpp"
+#include "ccplan/kinematics/cables.hpp"
+#include "ccplan/kinematics/pcc.hpp"
 
 namespace {
 

@@ -1,4 +1,4 @@
-// Motion checks: the certified check (motion.hpp; accepted motions are free for the
+// Motion checks: the certified check (motion/certified_motion.hpp; accepted motions are free for the
 // continuous body) against OMPL's DiscreteMotionValidator at the resolution that moves no
 // backbone point more than 1 mm between samples (free only at the samples). Both go
 // through SpaceInformation::checkMotion, as in the planners; the annulus checker of the
@@ -21,7 +21,7 @@
 #include <ompl/util/Console.h>
 
 #include "bench_util.hpp"
-#include "ccplan/ompl_adapters.hpp"
+#include "ccplan/planning/ompl/adapters.hpp"
 
 namespace {
 

@@ -287,7 +287,7 @@ std::string fmt(double v, int precision = 3) {
 
 /** DiscreteMotionValidator checks states at most longestValidSegment = resolution * extent
  *  apart in the space's (Euclidean) distance. Along a segment, every backbone point moves at
- *  most sum_j L_j |dq_j| <= ||L||_2 ||dq||_2 per unit (motion.hpp's bound; L at the joint
+ *  most sum_j L_j |dq_j| <= ||L||_2 ||dq||_2 per unit (motion/certified_motion.hpp's bound; L at the joint
  *  limits, maxPointSpeedPerRadian), so between two checked states no point moves more than
  *  pointStep when longestValidSegment = pointStep / ||L||_2. A collision between samples
  *  then reaches at most pointStep / 2 mm into the danger zone: safe at the dense re-check's

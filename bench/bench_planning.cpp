@@ -9,7 +9,7 @@
 // nodes, solve_ms (the time plan() itself reports: solve + pruning), solved (fraction).
 //
 // BM_Reused/annulus/<example>/<planner>: the same problems solved on one reused Planner
-// (planner.hpp) and by plan() (a Planner built per call), interleaved seed for seed in one
+// (planning/planner.hpp) and by plan() (a Planner built per call), interleaved seed for seed in one
 // loop, each call timed alone on the thread's CPU clock (a loaded machine preempts the thread:
 // wall time then measures the other processes): medians per call (reused_ms, plan_ms) and their
 // ratio (reused_to_plan), so the cost of building is measured in the same run as the solve.
@@ -25,7 +25,7 @@
 #include <functional>
 
 #include "bench_util.hpp"
-#include "ccplan/planner.hpp"
+#include "ccplan/planning/planner.hpp"
 
 namespace {
 

@@ -19,10 +19,10 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "ccplan/cable_commands.hpp"
-#include "ccplan/stream.hpp"
-#include "ccplan/stream_emulator.hpp"
-#include "ccplan/trajectory.hpp"
+#include "ccplan/trajectory/cable_commands.hpp"
+#include "ccplan/stream/stream.hpp"
+#include "ccplan/stream/emulator.hpp"
+#include "ccplan/trajectory/trajectory.hpp"
 
 namespace {
 

@@ -11,9 +11,9 @@
 //   build-bench/bench/bench_table2 --scene scenes/gis550_insulators.json --checker sdf
 //
 // smoke-args: --runs 3
-// smoke-args[include/ccplan/checkers.hpp]: --runs 3 --checker fcl
-// smoke-args[include/ccplan/checkers.hpp,scenes/gis550_insulators.json]: --runs 3 --checker fcl --scene scenes/gis550_insulators.json
-// smoke-args[include/ccplan/sdf_checker.hpp,scenes/gis550_insulators.json]: --runs 3 --checker sdf --scene scenes/gis550_insulators.json
+// smoke-args[include/ccplan/collision/make_checker.hpp]: --runs 3 --checker fcl
+// smoke-args[include/ccplan/collision/make_checker.hpp,scenes/gis550_insulators.json]: --runs 3 --checker fcl --scene scenes/gis550_insulators.json
+// smoke-args[include/ccplan/collision/sdf_checker.hpp,scenes/gis550_insulators.json]: --runs 3 --checker sdf --scene scenes/gis550_insulators.json
 #include <chrono>
 #include <ctime>
 #include <limits>
@@ -35,7 +35,7 @@ namespace {
 using namespace ccplan;
 using Json = nlohmann::ordered_json;
 
-/** One row of the paper's Table 2 (METHOD.md); the paper gives no tree-node counts. */
+/** One row of the paper's Table 2 (docs/method.md); the paper gives no tree-node counts. */
 struct PaperRow {
   double iterations, leafNodes, pathNodes, timeMs;
 };
@@ -146,7 +146,7 @@ int main(int argc, char** argv) {
   IRRTSettings irrt = IRRTSettings::paper();  // Table 2 is the paper's algorithm, not the tuned defaults
   app.add_option("--runs", runs, "runs per cell (seeds seed .. seed + runs - 1)")->check(CLI::PositiveNumber);
   app.add_option("--seed", seed, "first seed");
-  app.add_option("--scene", scenePath, "scene JSON (default: METHOD.md's default scene)");
+  app.add_option("--scene", scenePath, "scene JSON (default: docs/method.md's default scene)");
   app.add_option("--checker", checkerName, "annulus|fcl|sdf|sdf:CELL_MM (default: the one that sees the whole scene)");
   app.add_option("--json", jsonPath, "also write the numbers as one JSON object to this file");
   app.add_option("--planners", planners, "comma list of plan() planner names");
@@ -289,7 +289,7 @@ int main(int argc, char** argv) {
   }
   std::size_t failures = 0;
   for (const Cell& c : cells) failures += c.denseFailures;
-  // The targets are set for METHOD.md's default scene; elsewhere they are not evaluated.
+  // The targets are set for docs/method.md's default scene; elsewhere they are not evaluated.
   const Scene defaults = Scene::defaultScene();
   const Cavity& d = *defaults.cavity;
   const bool defaultScene = scene.obstacles.empty() && scene.cavity && scene.cavity->center == d.center &&

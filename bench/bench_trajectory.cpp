@@ -4,8 +4,8 @@
 
 #include <vector>
 
-#include "ccplan/annulus.hpp"
-#include "ccplan/trajectory.hpp"
+#include "ccplan/collision/annulus_checker.hpp"
+#include "ccplan/trajectory/trajectory.hpp"
 
 using namespace ccplan;
 

@@ -1,7 +1,7 @@
 #pragma once
 /** \file bench_util.hpp
  *  \brief What the benchmarks share: the paper's examples, the checkers by name (FCL once
- *  ccplan/checkers.hpp exists, so this builds before it lands), seeded random
+ *  ccplan/collision/make_checker.hpp exists, so this builds before it lands), seeded random
  *  configurations and motions, and the dense path re-check that is independent of the
  *  certified motion validator. Header-only: bench/CMakeLists.txt builds one executable per
  *  bench_*.cpp and nothing else. */
@@ -21,14 +21,14 @@
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/util/Console.h>
 
-#include "ccplan/annulus.hpp"
-#include "ccplan/motion.hpp"
-#include "ccplan/ompl_adapters.hpp"
-#include "ccplan/plan.hpp"
-#include "ccplan/scene.hpp"
+#include "ccplan/collision/annulus_checker.hpp"
+#include "ccplan/motion/certified_motion.hpp"
+#include "ccplan/planning/ompl/adapters.hpp"
+#include "ccplan/planning/plan.hpp"
+#include "ccplan/collision/scene.hpp"
 
-#if __has_include("ccplan/checkers.hpp")
-#include "ccplan/checkers.hpp"
+#if __has_include("ccplan/collision/make_checker.hpp")
+#include "ccplan/collision/make_checker.hpp"
 #define CCPLAN_BENCH_HAVE_MAKE_CHECKER 1
 #else
 #define CCPLAN_BENCH_HAVE_MAKE_CHECKER 0
@@ -43,7 +43,7 @@ struct Example {
   Eigen::VectorXd start, goal;
 };
 
-/** \brief Example 1 (large change): the paper's rounded values (METHOD.md). Example 2
+/** \brief Example 1 (large change): the paper's rounded values (docs/method.md). Example 2
  *  (small change): ours, the paper gives none; its straight motion is free in the default
  *  scene. */
 inline std::vector<Example> paperExamples() {
@@ -56,7 +56,7 @@ inline std::vector<Example> paperExamples() {
 /** \brief True when the FCL checker can be built in this tree. */
 constexpr bool haveFcl() { return CCPLAN_BENCH_HAVE_MAKE_CHECKER != 0; }
 
-/** \brief "annulus" (any tree) or "fcl" (once checkers.hpp has landed) over the prototype's
+/** \brief "annulus" (any tree) or "fcl" (once collision/make_checker.hpp has landed) over the prototype's
  *  default body model (10 mm sphere spacing), built once and shared by every plan: the
  *  checker is the scene's state, not per-plan work. Throws std::invalid_argument. */
 inline CheckerPtr makeBenchChecker(const std::string& name, const Scene& scene,
@@ -64,7 +64,7 @@ inline CheckerPtr makeBenchChecker(const std::string& name, const Scene& scene,
   return ccplan::makeChecker(name, scene, BodyModel(robot));  // "" = the scene's default
 }
 
-/** \brief The scene file, or METHOD.md's default scene for an empty path. Relative paths
+/** \brief The scene file, or docs/method.md's default scene for an empty path. Relative paths
  *  are tried as given, then against the source tree (so the smoke test can pass
  *  "scenes/x.json" whatever its working directory). */
 inline Scene loadBenchScene(const std::string& path) {
@@ -143,7 +143,7 @@ inline std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> randomMotions(co
 }
 
 /** \brief How a path moves between consecutive waypoints: ccplan's straight C-space motion
- *  (phi along the shorter arc, motion.hpp), or plain linear interpolation of the four numbers
+ *  (phi along the shorter arc, motion/certified_motion.hpp), or plain linear interpolation of the four numbers
  *  (what OMPL's RealVectorStateSpace does with phi as an ordinary bounded real). */
 enum class Interpolation { ShorterArc, Linear };
 

@@ -19,7 +19,7 @@
 #include <Eigen/Core>
 
 #include "bench_util.hpp"
-#include "ccplan/motion.hpp"
+#include "ccplan/motion/certified_motion.hpp"
 
 namespace ccplan::bench {
 

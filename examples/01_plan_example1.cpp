@@ -7,9 +7,9 @@
 
 #include <cstdio>
 
-#include "ccplan/cables.hpp"
-#include "ccplan/kinematics.hpp"
-#include "ccplan/plan.hpp"
+#include "ccplan/kinematics/cables.hpp"
+#include "ccplan/kinematics/pcc.hpp"
+#include "ccplan/planning/plan.hpp"
 
 int main() {
   using namespace ccplan;

@@ -81,7 +81,7 @@ function(ccplan_cli_out_test name exit regex)
   set_tests_properties(cli.${name} PROPERTIES LABELS cli TIMEOUT 120)
 endfunction()
 
-# check: METHOD.md's Example 1 start is free, its straight segment's midpoint hits the conductor.
+# check: docs/method.md's Example 1 start is free, its straight segment's midpoint hits the conductor.
 ccplan_cli_test(check.example1_start_free 0 "\"valid\":true,\"clearance_mm\":34\\.4.*\"checker\":\"annulus\",\"closest\":\"conductor\",\"sphere\":18"
                 check 1.57,2.36,1.10,3.93 --json)
 ccplan_cli_test(check.example1_goal_free_text 0 "valid +yes.*closest +conductor" check 1.57,3.93,1.10,2.36)

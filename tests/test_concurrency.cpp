@@ -9,12 +9,12 @@
 #include <thread>
 #include <vector>
 
-#include "ccplan/checkers.hpp"
-#include "ccplan/motion.hpp"
-#include "ccplan/plan.hpp"
-#include "ccplan/trajectory.hpp"
-#include "scenarios.hpp"
-#include "test_util.hpp"
+#include "ccplan/collision/make_checker.hpp"
+#include "ccplan/motion/certified_motion.hpp"
+#include "ccplan/planning/plan.hpp"
+#include "ccplan/trajectory/trajectory.hpp"
+#include "support/scenarios.hpp"
+#include "support/test_util.hpp"
 
 using namespace ccplan;
 

@@ -1,4 +1,4 @@
-// FclChecker against the annulus test (METHOD.md, "Collision model") and against analytic
+// FclChecker against the annulus test (docs/method.md, "Collision model") and against analytic
 // distances; the paper's examples in both scenes; obstacle names; thread safety; the factory.
 #include <gtest/gtest.h>
 
@@ -8,8 +8,8 @@
 #include <thread>
 #include <vector>
 
-#include "ccplan/checkers.hpp"
-#include "test_util.hpp"
+#include "ccplan/collision/make_checker.hpp"
+#include "support/test_util.hpp"
 
 using namespace ccplan;
 
@@ -32,7 +32,7 @@ Eigen::VectorXd randomConfig(const Robot& robot, std::mt19937& rng) {
   return q;
 }
 
-/** The straight C-space segment (linear in theta, shorter arc in phi; METHOD.md). */
+/** The straight C-space segment (linear in theta, shorter arc in phi; docs/method.md). */
 Eigen::VectorXd interpolate(const Eigen::VectorXd& a, const Eigen::VectorXd& b, double t) {
   Eigen::VectorXd q = a;
   for (Eigen::Index i = 0; i < a.size(); i += 2) {
@@ -49,13 +49,13 @@ bool straightMotionFree(const Checker& c, const Eigen::VectorXd& a, const Eigen:
   return true;
 }
 
-// The paper's Example 1 (METHOD.md).
+// The paper's Example 1 (docs/method.md).
 const Eigen::VectorXd kEx1Start = vec({1.57, 2.36, 1.10, 3.93});
 const Eigen::VectorXd kEx1Goal = vec({1.57, 3.93, 1.10, 2.36});
-// Example 2 ("small change"): METHOD.md gives no numbers, so the suite uses Example 1's start
+// Example 2 ("small change"): docs/method.md gives no numbers, so the suite uses Example 1's start
 // and a goal a little away from it, q_goal = (1.40, 2.20, 1.00, 3.80): every joint moves by
 // 0.10-0.17 rad, and its straight motion is free in the default scene with the annulus test
-// (checked below, as METHOD.md requires of Example 2) and in the 3-D insulator scene.
+// (checked below, as docs/method.md requires of Example 2) and in the 3-D insulator scene.
 const Eigen::VectorXd kEx2Start = kEx1Start;
 const Eigen::VectorXd kEx2Goal = vec({1.40, 2.20, 1.00, 3.80});
 
@@ -181,7 +181,7 @@ TEST(FclChecker, PaperExamplesInBothScenes) {
     EXPECT_TRUE(c->isValid(kEx1Goal)) << c->name();
     EXPECT_TRUE(c->isValid(kEx2Goal)) << c->name();
     EXPECT_GT(c->clearance(kEx1Start), 20.0) << c->name();
-    // METHOD.md: Example 1's straight segment passes through the conductor; Example 2's is free.
+    // docs/method.md: Example 1's straight segment passes through the conductor; Example 2's is free.
     EXPECT_FALSE(straightMotionFree(*c, kEx1Start, kEx1Goal)) << c->name();
     EXPECT_TRUE(straightMotionFree(*c, kEx2Start, kEx2Goal)) << c->name();
   }

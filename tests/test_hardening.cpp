@@ -13,15 +13,15 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "ccplan/body.hpp"
-#include "ccplan/cables.hpp"
-#include "ccplan/ik.hpp"
-#include "ccplan/kinematics.hpp"
-#include "ccplan/motion.hpp"
-#include "ccplan/plan.hpp"
-#include "ccplan/scene.hpp"
-#include "ccplan/trajectory.hpp"
-#include "scenarios.hpp"
+#include "ccplan/collision/body_model.hpp"
+#include "ccplan/kinematics/cables.hpp"
+#include "ccplan/kinematics/ik.hpp"
+#include "ccplan/kinematics/pcc.hpp"
+#include "ccplan/motion/certified_motion.hpp"
+#include "ccplan/planning/plan.hpp"
+#include "ccplan/collision/scene.hpp"
+#include "ccplan/trajectory/trajectory.hpp"
+#include "support/scenarios.hpp"
 
 using namespace ccplan;
 namespace fs = std::filesystem;

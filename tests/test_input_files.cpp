@@ -9,9 +9,9 @@
 
 #include <sys/stat.h>
 
-#include "ccplan/cable_commands.hpp"
-#include "ccplan/robot_file.hpp"
-#include "ccplan/scene.hpp"
+#include "ccplan/trajectory/cable_commands.hpp"
+#include "ccplan/kinematics/robot_file.hpp"
+#include "ccplan/collision/scene.hpp"
 
 using namespace ccplan;
 namespace fs = std::filesystem;

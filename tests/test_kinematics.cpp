@@ -1,5 +1,5 @@
 // FK2, IK1/FK1, Jacobians and IK2 against the paper's numbers, finite differences and an
-// independent high-precision series (METHOD.md, "Spaces and maps").
+// independent high-precision series (docs/method.md, "Spaces and maps").
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -8,15 +8,15 @@
 #include <new>
 #include <random>
 
-#include "ccplan/annulus.hpp"
-#include "ccplan/body.hpp"
-#include "ccplan/cables.hpp"
-#include "ccplan/fcl_checker.hpp"
-#include "ccplan/ik.hpp"
-#include "ccplan/kinematics.hpp"
-#include "ccplan/motion.hpp"
-#include "alloc_counter.hpp"
-#include "test_util.hpp"
+#include "ccplan/collision/annulus_checker.hpp"
+#include "ccplan/collision/body_model.hpp"
+#include "ccplan/kinematics/cables.hpp"
+#include "ccplan/collision/fcl_checker.hpp"
+#include "ccplan/kinematics/ik.hpp"
+#include "ccplan/kinematics/pcc.hpp"
+#include "ccplan/motion/certified_motion.hpp"
+#include "support/alloc_counter.hpp"
+#include "support/test_util.hpp"
 
 using namespace ccplan;
 

@@ -1,4 +1,4 @@
-// The certified motion check (motion.hpp) and the OMPL adapters: the speed bound against
+// The certified motion check (motion/certified_motion.hpp) and the OMPL adapters: the speed bound against
 // dense finite differences, accepted motions re-checked densely, the paper's examples.
 #include <gtest/gtest.h>
 
@@ -6,9 +6,9 @@
 
 #include <ompl/base/SpaceInformation.h>
 
-#include "ccplan/ompl_adapters.hpp"
-#include "scenarios.hpp"
-#include "test_util.hpp"
+#include "ccplan/planning/ompl/adapters.hpp"
+#include "support/scenarios.hpp"
+#include "support/test_util.hpp"
 
 using namespace ccplan;
 

@@ -9,9 +9,9 @@
 #include <random>
 #include <vector>
 
-#include "ccplan/plan_many.hpp"
-#include "scenarios.hpp"
-#include "test_util.hpp"
+#include "ccplan/planning/plan_many.hpp"
+#include "support/scenarios.hpp"
+#include "support/test_util.hpp"
 
 using namespace ccplan;
 

@@ -11,12 +11,12 @@
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/util/Exception.h>
 
-#include "ccplan/irrt_connect.hpp"
-#include "ccplan/kinematics.hpp"
-#include "ccplan/ompl_adapters.hpp"
+#include "ccplan/planning/ompl/irrt_connect.hpp"
+#include "ccplan/kinematics/pcc.hpp"
+#include "ccplan/planning/ompl/adapters.hpp"
 #include "../bench/problem_suite.hpp"
-#include "scenarios.hpp"
-#include "test_util.hpp"
+#include "support/scenarios.hpp"
+#include "support/test_util.hpp"
 
 using namespace ccplan;
 

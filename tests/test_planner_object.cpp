@@ -10,10 +10,10 @@
 #include <ompl/base/PlannerData.h>
 #include <ompl/geometric/PathGeometric.h>
 
-#include "alloc_counter.hpp"
-#include "ccplan/ompl_setup.hpp"
-#include "ccplan/planner.hpp"
-#include "scenarios.hpp"
+#include "support/alloc_counter.hpp"
+#include "ccplan/planning/ompl/setup.hpp"
+#include "ccplan/planning/planner.hpp"
+#include "support/scenarios.hpp"
 
 using namespace ccplan;
 

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "ccplan/scene.hpp"
-#include "test_util.hpp"
+#include "ccplan/collision/scene.hpp"
+#include "support/test_util.hpp"
 
 using namespace ccplan;
 namespace fs = std::filesystem;

@@ -8,11 +8,11 @@
 #include <optional>
 #include <random>
 
-#include "alloc_counter.hpp"
-#include "ccplan/checkers.hpp"
-#include "ccplan/plan.hpp"
-#include "scenarios.hpp"
-#include "test_util.hpp"
+#include "support/alloc_counter.hpp"
+#include "ccplan/collision/make_checker.hpp"
+#include "ccplan/planning/plan.hpp"
+#include "support/scenarios.hpp"
+#include "support/test_util.hpp"
 
 using namespace ccplan;
 

@@ -18,15 +18,15 @@
 #include <thread>
 #include <unistd.h>
 
-#include "alloc_counter.hpp"
-#include "ccplan/cable_commands.hpp"
-#include "ccplan/cables.hpp"
-#include "ccplan/robot_file.hpp"
-#include "ccplan/stream.hpp"
-#include "ccplan/stream_emulator.hpp"
-#include "ccplan/stream_protocol.hpp"
-#include "ccplan/trajectory.hpp"
-#include "test_util.hpp"
+#include "support/alloc_counter.hpp"
+#include "ccplan/trajectory/cable_commands.hpp"
+#include "ccplan/kinematics/cables.hpp"
+#include "ccplan/kinematics/robot_file.hpp"
+#include "ccplan/stream/stream.hpp"
+#include "ccplan/stream/emulator.hpp"
+#include "ccplan/stream/protocol.hpp"
+#include "ccplan/trajectory/trajectory.hpp"
+#include "support/test_util.hpp"
 
 namespace {
 

@@ -1,5 +1,5 @@
 // Quintic time scaling (the paper's Eq. 7-8), trajectories from paths, limits, blending with
-// certified fallback, export, and the allocation-free evaluate() (METHOD.md, "Trajectory").
+// certified fallback, export, and the allocation-free evaluate() (docs/method.md, "Trajectory").
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -13,14 +13,14 @@
 
 #include <nlohmann/json.hpp>
 
-#include "ccplan/annulus.hpp"
-#include "ccplan/cables.hpp"
-#include "ccplan/plan.hpp"
-#include "ccplan/motion.hpp"
-#include "ccplan/trajectory.hpp"
-#include "scenarios.hpp"
-#include "alloc_counter.hpp"
-#include "test_util.hpp"
+#include "ccplan/collision/annulus_checker.hpp"
+#include "ccplan/kinematics/cables.hpp"
+#include "ccplan/planning/plan.hpp"
+#include "ccplan/motion/certified_motion.hpp"
+#include "ccplan/trajectory/trajectory.hpp"
+#include "support/scenarios.hpp"
+#include "support/alloc_counter.hpp"
+#include "support/test_util.hpp"
 
 using namespace ccplan;
 

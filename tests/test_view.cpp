@@ -1,4 +1,4 @@
-// The HTML view (view.hpp): obstacle surfaces against their analytic shapes, and the view's data
+// The HTML view (viz/view.hpp): obstacle surfaces against their analytic shapes, and the view's data
 // against the kinematics and the checker it was built from.
 #include <gtest/gtest.h>
 
@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "ccplan/fcl_checker.hpp"
-#include "ccplan/kinematics.hpp"
-#include "ccplan/view.hpp"
-#include "test_util.hpp"
+#include "ccplan/collision/fcl_checker.hpp"
+#include "ccplan/kinematics/pcc.hpp"
+#include "ccplan/viz/view.hpp"
+#include "support/test_util.hpp"
 
 using namespace ccplan;
 using ccplan::test::sourcePath;

@@ -34,10 +34,10 @@
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 
-#include "ccplan/irrt_connect.hpp"
-#include "ccplan/motion.hpp"
-#include "ccplan/ompl_adapters.hpp"
-#include "ccplan/plan.hpp"
+#include "ccplan/planning/ompl/irrt_connect.hpp"
+#include "ccplan/motion/certified_motion.hpp"
+#include "ccplan/planning/ompl/adapters.hpp"
+#include "ccplan/planning/plan.hpp"
 #include "problem_suite.hpp"
 
 using namespace ccplan;

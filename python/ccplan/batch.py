@@ -6,7 +6,7 @@ of the same problem.
 
 Pickling: the plain settings structs (``PlanProblem``, ``PlanOptions``, ``IRRTSettings``)
 pickle here, from their bound read-write attributes (a field bound later is carried without
-editing this file); robots, scenes and results pickle in C++ (bindings/batch_py.cpp).
+editing this file); robots, scenes and results pickle in C++ (bindings/python/batch_py.cpp).
 """
 
 import copyreg

@@ -13,8 +13,8 @@ endif()
 set(CCPLAN_FUZZ_SECONDS 30 CACHE STRING "Seconds the fuzz_scene CTest case fuzzes for (-max_total_time)")
 set(CCPLAN_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
 
-add_executable(fuzz_scene fuzz_scene.cpp ${PROJECT_SOURCE_DIR}/src/scene.cpp ${PROJECT_SOURCE_DIR}/src/read_file.cpp)
-target_include_directories(fuzz_scene PRIVATE ${PROJECT_SOURCE_DIR}/include)
+add_executable(fuzz_scene fuzz_scene.cpp ${PROJECT_SOURCE_DIR}/src/collision/scene.cpp ${PROJECT_SOURCE_DIR}/src/io/read_file.cpp)
+target_include_directories(fuzz_scene PRIVATE ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/src)
 target_compile_features(fuzz_scene PRIVATE cxx_std_17)
 target_compile_definitions(fuzz_scene PRIVATE CCPLAN_FUZZ_MESH_DIR="${PROJECT_SOURCE_DIR}/scenes/meshes")
 # -O1 -g and assertions on (Eigen's, nlohmann's) whatever the build type.

@@ -1,5 +1,5 @@
 // libFuzzer target for the scene-file parser (tests/fuzz/CMakeLists.txt builds it with clang,
-// -fsanitize=fuzzer,address,undefined). The contract under test is parseScene's in scene.hpp:
+// -fsanitize=fuzzer,address,undefined). The contract under test is parseScene's in collision/scene.hpp:
 // any byte string either parses or throws ccplan::SceneError whose message starts with the
 // source name; anything else (another exception type, a sanitizer report, a hang) is a bug.
 // A scene that parses must also survive the documented round trip
@@ -19,7 +19,7 @@
 
 #include <unistd.h>
 
-#include "ccplan/scene.hpp"
+#include "ccplan/collision/scene.hpp"
 
 #ifndef CCPLAN_FUZZ_MESH_DIR
 #error "CCPLAN_FUZZ_MESH_DIR (the directory of mesh files copied into the base directory) must be defined"

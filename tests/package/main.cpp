@@ -1,6 +1,6 @@
 // Plans the paper's Example 1 through the installed package; exit 0 when solved.
-#include <ccplan/kinematics.hpp>
-#include <ccplan/plan.hpp>
+#include <ccplan/kinematics/pcc.hpp>
+#include <ccplan/planning/plan.hpp>
 #include <ccplan/version.hpp>
 
 #include <iostream>

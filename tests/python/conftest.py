@@ -12,7 +12,7 @@ REPO = pathlib.Path(__file__).resolve().parents[2]
 # Scales the randomised tests' counts, as for the C++ tests (scripts/test.sh).
 SCALE = max(1, int(os.environ.get("CCPLAN_TEST_SCALE", "1")))
 
-# The paper's Example 1 (METHOD.md), rounded as printed, and a nearby Example 2 goal.
+# The paper's Example 1 (docs/method.md), rounded as printed, and a nearby Example 2 goal.
 EXAMPLE1_START = np.array([1.57, 2.36, 1.10, 3.93])
 EXAMPLE1_GOAL = np.array([1.57, 3.93, 1.10, 2.36])
 EXAMPLE2_GOAL = np.array([1.40, 2.20, 1.00, 3.80])
@@ -28,7 +28,7 @@ def motion_delta(a, b):
 
 def dense_configs(a, b, max_joint_step=2.5e-5):
     """(n+1, dof) configurations along a -> b, no joint moving more than max_joint_step
-    between rows (a backbone point then moves well under 0.1 mm), like tests/scenarios.hpp."""
+    between rows (a backbone point then moves well under 0.1 mm), like tests/support/scenarios.hpp."""
     d = motion_delta(a, b)
     n = max(1, int(np.ceil(np.abs(d).max() / max_joint_step)))
     t = np.linspace(0.0, 1.0, n + 1)[:, None]

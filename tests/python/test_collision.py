@@ -83,7 +83,7 @@ def test_bad_scenes_raise_scene_error_naming_the_json_path(tmp_path):
 def test_body_model():
     body = ccplan.BodyModel()
     assert body.sphere_radius >= np.hypot(10.0, body.spacing / 2)
-    kappa = (2 * np.pi / 3) / 101.0  # the tightest bend: segment 2 at its limit (body.hpp)
+    kappa = (2 * np.pi / 3) / 101.0  # the tightest bend: segment 2 at its limit (collision/body_model.hpp)
     expected = np.sqrt(10.0 ** 2 + (1 + 10.0 * kappa) * (body.spacing / 2) ** 2)
     assert body.sphere_radius == pytest.approx(expected) and body.spacing <= 10.0
     c = body.centres(EXAMPLE1_START)

@@ -1,0 +1,403 @@
+#pragma once
+/** \file kinematics/pcc.hpp
+ *  \brief FK2: piecewise-constant-curvature forward kinematics, q -> frames, backbone points,
+ *  tool pose and its Jacobian (docs/method.md, "Spaces and maps"; the paper's Section 2). */
+
+#include <cmath>
+#include <cstddef>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "ccplan/kinematics/robot.hpp"
+
+namespace ccplan {
+
+/** \brief (x, y, z, yaw, pitch, roll): position in mm, intrinsic Z-Y-X Euler angles in rad,
+ *  R = Rz(yaw) Ry(pitch) Rx(roll), as in the paper's pose vectors (x, y, z, a, b, c). */
+using Pose6 = Eigen::Matrix<double, 6, 1>;
+
+/** \brief A point on the backbone and the unit tangent there. */
+struct BackbonePoint {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Vector3d tangent = Eigen::Vector3d::UnitZ();
+};
+
+namespace detail {
+
+/** Shape functions of a unit-length arc bent by theta:
+ *  f = (1 - cos theta) / theta, g = sin theta / theta, and their theta-derivatives.
+ *  Below kSeriesTheta the closed forms lose digits (g' cancels to -theta/3), so a Taylor
+ *  series is used; its truncation error there is below 1e-20 relative. */
+struct ArcShape {
+  double f, g, df, dg;
+};
+
+constexpr double kSeriesTheta = 1e-2;
+
+inline ArcShape arcShape(double t) {
+  ArcShape a{};
+  if (std::abs(t) < kSeriesTheta) {
+    const double t2 = t * t;
+    a.f = t * (0.5 - t2 * (1.0 / 24.0 - t2 * (1.0 / 720.0 - t2 / 40320.0)));
+    a.g = 1.0 - t2 * (1.0 / 6.0 - t2 * (1.0 / 120.0 - t2 / 5040.0));
+    a.df = 0.5 - t2 * (1.0 / 8.0 - t2 * (1.0 / 144.0 - t2 / 5760.0));
+    a.dg = -t * (1.0 / 3.0 - t2 * (1.0 / 30.0 - t2 * (1.0 / 840.0 - t2 / 45360.0)));
+  } else {
+    const double s = std::sin(t), c = std::cos(t), h = std::sin(0.5 * t);
+    const double v = 2.0 * h * h;  // 1 - cos t without cancellation
+    a.f = v / t;
+    a.g = s / t;
+    a.df = (s - a.f) / t;          // d/dt (v/t) = (s t - v) / t^2
+    a.dg = (c - a.g) / t;          // d/dt (s/t) = (c t - s) / t^2
+  }
+  return a;
+}
+
+/** sin and cos of |x| <= kSmallAngle by their Taylor series (through x^17 and x^16:
+ *  truncation below 3e-18, under half an ulp), inlined: the collision test's hot path needs
+ *  two per segment, and libm's out-of-line sincos was a fifth of its time. */
+constexpr double kSmallAngle = 0.8;  // > pi / 4, the reduced range of sinCos()
+
+inline void sinCosSmall(double x, double& s, double& c) {
+  // Horner in x^2 with the coefficients (-1)^k / (2k+1)! and (-1)^k / (2k)!, folded at compile time.
+  constexpr double s3 = -1.0 / 6, s5 = 1.0 / 120, s7 = -1.0 / 5040, s9 = 1.0 / 362880,
+                   s11 = -1.0 / 39916800, s13 = 1.0 / 6227020800.0, s15 = -1.0 / 1307674368000.0,
+                   s17 = 1.0 / 355687428096000.0;
+  constexpr double c2 = -1.0 / 2, c4 = 1.0 / 24, c6 = -1.0 / 720, c8 = 1.0 / 40320,
+                   c10 = -1.0 / 3628800, c12 = 1.0 / 479001600, c14 = -1.0 / 87178291200.0,
+                   c16 = 1.0 / 20922789888000.0;
+  const double x2 = x * x;
+  s = x + x * x2 * (s3 + x2 * (s5 + x2 * (s7 + x2 * (s9 + x2 * (s11 + x2 * (s13 + x2 * (s15 + x2 * s17)))))));
+  c = 1.0 + x2 * (c2 + x2 * (c4 + x2 * (c6 + x2 * (c8 + x2 * (c10 + x2 * (c12 + x2 * (c14 + x2 * c16)))))));
+}
+
+/** sin and cos of any finite x: Cody-Waite reduction by pi/2 (fdlibm's two-part constant;
+ *  error below 2e-16 for |x| <= 1e5) to |r| <= pi/4, then sinCosSmall and the quadrant.
+ *  Larger |x| go to libm. */
+inline void sinCos(double x, double& s, double& c) {
+  if (!(std::abs(x) <= 1e5)) {
+    s = std::sin(x);
+    c = std::cos(x);
+    return;
+  }
+  constexpr double kTwoOverPi = 0.63661977236758134308, kPio2Hi = 1.57079632673412561417e+00,
+                   kPio2Lo = 6.07710050650619224932e-11, kRound = 6755399441055744.0;  // 1.5 * 2^52
+  const double n = (x * kTwoOverPi + kRound) - kRound;  // round to nearest, no libm call
+  const double r = (x - n * kPio2Hi) - n * kPio2Lo;
+  double sr, cr;
+  sinCosSmall(r, sr, cr);
+  switch (static_cast<long long>(n) & 3) {
+    case 0: s = sr; c = cr; break;
+    case 1: s = cr; c = -sr; break;
+    case 2: s = -sr; c = -cr; break;
+    default: s = -cr; c = sr; break;
+  }
+}
+
+}  // namespace detail
+
+/** \brief Tarc(theta, phi, l): the frame at arc length l of a constant-curvature arc of total
+ *  bending theta (over that length) in the plane at angle phi (docs/method.md):
+ *  R = Rz(phi) Ry(theta) Rz(-phi), p = l ((1-cos theta)/theta cos phi, ... sin phi, sin theta/theta). */
+inline Eigen::Isometry3d arcTransform(double theta, double phi, double length) {
+  const double c = std::cos(phi), s = std::sin(phi);
+  const double ct = std::cos(theta), st = std::sin(theta), h = std::sin(0.5 * theta);
+  const double v = 2.0 * h * h;
+  const detail::ArcShape a = detail::arcShape(theta);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  Eigen::Matrix3d M;
+  // Rodrigues about k = (-sin phi, cos phi, 0) by theta.
+  M << 1.0 - v * c * c, -v * s * c, st * c,
+       -v * s * c, 1.0 - v * s * s, st * s,
+       -st * c, -st * s, ct;
+  T.linear() = M;
+  T.translation() = length * Eigen::Vector3d(c * a.f, s * a.f, a.g);
+  return T;
+}
+
+/** \brief A pure translation along z (a rigid segment). */
+inline Eigen::Isometry3d translateZ(double length) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation().z() = length;
+  return T;
+}
+
+/** \brief The frames at the end of every bending section and every rigid section, in order
+ *  (size 2N: bend 1, rigid 1, bend 2, rigid 2, ...), in the base frame O0. */
+inline std::vector<Eigen::Isometry3d> segmentFrames(const Robot& robot,
+                                                   const Eigen::Ref<const Eigen::VectorXd>& q) {
+  robot.checkConfig(q);
+  std::vector<Eigen::Isometry3d> frames;
+  frames.reserve(2 * robot.numSegments());
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  for (std::size_t i = 0; i < robot.numSegments(); ++i) {
+    const Segment& s = robot.segment(i);
+    T = T * arcTransform(q[2 * i], q[2 * i + 1], s.bendingLength);
+    frames.push_back(T);
+    T = T * translateZ(s.rigidLength);
+    frames.push_back(T);
+  }
+  return frames;
+}
+
+/** \brief T_0^tool: the frame at the end of the last rigid section (O4 for the prototype). */
+inline Eigen::Isometry3d toolPose(const Robot& robot, const Eigen::Ref<const Eigen::VectorXd>& q) {
+  robot.checkConfig(q);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  for (std::size_t i = 0; i < robot.numSegments(); ++i) {
+    const Segment& s = robot.segment(i);
+    T = T * arcTransform(q[2 * i], q[2 * i + 1], s.bendingLength) * translateZ(s.rigidLength);
+  }
+  return T;
+}
+
+/** \brief Intrinsic Z-Y-X Euler angles (yaw, pitch, roll) of R = Rz(yaw) Ry(pitch) Rx(roll).
+ *  At the gimbal lock (|pitch| = pi/2) roll is set to 0 and yaw carries the whole rotation. */
+inline Eigen::Vector3d eulerZYX(const Eigen::Matrix3d& R) {
+  const double sp = -R(2, 0);
+  const double pitch = std::asin(std::max(-1.0, std::min(1.0, sp)));
+  const double cp = std::hypot(R(0, 0), R(1, 0));
+  if (cp < 1e-12) return {std::atan2(-R(0, 1), R(1, 1)), pitch, 0.0};
+  return {std::atan2(R(1, 0), R(0, 0)), pitch, std::atan2(R(2, 1), R(2, 2))};
+}
+
+/** \brief R = Rz(yaw) Ry(pitch) Rx(roll). */
+inline Eigen::Matrix3d rotationZYX(double yaw, double pitch, double roll) {
+  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+/** \brief A frame as the paper's pose vector (x, y, z, yaw, pitch, roll). */
+inline Pose6 poseVector(const Eigen::Isometry3d& T) {
+  Pose6 p;
+  p.head<3>() = T.translation();
+  p.tail<3>() = eulerZYX(T.linear());
+  return p;
+}
+
+/** \brief The backbone point and tangent at arc length s in [0, robot.totalLength()], measured
+ *  from the base through every bending and rigid section. Throws outside that range. */
+inline BackbonePoint backbonePoint(const Robot& robot, const Eigen::Ref<const Eigen::VectorXd>& q,
+                                   double s) {
+  robot.checkConfig(q);
+  if (!std::isfinite(s) || s < -1e-9 || s > robot.totalLength() + 1e-9)
+    throw std::invalid_argument("arc length " + std::to_string(s) + " is outside [0, " +
+                                std::to_string(robot.totalLength()) + "]");
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  double rest = std::max(0.0, s);
+  for (std::size_t i = 0; i < robot.numSegments(); ++i) {
+    const Segment& seg = robot.segment(i);
+    const double theta = q[2 * i], phi = q[2 * i + 1];
+    const bool last = i + 1 == robot.numSegments();
+    if (rest <= seg.bendingLength) {
+      // A point at arc length u of a bending section: Tarc(theta u / l, phi, u) (docs/method.md).
+      T = T * arcTransform(theta * rest / seg.bendingLength, phi, rest);
+      return {T.translation(), T.linear().col(2)};
+    }
+    T = T * arcTransform(theta, phi, seg.bendingLength);
+    rest -= seg.bendingLength;
+    if (rest <= seg.rigidLength || last) {
+      T = T * translateZ(std::min(rest, seg.rigidLength));
+      return {T.translation(), T.linear().col(2)};
+    }
+    T = T * translateZ(seg.rigidLength);
+    rest -= seg.rigidLength;
+  }
+  return {T.translation(), T.linear().col(2)};
+}
+
+/** \brief Geometric Jacobian of the tool frame, 6 x 2N: rows 0-2 the velocity of the tool
+ *  origin (mm/rad), rows 3-5 the angular velocity (base frame), per unit change of each joint.
+ *  Derived from Tarc: R(theta) = exp(theta [k]x) with k = (-sin phi, cos phi, 0), so
+ *  d/dtheta turns about k; d/dphi turns by z - R z (from R = Rz(phi) Ry Rz(-phi)). */
+inline Eigen::Matrix<double, 6, Eigen::Dynamic> toolJacobian(
+    const Robot& robot, const Eigen::Ref<const Eigen::VectorXd>& q) {
+  robot.checkConfig(q);
+  const std::size_t n = robot.numSegments();
+  const Eigen::Vector3d tool = toolPose(robot, q).translation();
+  Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, 2 * n);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();  // base of segment i
+  for (std::size_t i = 0; i < n; ++i) {
+    const Segment& seg = robot.segment(i);
+    const double theta = q[2 * i], phi = q[2 * i + 1], l = seg.bendingLength;
+    const double c = std::cos(phi), s = std::sin(phi);
+    const detail::ArcShape a = detail::arcShape(theta);
+    const Eigen::Isometry3d A = arcTransform(theta, phi, l);
+    const Eigen::Matrix3d& Rb = T.linear();
+    const Eigen::Vector3d pEnd = T * A.translation();  // world position of the bend's end
+    const Eigen::Vector3d r = tool - pEnd;
+    // d/dtheta
+    const Eigen::Vector3d wT = Rb * Eigen::Vector3d(-s, c, 0.0);
+    const Eigen::Vector3d vT = Rb * (l * Eigen::Vector3d(c * a.df, s * a.df, a.dg)) + wT.cross(r);
+    // d/dphi
+    const Eigen::Vector3d wP = Rb * (Eigen::Vector3d::UnitZ() - A.linear().col(2));
+    const Eigen::Vector3d vP = Rb * (l * Eigen::Vector3d(-s * a.f, c * a.f, 0.0)) + wP.cross(r);
+    J.block<3, 1>(0, 2 * i) = vT;
+    J.block<3, 1>(3, 2 * i) = wT;
+    J.block<3, 1>(0, 2 * i + 1) = vP;
+    J.block<3, 1>(3, 2 * i + 1) = wP;
+    T = T * A * translateZ(seg.rigidLength);
+  }
+  return J;
+}
+
+/** \brief Equidistant sample points along the whole backbone (the paper's Fig. 6). Each
+ *  bending and each rigid section is cut into equal intervals no longer than maxSpacing, so a
+ *  point sits at every section joint and at the tool; consecutive points are at most
+ *  maxSpacing apart along the arc. The layout is fixed at construction; compute() then writes
+ *  the points for any q into a caller-owned buffer without heap allocation (the hot path). */
+class BackboneGrid {
+ public:
+  BackboneGrid(const Robot& robot, double maxSpacing) : robot_(robot) {
+    if (!(maxSpacing > 0.0) || !std::isfinite(maxSpacing))
+      throw std::invalid_argument("backbone spacing must be positive and finite");
+    // The point count is bounded before any double -> int conversion (which would overflow
+    // for tiny spacings) and before the points are allocated.
+    const double count = robot.totalLength() / maxSpacing + 2.0 * static_cast<double>(robot.numSegments());
+    if (!(count <= static_cast<double>(kMaxPoints)))
+      throw std::invalid_argument("backbone spacing " + std::to_string(maxSpacing) + " mm gives more than " +
+                                  std::to_string(kMaxPoints) + " points along the " +
+                                  std::to_string(robot.totalLength()) + " mm backbone");
+    numPoints_ = 1;
+    double s = 0.0;
+    arcLengths_.push_back(0.0);
+    for (const Segment& seg : robot.segments()) {
+      const int nb = std::max(1, static_cast<int>(std::ceil(seg.bendingLength / maxSpacing - 1e-9)));
+      const int nr = seg.rigidLength > 0.0
+                         ? std::max(1, static_cast<int>(std::ceil(seg.rigidLength / maxSpacing - 1e-9)))
+                         : 0;
+      bendIntervals_.push_back(nb);
+      rigidIntervals_.push_back(nr);
+      spacing_ = std::max(spacing_, seg.bendingLength / nb);
+      if (nr > 0) spacing_ = std::max(spacing_, seg.rigidLength / nr);
+      for (int k = 1; k <= nb; ++k) arcLengths_.push_back(s + seg.bendingLength * k / nb);
+      s += seg.bendingLength;
+      for (int k = 1; k <= nr; ++k) arcLengths_.push_back(s + seg.rigidLength * k / nr);
+      s += seg.rigidLength;
+      numPoints_ += static_cast<std::size_t>(nb + nr);
+    }
+  }
+
+  /** \brief The most points a grid may have (the spacing's lower bound for a given robot). */
+  static constexpr std::size_t kMaxPoints = 1000000;
+
+  const Robot& robot() const { return robot_; }
+  std::size_t numPoints() const { return numPoints_; }
+  /** \brief The largest arc-length gap between consecutive points, mm (<= maxSpacing). */
+  double spacing() const { return spacing_; }
+  /** \brief Arc length of every point from the base, mm. */
+  const std::vector<double>& arcLengths() const { return arcLengths_; }
+
+  /** \brief Writes the numPoints() backbone points for q into the columns of out (3 x
+   *  numPoints(), sized by the caller). No allocation. q must be valid (Robot::checkConfig). */
+  void compute(const Eigen::Ref<const Eigen::VectorXd>& q, Eigen::Ref<Eigen::Matrix3Xd> out) const {
+    forEachPoint(q, [&](std::size_t k, const Eigen::Vector3d& p) {
+      out.col(static_cast<Eigen::Index>(k)) = p;
+      return true;
+    });
+  }
+
+  /** \brief Calls visit(k, point) for the points in order, base to tool, until it returns
+   *  false; returns false if it was stopped. This is the hot path of the collision test:
+   *  no allocation and no trigonometry per point. Within a bend the points are equally
+   *  spaced, so the half-angles a_j / 2 advance by a constant rotation: 2 sincos per segment.
+   *  q must be valid (Robot::checkConfig). */
+  template <typename Visit>
+  bool forEachPoint(const Eigen::Ref<const Eigen::VectorXd>& q, Visit&& visit) const {
+    Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();
+    std::size_t k = 0;
+    if (!visit(k++, p)) return false;
+    for (std::size_t i = 0; i < bendIntervals_.size(); ++i) {
+      const Segment& seg = robot_.segments()[i];
+      const double theta = q[2 * i], phi = q[2 * i + 1];
+      const int nb = bendIntervals_[i];
+      const double du = seg.bendingLength / nb;
+      double sp, cp;
+      detail::sinCos(phi, sp, cp);
+      // Columns of R * Rz(phi): ex, ez span the bending plane, ey is its normal.
+      const Eigen::Vector3d ex = R.col(0) * cp + R.col(1) * sp;
+      const Eigen::Vector3d ey = R.col(1) * cp - R.col(0) * sp;
+      const Eigen::Vector3d ez = R.col(2);
+      // At point j the local bend is a_j = j theta / nb; track (c, s) = (cos a_j/2, sin a_j/2),
+      // so 1 - cos a = 2 s^2 and sin a = 2 s c without cancellation. The point is then
+      // p + (l / theta) (2 s^2 ex + 2 s c ez) (Eq. (1)'s arc) = p + s (A s + B c) with A, B
+      // fixed per segment: one division per segment, five flops per coordinate per point.
+      // Exact to rounding for any theta whose half-step sine does not underflow; below
+      // kStraightTheta the bend is straight to within theta l / 2 < 1e-97 mm.
+      const double half = 0.5 * theta / nb;
+      double sh, ch;
+      if (half <= detail::kSmallAngle) {
+        detail::sinCosSmall(half, sh, ch);
+      } else {
+        sh = std::sin(half);
+        ch = std::cos(half);
+      }
+      double c = 1.0, s = 0.0;
+      Eigen::Vector3d end = p + ez * seg.bendingLength;
+      if (theta < kStraightTheta) {
+        for (int j = 1; j <= nb; ++j)
+          if (!visit(k++, Eigen::Vector3d(p + ez * (du * j)))) return false;
+      } else {
+        const double twoRadius = 2.0 * seg.bendingLength / theta;
+        const Eigen::Vector3d A = twoRadius * ex, B = twoRadius * ez;
+        // Points j and j + 1 together, as 2-lane arrays (one SIMD register each): the
+        // rotation by 2 * half advances both lanes, and each coordinate of both points is
+        // five lane-wise flops. The loop is throughput-bound; this halves its arithmetic.
+        const double c2 = 1.0 - 2.0 * sh * sh, s2 = 2.0 * sh * ch;
+        Eigen::Array2d cj(ch, c2), sj(sh, s2);
+        for (int j = 1; j <= nb; j += 2) {
+          const Eigen::Array2d ss = sj * sj, sc = sj * cj;
+          const Eigen::Array2d px = p.x() + A.x() * ss + B.x() * sc;
+          const Eigen::Array2d py = p.y() + A.y() * ss + B.y() * sc;
+          const Eigen::Array2d pz = p.z() + A.z() * ss + B.z() * sc;
+          c = cj[0];
+          s = sj[0];
+          if (!visit(k++, Eigen::Vector3d(px[0], py[0], pz[0]))) return false;
+          if (j + 1 <= nb) {
+            c = cj[1];
+            s = sj[1];
+            if (!visit(k++, Eigen::Vector3d(px[1], py[1], pz[1]))) return false;
+          }
+          const Eigen::Array2d cn = cj * c2 - sj * s2;
+          sj = sj * c2 + cj * s2;
+          cj = cn;
+        }
+        end = p + s * (A * s + B * c);
+      }
+      // Frame at the end of the bend: R' = R Rz(phi) Ry(theta) Rz(-phi).
+      const double ct = 1.0 - 2.0 * s * s, st = 2.0 * s * c;
+      p = end;
+      const Eigen::Vector3d newX = ex * ct - ez * st;
+      const Eigen::Vector3d newZ = ex * st + ez * ct;
+      R.col(0) = newX * cp - ey * sp;
+      R.col(1) = newX * sp + ey * cp;
+      R.col(2) = newZ;
+      const int nr = rigidIntervals_[i];
+      if (nr > 0) {
+        const double dr = seg.rigidLength / nr;
+        for (int j = 1; j <= nr; ++j)
+          if (!visit(k++, p + newZ * (dr * j))) return false;
+        p += newZ * seg.rigidLength;
+      }
+    }
+    return true;
+  }
+
+ private:
+  static constexpr double kStraightTheta = 1e-100;
+  Robot robot_;
+  std::vector<int> bendIntervals_;
+  std::vector<int> rigidIntervals_;
+  std::vector<double> arcLengths_;
+  std::size_t numPoints_ = 0;
+  double spacing_ = 0.0;
+};
+
+}  // namespace ccplan

@@ -1,0 +1,198 @@
+#pragma once
+/** \file motion/certified_motion.hpp
+ *  \brief Straight C-space motions (docs/method.md: linear in theta, shorter arc in phi) and the
+ *  certified motion check: an accepted motion is collision-free for the continuous body,
+ *  not only at samples.
+ *
+ *  The bound. Along q(t) = q_a + t dq every backbone point moves at speed at most
+ *  sum_j L_j |dq_j| (triangle inequality over the joints), where for segment i with bend
+ *  length l_i and distal length D_i (arc length from the end of bend i to the tool):
+ *  - theta_i: a point at arc u of the bend moves at |d p / d theta| <= u^2 / (2 l_i) <= l_i / 2
+ *    (p(u) = int_0^u (sin kv, cos kv) dv, so |dp/dk| <= u^2/2, and k = theta / l); the frame at
+ *    the bend's end turns at unit rate about an axis through that end, so distal points add at
+ *    most their distance from it, <= D_i:   L_theta_i = l_i / 2 + D_i.
+ *  - phi_i: R = Rz(phi) Ry(theta) Rz(-phi) turns the bend about the segment's z axis (speed =
+ *    distance from that axis <= l_i f(theta_i), f(t) = (1 - cos t)/t) and the end frame at
+ *    angular rate |z - R z| = 2 sin(theta_i / 2):   L_phi_i = l_i f*(theta_i) + 2 sin(theta_i/2) D_i,
+ *    with theta_i the larger of its two end values (theta is linear along the motion, and
+ *    f*(t) = max f on [0, t], 2 sin(t/2) are non-decreasing).
+ *  Rigid motions of the proximal segments preserve speeds, so the bounds need no proximal
+ *  joints. tests/test_motion.cpp checks the bound against dense finite differences.
+ *
+ *  The check. clearance() is 1-Lipschitz in the sphere centres (collision/checker.hpp), so from a
+ *  configuration with clearance c every configuration within c / (sum_j L_j |dq_j|) of it
+ *  along the motion is free. The check steps by that much and calls clearance below a floor
+ *  (default 0.1 mm) a collision, so it ends after at most (bound / floor) evaluations. */
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <stdexcept>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "ccplan/collision/checker.hpp"
+
+namespace ccplan {
+
+/** \brief The difference b - a of two configurations along the straight C-space motion:
+ *  theta linear, phi along the shorter arc. Into a caller buffer. */
+inline void motionDelta(const Eigen::Ref<const Eigen::VectorXd>& a, const Eigen::Ref<const Eigen::VectorXd>& b,
+                        Eigen::Ref<Eigen::VectorXd> out) {
+  for (Eigen::Index i = 0; i + 1 < a.size(); i += 2) {
+    out[i] = b[i] - a[i];
+    out[i + 1] = angleDiff(a[i + 1], b[i + 1]);
+  }
+}
+
+/** \brief The configuration a fraction t along the motion a -> b (phi wrapped to [0, 2 pi)). */
+inline Eigen::VectorXd interpolateMotion(const Eigen::Ref<const Eigen::VectorXd>& a,
+                                         const Eigen::Ref<const Eigen::VectorXd>& b, double t) {
+  Eigen::VectorXd d(a.size());
+  motionDelta(a, b, d);
+  Eigen::VectorXd q = a + t * d;
+  for (Eigen::Index i = 1; i < q.size(); i += 2) q[i] = wrapAngle(q[i]);
+  return q;
+}
+
+/** \brief C-space distance used by the planners: Euclidean, phi differences along the
+ *  shorter arc. */
+inline double configDistance(const Eigen::Ref<const Eigen::VectorXd>& a, const Eigen::Ref<const Eigen::VectorXd>& b) {
+  double s = 0.0;
+  for (Eigen::Index i = 0; i + 1 < a.size(); i += 2) {
+    const double dt = b[i] - a[i], dp = angleDiff(a[i + 1], b[i + 1]);
+    s += dt * dt + dp * dp;
+  }
+  return std::sqrt(s);
+}
+
+namespace detail {
+/** max of (1 - cos t)/t on [0, t]: f rises to 0.7246 at t = 2.3311 and falls after. */
+inline double radialFactor(double t) {
+  const double tc = std::min(std::abs(t), 2.3311223704144226);
+  return tc < 1e-12 ? 0.5 * tc : (1.0 - std::cos(tc)) / tc;
+}
+}  // namespace detail
+
+/** \brief Per-joint speed gains K of the backbone (see the file comment): every backbone point
+ *  moves at most sum_j K_j |dq_j / dt| while each segment's |theta_i| stays at most
+ *  thetaUpper(i). thetaUpper(i) is a callable giving segment i's bound; out gets 2 values per
+ *  segment (K_theta_i, K_phi_i). The one bound behind the certified motion check and the
+ *  certification of blended trajectories. No heap allocation. */
+template <class ThetaUpper, class Out>
+inline void pointSpeedGains(const Robot& robot, ThetaUpper&& thetaUpper, Out&& out) {
+  double distal = robot.totalLength();
+  for (std::size_t i = 0; i < robot.numSegments(); ++i) {
+    const Segment& s = robot.segment(i);
+    distal -= s.bendingLength;  // now: arc length from the end of bend i to the tool
+    const double th = std::abs(static_cast<double>(thetaUpper(i)));
+    const auto j = static_cast<Eigen::Index>(2 * i);
+    out[j] = 0.5 * s.bendingLength + distal;
+    out[j + 1] = s.bendingLength * detail::radialFactor(th) + 2.0 * std::sin(0.5 * std::min(th, kPi)) * distal;
+    distal -= s.rigidLength;
+  }
+}
+
+/** \brief pointSpeedGains for segment bounds given as a vector (one value per segment). Throws
+ *  std::invalid_argument for a wrong size. */
+inline Eigen::VectorXd pointSpeedGains(const Robot& robot, const Eigen::Ref<const Eigen::VectorXd>& thetaUpper) {
+  if (static_cast<std::size_t>(thetaUpper.size()) != robot.numSegments())
+    throw std::invalid_argument("pointSpeedGains: thetaUpper needs one value per segment");
+  Eigen::VectorXd k(static_cast<Eigen::Index>(robot.dof()));
+  pointSpeedGains(robot, [&](std::size_t i) { return thetaUpper[static_cast<Eigen::Index>(i)]; }, k);
+  return k;
+}
+
+/** \brief Speed bound (mm per unit t) of every backbone point along q(t) = a + t dq, t in
+ *  [0, 1], where dq is the motionDelta: pointSpeedGains at the larger |theta| of each segment's
+ *  two end values (theta is linear along the motion). */
+inline double pointSpeedBound(const Robot& robot, const Eigen::Ref<const Eigen::VectorXd>& a,
+                              const Eigen::Ref<const Eigen::VectorXd>& dq) {
+  using Buffer = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 16, 1>;
+  Buffer k(static_cast<Eigen::Index>(robot.dof()));
+  pointSpeedGains(
+      robot, [&](std::size_t i) { return std::max(std::abs(a[2 * i]), std::abs(a[2 * i] + dq[2 * i])); }, k);
+  double speed = 0.0;
+  for (Eigen::Index j = 0; j < k.size(); ++j) speed += k[j] * std::abs(dq[j]);
+  return speed;
+}
+
+/** \brief The smallest clearance floor accepted, mm. The march steps at least floor / speed,
+ *  so a floor > 0 is what makes it end; this one keeps the count of clearance evaluations of
+ *  a motion within the joint limits below about 10^7. */
+constexpr double kMinClearanceFloor = 1e-3;
+
+/** \brief Throws std::invalid_argument unless floor is finite and >= kMinClearanceFloor; the one
+ *  validation used by the C++ API, the planner, the command line and Python. */
+inline void validateClearanceFloor(double floor) {
+  if (floor >= kMinClearanceFloor && std::isfinite(floor)) return;
+  throw std::invalid_argument("clearance floor must be finite and >= " + std::to_string(kMinClearanceFloor) +
+                              " mm (got " + std::to_string(floor) + ")");
+}
+
+/** \brief "Free" for start, goal and `ccplan check` alike: the configuration's clearance
+ *  reaches the certified motion check's floor, so a motion can leave it. */
+inline bool isFree(const Checker& checker, const Eigen::Ref<const Eigen::VectorXd>& q, double floor = 0.1) {
+  return checker.clearance(q) >= floor;
+}
+
+/** \brief Outcome of a certified motion check. */
+struct MotionCheck {
+  bool valid = false;
+  double lastValidFraction = 0.0;  ///< every t in [0, this] is certified free (clearance >= floor)
+  std::size_t evaluations = 0;     ///< clearance evaluations spent
+};
+
+/** \brief Certified check of the straight motion a -> b (see the file comment). a and b must
+ *  be within the joint limits (theta between them then is too). No heap allocation for
+ *  robots of up to 8 segments. */
+inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref<const Eigen::VectorXd>& a,
+                                        const Eigen::Ref<const Eigen::VectorXd>& b, double floor = 0.1) {
+  using Buffer = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 16, 1>;
+  validateClearanceFloor(floor);
+  MotionCheck out;
+  Buffer dq(a.size()), q(a.size());
+  motionDelta(a, b, dq);
+  const double speed = pointSpeedBound(checker.robot(), a, dq);
+  // Non-finite input, or a motion that would need more than 10^9 steps (far outside the joint
+  // limits): not certifiable, so not accepted. Every other march ends within speed / floor.
+  if (!std::isfinite(speed) || speed > 1e9 * floor) return out;
+  auto clearanceAt = [&](double t) {
+    q = a + t * dq;
+    ++out.evaluations;
+    return checker.clearance(q);
+  };
+  const double c0 = clearanceAt(0.0);
+  if (!(c0 >= floor)) return out;  // also NaN
+  if (speed <= 0.0 || (c0 - floor) / speed >= 1.0) {
+    out.valid = true;
+    out.lastValidFraction = 1.0;
+    return out;
+  }
+  out.lastValidFraction = (c0 - floor) / speed;
+  // A long motion (many steps ahead) is first probed at its end and middle: most colliding
+  // motions are rejected there in a few evaluations (pruning and the greedy step try long
+  // ones). Accepting still needs the full march below, so soundness is unchanged; a
+  // rejection by a probe reports only the certified start interval as lastValidFraction.
+  if (speed / c0 > 8.0)
+    for (double t : {1.0, 0.5, 0.25, 0.75})
+      if (!(clearanceAt(t) >= floor)) return out;
+  // March: from a clearance c every configuration within c / speed along the motion is free;
+  // evaluate next where the clearance may have fallen to 0 (or at the end).
+  double t = 0.0, c = c0;
+  for (;;) {
+    t = std::min(1.0, t + c / speed);
+    c = clearanceAt(t);
+    if (!(c >= floor)) return out;
+    const double safe = t + (c - floor) / speed;
+    if (safe >= 1.0 || t >= 1.0) {
+      out.valid = true;
+      out.lastValidFraction = 1.0;
+      return out;
+    }
+    out.lastValidFraction = safe;
+  }
+}
+
+}  // namespace ccplan

@@ -1,0 +1,228 @@
+#pragma once
+/** \file planning/ompl/adapters.hpp
+ *  \brief OMPL at the edge: the C-space as an OMPL state space, a StateValidityChecker over
+ *  any ccplan::Checker, the certified MotionValidator, and counting wrappers for metrics. */
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <utility>
+
+#include <ompl/base/MotionValidator.h>
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/base/StateValidityChecker.h>
+#include <ompl/base/spaces/RealVectorStateProjections.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/base/samplers/UniformValidStateSampler.h>
+
+#include "ccplan/collision/checker.hpp"
+#include "ccplan/motion/certified_motion.hpp"
+
+namespace ccplan {
+
+/** \brief q = (theta_1, phi_1, ...) as an OMPL state: theta bounded reals, phi periodic
+ *  (SO(2), stored in [0, 2 pi)). Distance is Euclidean with phi differences along the
+ *  shorter arc; interpolation is linear in theta and along the shorter arc in phi. A
+ *  RealVectorStateSpace underneath keeps states a flat array of doubles (fast, and
+ *  projections and samplers of OMPL work unchanged). */
+class ConfigSpace : public ompl::base::RealVectorStateSpace {
+ public:
+  explicit ConfigSpace(const Robot& robot)
+      : ompl::base::RealVectorStateSpace(static_cast<unsigned>(robot.dof())), robot_(robot) {
+    setName("ccplanConfigSpace" + getName());
+    ompl::base::RealVectorBounds b(static_cast<unsigned>(robot.dof()));
+    for (std::size_t i = 0; i < robot.numSegments(); ++i) {
+      b.setLow(static_cast<unsigned>(2 * i), robot.segment(i).thetaMin);
+      b.setHigh(static_cast<unsigned>(2 * i), robot.segment(i).thetaMax);
+      b.setLow(static_cast<unsigned>(2 * i + 1), 0.0);
+      b.setHigh(static_cast<unsigned>(2 * i + 1), kTwoPi);
+      setDimensionName(static_cast<unsigned>(2 * i), "theta" + std::to_string(i + 1));
+      setDimensionName(static_cast<unsigned>(2 * i + 1), "phi" + std::to_string(i + 1));
+    }
+    setBounds(b);
+  }
+
+  const Robot& robot() const { return robot_; }
+
+  /** \brief The state's values as an Eigen vector (no copy). */
+  static Eigen::Map<const Eigen::VectorXd> view(const ompl::base::State* s, std::size_t dof) {
+    return {s->as<StateType>()->values, static_cast<Eigen::Index>(dof)};
+  }
+  Eigen::Map<const Eigen::VectorXd> view(const ompl::base::State* s) const { return view(s, robot_.dof()); }
+  void fromEigen(const Eigen::Ref<const Eigen::VectorXd>& q, ompl::base::State* s) const {
+    for (std::size_t i = 0; i < robot_.dof(); ++i) s->as<StateType>()->values[i] = q[static_cast<Eigen::Index>(i)];
+    enforceBounds(s);
+  }
+
+  double distance(const ompl::base::State* a, const ompl::base::State* b) const override {
+    return configDistance(view(a), view(b));
+  }
+
+  void interpolate(const ompl::base::State* from, const ompl::base::State* to, double t,
+                   ompl::base::State* state) const override {
+    const double* a = from->as<StateType>()->values;
+    const double* b = to->as<StateType>()->values;
+    double* out = state->as<StateType>()->values;
+    for (std::size_t i = 0; i < robot_.dof(); i += 2) {
+      out[i] = a[i] + t * (b[i] - a[i]);
+      out[i + 1] = wrapAngle(a[i + 1] + t * angleDiff(a[i + 1], b[i + 1]));
+    }
+  }
+
+  void enforceBounds(ompl::base::State* state) const override {
+    double* v = state->as<StateType>()->values;
+    for (std::size_t i = 0; i < robot_.numSegments(); ++i) {
+      const Segment& s = robot_.segment(i);
+      v[2 * i] = std::min(std::max(v[2 * i], s.thetaMin), s.thetaMax);
+      v[2 * i + 1] = wrapAngle(v[2 * i + 1]);
+    }
+  }
+
+  bool satisfiesBounds(const ompl::base::State* state) const override {
+    const double* v = state->as<StateType>()->values;
+    for (std::size_t i = 0; i < robot_.numSegments(); ++i) {
+      const Segment& s = robot_.segment(i);
+      if (!(v[2 * i] >= s.thetaMin - 1e-12 && v[2 * i] <= s.thetaMax + 1e-12)) return false;
+      if (!std::isfinite(v[2 * i + 1])) return false;
+    }
+    return true;
+  }
+
+  double getMaximumExtent() const override {
+    double s = 0.0;
+    for (std::size_t i = 0; i < robot_.numSegments(); ++i) {
+      const double r = robot_.segment(i).thetaMax - robot_.segment(i).thetaMin;
+      s += r * r + kPi * kPi;
+    }
+    return std::sqrt(s);
+  }
+
+  /** \brief The default projection (used by KPIECE, SBL, STRIDE, ...) is onto the bending
+   *  angles, with cell sizes from the bounds. OMPL's own default would be a random linear
+   *  projection whose cell sizes are inferred from 100 samples: costly in every plan() set-up
+   *  and drawn from OMPL's global RNG, which breaks "same seed, same path". */
+  void registerProjections() override {
+    std::vector<unsigned> thetas;
+    for (std::size_t i = 0; i < robot_.numSegments(); ++i) thetas.push_back(static_cast<unsigned>(2 * i));
+    registerDefaultProjection(
+        std::make_shared<ompl::base::RealVectorOrthogonalProjectionEvaluator>(this, thetas));
+  }
+
+  bool equalStates(const ompl::base::State* a, const ompl::base::State* b) const override {
+    return distance(a, b) < 1e-12;
+  }
+
+ private:
+  Robot robot_;
+};
+
+/** \brief Shared counters of one planning run (metrics without editing OMPL). */
+struct RunCounters {
+  std::atomic<std::uint64_t> samples{0};           ///< samples drawn (uniform, near, gaussian): iterations
+  std::atomic<std::uint64_t> validityChecks{0};    ///< StateValidityChecker::isValid calls
+  std::atomic<std::uint64_t> motionChecks{0};      ///< MotionValidator::checkMotion calls
+  std::atomic<std::uint64_t> clearanceEvaluations{0};  ///< clearance() calls inside motion checks
+  void reset() {
+    samples = 0;
+    validityChecks = 0;
+    motionChecks = 0;
+    clearanceEvaluations = 0;
+  }
+};
+
+/** \brief OMPL validity over a ccplan Checker; clearance() is the checker's signed mm. */
+class CheckerValidity : public ompl::base::StateValidityChecker {
+ public:
+  CheckerValidity(const ompl::base::SpaceInformationPtr& si, CheckerPtr checker,
+                  std::shared_ptr<RunCounters> counters = nullptr)
+      : ompl::base::StateValidityChecker(si), checker_(std::move(checker)), counters_(std::move(counters)) {
+    specs_.clearanceComputationType = ompl::base::StateValidityCheckerSpecs::EXACT;
+  }
+  bool isValid(const ompl::base::State* s) const override {
+    if (counters_) ++counters_->validityChecks;
+    return checker_->isValid(ConfigSpace::view(s, checker_->robot().dof()));
+  }
+  double clearance(const ompl::base::State* s) const override {
+    return checker_->clearance(ConfigSpace::view(s, checker_->robot().dof()));
+  }
+  const CheckerPtr& checker() const { return checker_; }
+
+ private:
+  CheckerPtr checker_;
+  std::shared_ptr<RunCounters> counters_;
+};
+
+/** \brief The certified MotionValidator (motion/certified_motion.hpp): accepted motions are free for the
+ *  continuous body. Implements both checkMotion overloads and counts valid_ / invalid_. */
+class CertifiedMotionValidator : public ompl::base::MotionValidator {
+ public:
+  CertifiedMotionValidator(const ompl::base::SpaceInformationPtr& si, CheckerPtr checker, double floor = 0.1,
+                           std::shared_ptr<RunCounters> counters = nullptr)
+      : ompl::base::MotionValidator(si), checker_(std::move(checker)), floor_(floor), counters_(std::move(counters)) {
+    validateClearanceFloor(floor);
+  }
+
+  bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2) const override {
+    const MotionCheck m = run(s1, s2);
+    return m.valid;
+  }
+
+  bool checkMotion(const ompl::base::State* s1, const ompl::base::State* s2,
+                   std::pair<ompl::base::State*, double>& lastValid) const override {
+    const MotionCheck m = run(s1, s2);
+    if (!m.valid) {
+      lastValid.second = m.lastValidFraction;
+      if (lastValid.first) si_->getStateSpace()->interpolate(s1, s2, m.lastValidFraction, lastValid.first);
+    }
+    return m.valid;
+  }
+
+  double floor() const { return floor_; }
+
+ private:
+  MotionCheck run(const ompl::base::State* s1, const ompl::base::State* s2) const {
+    const std::size_t dof = checker_->robot().dof();
+    const MotionCheck m = certifiedMotionCheck(*checker_, ConfigSpace::view(s1, dof), ConfigSpace::view(s2, dof), floor_);
+    if (counters_) {
+      ++counters_->motionChecks;
+      counters_->clearanceEvaluations += m.evaluations;
+    }
+    if (m.valid)
+      ++valid_;
+    else
+      ++invalid_;
+    return m;
+  }
+
+  CheckerPtr checker_;
+  double floor_;
+  std::shared_ptr<RunCounters> counters_;
+};
+
+/** \brief Uniform sampler that counts its samples (the "iterations" metric of any planner)
+ *  and draws from its own seeded RNG, so a run is reproducible from its seed. */
+class CountingSampler : public ompl::base::RealVectorStateSampler {
+ public:
+  CountingSampler(const ompl::base::StateSpace* space, std::shared_ptr<RunCounters> counters, std::uint32_t seed)
+      : ompl::base::RealVectorStateSampler(space), counters_(std::move(counters)) {
+    rng_.setLocalSeed(seed);
+  }
+  void sampleUniform(ompl::base::State* state) override {
+    if (counters_) ++counters_->samples;
+    ompl::base::RealVectorStateSampler::sampleUniform(state);
+  }
+  // KPIECE, EST and others sample near existing states instead: those count too.
+  void sampleUniformNear(ompl::base::State* state, const ompl::base::State* near, double distance) override {
+    if (counters_) ++counters_->samples;
+    ompl::base::RealVectorStateSampler::sampleUniformNear(state, near, distance);
+  }
+  void sampleGaussian(ompl::base::State* state, const ompl::base::State* mean, double stdDev) override {
+    if (counters_) ++counters_->samples;
+    ompl::base::RealVectorStateSampler::sampleGaussian(state, mean, stdDev);
+  }
+
+ private:
+  std::shared_ptr<RunCounters> counters_;
+};
+
+}  // namespace ccplan

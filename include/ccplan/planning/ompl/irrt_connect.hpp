@@ -1,0 +1,90 @@
+#pragma once
+/** \file planning/ompl/irrt_connect.hpp
+ *  \brief IRRT-Connect (the paper's Table 1, Sections 4.2-4.3): RRT-Connect with
+ *  1. a step prior: eps from the start-goal distance D_q (2 Delta if D_q >= T1, 1.6 Delta if
+ *     T2 <= D_q < T1, Delta otherwise);
+ *  2. a greedy step: try multiples (0.5, 1, 1.5, 2) of eps towards the sample and keep the
+ *     farthest collision-free one, in the extend and in the connect step;
+ *  3. balance: always grow the smaller tree;
+ *  4. pruning of the found path (keep the farthest waypoint visible from the last kept one).
+ *  Each change can be switched off (ablation). OMPL 1.5's growTree is not virtual, so solve()
+ *  is written here on RRTConnect's protected members. */
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <ompl/geometric/planners/rrt/RRTConnect.h>
+
+#include "ccplan/planning/irrt_settings.hpp"
+
+namespace ccplan {
+
+/** \brief What the last solve() did, beyond OMPL's status. */
+struct IRRTStats {
+  double dq = 0.0;             ///< D_q = sum |q_goal^i - q_init^i| (phi along the shorter arc)
+  double eps = 0.0;            ///< the step chosen by the step prior
+  std::size_t iterations = 0;  ///< loop iterations (one sample each)
+  std::size_t rawPathNodes = 0;     ///< waypoints of the path the trees gave
+  std::size_t prunedPathNodes = 0;  ///< after pruning (== raw when pruning is off)
+};
+
+class IRRTConnect : public ompl::geometric::RRTConnect {
+ public:
+  explicit IRRTConnect(const ompl::base::SpaceInformationPtr& si, const IRRTSettings& settings = {});
+  ~IRRTConnect() override;
+
+  ompl::base::PlannerStatus solve(const ompl::base::PlannerTerminationCondition& ptc) override;
+  void setup() override;
+  void clear() override;
+
+  const IRRTSettings& settings() const { return settings_; }
+  void setSettings(const IRRTSettings& s);
+  const IRRTStats& stats() const { return stats_; }
+  /** \brief The path the trees gave in the last solve(), before pruning. */
+  const std::vector<Eigen::VectorXd>& rawPath() const { return rawPath_; }
+  /** \brief Seeds the planner's own RNG (the sampler is seeded through the state space). */
+  void setSeed(std::uint32_t seed) { rng_.setLocalSeed(seed); }
+
+  void setDelta(double v) { settings_.delta = v; }
+  double getDelta() const { return settings_.delta; }
+  void setT1(double v) { settings_.t1 = v; }
+  double getT1() const { return settings_.t1; }
+  void setT2(double v) { settings_.t2 = v; }
+  double getT2() const { return settings_.t2; }
+  void setStepPrior(bool v) { settings_.stepPrior = v; }
+  bool getStepPrior() const { return settings_.stepPrior; }
+  void setGreedyStep(bool v) { settings_.greedyStep = v; }
+  bool getGreedyStep() const { return settings_.greedyStep; }
+  void setBalance(bool v) { settings_.balance = v; }
+  bool getBalance() const { return settings_.balance; }
+  void setPrune(bool v) { settings_.prune = v; }
+  bool getPrune() const { return settings_.prune; }
+  void setGreedyConnect(bool v) { settings_.greedyConnect = v; }
+  bool getGreedyConnect() const { return settings_.greedyConnect; }
+  void setLargestFirst(bool v) { settings_.largestFirst = v; }
+  bool getLargestFirst() const { return settings_.largestFirst; }
+  void setTryDirect(bool v) { settings_.tryDirect = v; }
+  bool getTryDirect() const { return settings_.tryDirect; }
+  /** \brief Multipliers as text "0.5,1,1.5,2" (for OMPL parameter files). */
+  void setMultipliers(std::string text);
+  std::string getMultipliers() const;
+
+  /** \brief Pruning (change 4) on any path of states: fixed = first; find the last waypoint
+   *  connected to fixed by a valid motion, make it fixed, repeat until the goal. */
+  static std::vector<const ompl::base::State*> prunePath(const ompl::base::SpaceInformationPtr& si,
+                                                        const std::vector<const ompl::base::State*>& path);
+
+ private:
+  GrowState growGreedy(TreeData& tree, TreeGrowingInfo& tgi, Motion* rmotion, double eps,
+                       const std::vector<double>& multiples);
+  bool validEdge(bool startTree, const ompl::base::State* from, const ompl::base::State* to) const;
+
+  IRRTSettings settings_;
+  IRRTStats stats_;
+  std::vector<Eigen::VectorXd> rawPath_;
+  ompl::base::State* candidate_{nullptr};  ///< scratch for the greedy step, allocated in solve
+  ompl::base::State* best_{nullptr};
+};
+
+}  // namespace ccplan

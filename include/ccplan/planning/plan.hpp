@@ -1,0 +1,140 @@
+#pragma once
+/** \file planning/plan.hpp
+ *  \brief The planning facade: one call from a problem (robot, scene or checker, start,
+ *  goal as q or as a tool position) to a result (status + message, path, metrics), with
+ *  IRRT-Connect, OMPL's stock RRTConnect, or any OMPL geometric planner by name. */
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "ccplan/collision/checker.hpp"
+#include "ccplan/planning/irrt_settings.hpp"
+#include "ccplan/collision/scene.hpp"
+#include "ccplan/trajectory/trajectory.hpp"
+
+namespace ccplan {
+
+/** \brief Why a plan ended. */
+enum class PlanStatus {
+  Solved,             ///< a collision-free path was found
+  InvalidStart,       ///< the start is in collision (message names the sphere and its clearance)
+  InvalidGoal,        ///< the goal (or every IK branch of the goal position) is in collision
+  OutOfBounds,        ///< start or goal outside the joint limits
+  UnreachableTarget,  ///< IK2 found no configuration reaching the goal position
+  Timeout,            ///< no path within the time limit
+  InvalidInput,       ///< malformed input: NaN, wrong size, unknown planner or checker, bad option
+  Interrupted,        ///< PlanOptions::interrupt asked to stop (Python: Ctrl-C)
+};
+
+/** \brief "solved", "invalid_start", ... (the CLI's and Python's status strings). */
+std::string toString(PlanStatus status);
+
+/** \brief What to plan. The collision checker is built from scene + checkerName unless a
+ *  ready one is given in checker; then scene, checkerName, ignoreObstacles and the body-model
+ *  options (PlanOptions::sphereSpacing, bodyMargin) must stay unset: a checker already has its
+ *  scene and body, and a second, different description of them would be silently ignored. */
+struct PlanProblem {
+  /** The robot; unset: the checker's robot when a checker is given, else the prototype. When
+   *  both are given they must be equal (a checker's spheres follow its own robot). */
+  std::optional<Robot> robot;
+  /** The chamber; unset: Scene::defaultScene() (without a checker). */
+  std::optional<Scene> scene;
+  /** "": the checker that sees the whole scene (defaultCheckerName: "annulus" for a cavity
+   *  alone, "fcl" with 3-D obstacles); "annulus" or "fcl" to choose. */
+  std::string checkerName;
+  /** Lets checkerName "annulus" plan in a scene with 3-D obstacles, which it cannot see; the
+   *  result then says so (PlanResult::obstaclesIgnored). Off: such a request is InvalidInput. */
+  bool ignoreObstacles = false;
+  CheckerPtr checker;                         ///< a ready checker instead of scene + checkerName
+  Eigen::VectorXd start;                      ///< q_init
+  std::optional<Eigen::VectorXd> goal;        ///< q_goal, or:
+  std::optional<Eigen::Vector3d> goalPosition;  ///< tool position (mm; solved by IK2, every branch tried)
+};
+
+/** \brief How to plan (plain struct, defaulted). */
+struct PlanOptions {
+  std::string planner = "irrt";   ///< "irrt", "rrtconnect", or an OMPL geometric planner name (e.g. "RRT", "PRM", "BITstar")
+  std::uint32_t seed = 0;         ///< same seed, same path (also across threads), except reproducible() == false
+  double timeLimit = 1.0;         ///< s, > 0; infinity: until solved or interrupted
+  bool simplify = false;          ///< OMPL's PathSimplifier afterwards (any planner)
+  IRRTSettings irrt;              ///< IRRT-Connect's settings (irrt.prune: change 4), for planner "irrt"
+  /** rad, > 0: the "range" (step) of the other planners that have one; unset: irrt.delta, so
+   *  stock RRT-Connect steps as far as IRRT-Connect's base step (the paper's comparison).
+   *  IRRT-Connect's own step is irrt.delta. */
+  std::optional<double> range;
+  /** mm, body model of a checker built from the scene (unset: BodyModel's default, 10 mm).
+   *  Must stay unset when PlanProblem::checker is given. */
+  std::optional<double> sphereSpacing;
+  /** mm, added to the sphere radius of a checker built from the scene (unset: 0). Must stay
+   *  unset when PlanProblem::checker is given. */
+  std::optional<double> bodyMargin;
+  double clearanceFloor = 0.1;    ///< mm, certified motion check: less counts as collision (>= kMinClearanceFloor)
+  std::function<bool()> interrupt;  ///< polled while planning (from the planning thread(s)); true ends the run
+};
+
+/** \brief Counted for every run, whatever the planner (without editing OMPL). */
+struct PlanMetrics {
+  std::uint64_t iterations = 0;       ///< uniform samples drawn
+  std::uint64_t treeNodes = 0;        ///< vertices of the planner's graph (both trees)
+  std::uint64_t leafNodes = 0;        ///< of those, vertices without children (the paper's "leaf nodes")
+  std::uint64_t pathNodesRaw = 0;     ///< waypoints before pruning / simplification
+  std::uint64_t pathNodes = 0;        ///< waypoints returned
+  std::uint64_t validityChecks = 0;   ///< state validity checks
+  std::uint64_t motionChecks = 0;     ///< certified motion checks
+  std::uint64_t clearanceEvaluations = 0;  ///< clearance() calls inside motion checks
+  double planTimeS = 0.0;             ///< wall time of solve + pruning/simplification + reading the planner's graph
+  double pathLength = 0.0;            ///< C-space length of the returned path, rad
+  double stepEps = 0.0;               ///< IRRT: the step the prior chose
+  bool graphCounted = true;           ///< false: treeNodes and leafNodes not counted (reading the graph would overrun the limit)
+};
+
+/** \brief The outcome. path is empty unless solved. */
+struct PlanResult {
+  PlanStatus status = PlanStatus::InvalidInput;
+  std::string message;
+  std::string planner;
+  std::string checker;                   ///< the collision checker's name ("annulus", "fcl", ...)
+  bool obstaclesIgnored = false;         ///< the checker could not see the scene's 3-D obstacles (asked for)
+  /** The robot planned for, and the checker that certified the path: whatever is derived from
+   *  the result (trajectories, cable commands, re-checks) must use these (makeTrajectory). The
+   *  checker is null only when the input was rejected before one was built. */
+  std::optional<Robot> robot;
+  CheckerPtr collisionChecker;
+  std::uint32_t seed = 0;
+  std::vector<Eigen::VectorXd> path;     ///< returned waypoints (first = start, last = a goal)
+  std::vector<Eigen::VectorXd> rawPath;  ///< before pruning / simplification
+  Eigen::VectorXd goal;                  ///< the goal configuration used (the IK branch reached)
+  PlanMetrics metrics;
+  bool reproducible = true;              ///< false: the planner or the simplifier uses a random source the seed does not fix
+  bool solved() const { return status == PlanStatus::Solved; }
+};
+
+/** \brief Whether the same seed gives the same path for this planner (and simplify flag). OMPL's
+ *  PRM and PRMstar grow their roadmap in a second thread, KPIECE1, BKPIECE1, LBKPIECE1 and
+ *  STRIDE draw from random generators OMPL gives no access to, and RRTstar and BITstar refine
+ *  until the time limit (the path depends on the machine's speed); every other planner and the
+ *  simplifier are seeded. */
+bool isReproducible(const std::string& planner, bool simplify = false);
+
+/** \brief Builds the checker a problem describes (its own or from scene + name, see
+ *  PlanProblem). Throws std::invalid_argument naming the conflict for an unknown checker name,
+ *  "annulus" on 3-D obstacles without ignoreObstacles, a checker given together with
+ *  scene/checkerName/body options, or a checker of another robot than problem.robot. */
+CheckerPtr problemChecker(const PlanProblem& problem, const PlanOptions& options = {});
+
+/** \brief The timed path of a solved plan, built with the plan's own robot and checker (the
+ *  checker certifies blends): cable commands for the robot that was planned for. Throws
+ *  std::invalid_argument for an unsolved result or bad limits/options. */
+Trajectory makeTrajectory(const PlanResult& result, const TrajectoryLimits& limits = TrajectoryLimits{},
+                          const TrajectoryOptions& options = TrajectoryOptions{});
+
+/** \brief Plans. Never throws for bad input: that is a status with a message. Thread-safe:
+ *  concurrent calls share nothing mutable (OMPL's log level is set once, to warnings). */
+PlanResult plan(const PlanProblem& problem, const PlanOptions& options = {});
+
+}  // namespace ccplan

@@ -1,0 +1,345 @@
+// SdfChecker (collision/sdf_checker.hpp): exact cavity terms plus the interpolated obstacle field.
+#include "ccplan/collision/sdf_checker.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdlib>
+#include <stdexcept>
+#include <limits>
+#include <thread>
+#include <vector>
+
+namespace ccplan {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+/** \brief Slack for the double-precision evaluation of the interpolant (its value is below a
+ *  few hundred mm, so its rounding is below 1e-12 mm). */
+constexpr double kEvalSlack = 1e-9;
+/** \brief Below this many configurations a batch runs on the calling thread only. */
+constexpr Eigen::Index kMinParallelBatch = 512;
+}  // namespace
+
+SdfChecker::SdfChecker(BodyModel body, const Scene& scene, SdfOptions options)
+    : Checker(std::move(body)), scene_(scene), options_(std::move(options)) {
+  const double h = options_.cell;
+  if (!(h >= 0.25 && h <= 100.0))
+    throw std::invalid_argument("sdf cell must be in [0.25, 100] mm (got " + std::to_string(h) + ")");
+  if (!(options_.band >= 4.0 * h && options_.band <= 10000.0))
+    throw std::invalid_argument("sdf band must be in [4 cell, 10000] mm (got " + std::to_string(options_.band) + ")");
+  if (options_.threads < 0 || options_.threads > 256)
+    throw std::invalid_argument("sdf threads must be in [0, 256] (got " + std::to_string(options_.threads) + ")");
+  const double rho = this->body().sphereRadius();
+  double dThr = 0.0;
+  if (scene.cavity) {
+    const Cavity& c = *scene.cavity;
+    cavity_.emplace(this->body(), c);  // validates the cavity
+    hasCavity_ = true;
+    dThr = c.dangerThreshold;
+    ox_ = c.center.x();
+    oy_ = c.center.y();
+    rMin_ = cavity_->minRadius();
+    rMax_ = cavity_->maxRadius();
+  }
+  inflate_ = rho + dThr;
+  obstacles_ = std::make_shared<const ObstacleDistance>(scene);
+  if (obstacles_->empty()) return;
+
+  // Every backbone point lies within the robot's length of the base origin (a point is never
+  // farther from the base than its arc length); beyond band + a cell from every obstacle's box
+  // the samples are all `band`, so the grid need not reach farther.
+  const double reach = robot().totalLength() + h;
+  const double far = options_.band + 2.0 * h;
+  const Eigen::Vector3d lo = (obstacles_->bounds().min().array() - far).max(-reach).matrix();
+  const Eigen::Vector3d hi = (obstacles_->bounds().max().array() + far).min(reach).matrix();
+  // Obstacles wholly out of reach leave no grid: every centre is then measured exactly.
+  if ((hi.array() > lo.array()).all()) grid_ = DistanceGrid::obtain(scene, *obstacles_, lo, hi, options_, &info_);
+  if (!grid_) return;
+  data_ = grid_->data();
+  gx_ = grid_->origin().x();
+  gy_ = grid_->origin().y();
+  gz_ = grid_->origin().z();
+  invCell_ = 1.0 / grid_->cell();
+  nx_ = grid_->nx();
+  nxy_ = static_cast<std::ptrdiff_t>(grid_->nx()) * grid_->ny();
+  ix_ = grid_->nx() - 2;
+  iy_ = grid_->ny() - 2;
+  iz_ = grid_->nz() - 2;
+  maxU_ = grid_->nx() - 1;
+  maxV_ = grid_->ny() - 1;
+  maxW_ = grid_->nz() - 1;
+  // Samples s_v <= d(v) of a 1-Lipschitz d: I(x) <= d(x) + h sqrt(3)/2 (Jensen over the corner
+  // weights, docs/sdf.md), so o = I - error - r <= t = d - r.
+  error_ = 0.5 * std::sqrt(3.0) * grid_->cell() + kEvalSlack;
+  offset_ = error_ + inflate_;
+  // The other side: s_v >= min(d(v), band) - u (u: one float ulp of the largest sample), so
+  // I(x) >= min(d(x), band) - h sqrt(3)/2 - u, and I < r - error - u proves d < r (band > r).
+  const double ulp = grid_->maxAbs() * std::ldexp(1.0, -23);
+  rejectLevel_ = options_.band > inflate_ ? inflate_ - error_ - ulp - kEvalSlack : -kInf;
+  // phi(I) = Psi(I) - Psi(offset), Psi' = 1 / max(1, slope bound of the level): phi o I is
+  // 1-Lipschitz and phi(v + offset) <= v for v >= 0 (docs/sdf.md).
+  const std::vector<double>& slope = grid_->levelSlope();
+  levelLo_ = grid_->levelLo();
+  levelWidth_ = grid_->levelWidth();
+  invLevelWidth_ = 1.0 / levelWidth_;
+  levels_.resize(slope.size());
+  double psi = 0.0, maxSlope = 1.0;
+  for (std::size_t b = 0; b < slope.size(); ++b) {
+    const double l = std::max(1.0, slope[b]) * (1.0 + 1e-12);
+    maxSlope = std::max(maxSlope, l);
+    const double start = levelLo_ + static_cast<double>(b) * levelWidth_;
+    levels_[b] = {psi - start / l, 1.0 / l};
+    psi += levelWidth_ / l;
+  }
+  maxLipschitz_ = maxSlope;
+  const double psiOffset = phi(offset_);  // Psi(offset): the bins' bases are not shifted yet
+  for (LevelBin& b : levels_) b.base -= psiOffset;
+  // G(x) >= levelBound(I(x)) (levelBound is non-decreasing), and I >= the block's smallest
+  // sample: so G >= the block bound everywhere in the block (rounded down to float).
+  bx_ = static_cast<std::size_t>(grid_->blocks()[0]);
+  bxy_ = bx_ * static_cast<std::size_t>(grid_->blocks()[1]);
+  blockBounds_.resize(grid_->blockMin().size());
+  for (std::size_t b = 0; b < blockBounds_.size(); ++b) {
+    const double v = levelBound(grid_->blockMin()[b]);
+    float f = static_cast<float>(v);
+    if (static_cast<double>(f) > v) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+    blockBounds_[b] = f;
+  }
+  // Outside the grid but band + a cell from every obstacle's box, d >= band: the samples of the
+  // grid's outer cells there are all the band, so this level continues I.
+  boundsLo_ = obstacles_->bounds().min();
+  boundsHi_ = obstacles_->bounds().max();
+  farSq_ = (options_.band + h) * (options_.band + h);
+  float band = static_cast<float>(options_.band);
+  if (static_cast<double>(band) > options_.band) band = std::nextafter(band, 0.0f);
+  farLevel_ = static_cast<double>(band);
+}
+
+__attribute__((always_inline)) inline double SdfChecker::level(const Eigen::Vector3d& x) const {
+  const double u = (x.x() - gx_) * invCell_, v = (x.y() - gy_) * invCell_, w = (x.z() - gz_) * invCell_;
+  if (!(u >= 0.0 && u <= maxU_ && v >= 0.0 && v <= maxV_ && w >= 0.0 && w <= maxW_)) {
+    if ((boundsLo_ - x).cwiseMax(x - boundsHi_).cwiseMax(0.0).squaredNorm() >= farSq_) return farLevel_;
+    return std::numeric_limits<double>::quiet_NaN();  // not reachable by the body: measured exactly
+  }
+  const int i = std::min(static_cast<int>(u), ix_), j = std::min(static_cast<int>(v), iy_),
+            k = std::min(static_cast<int>(w), iz_);
+  const double tx = u - i, ty = v - j, tz = w - k;
+  const float* c = data_ + (static_cast<std::ptrdiff_t>(k) * nxy_ + static_cast<std::ptrdiff_t>(j) * nx_ + i);
+  const double c00 = c[0] + tx * (c[1] - c[0]);
+  const double c10 = c[nx_] + tx * (c[nx_ + 1] - c[nx_]);
+  const double c01 = c[nxy_] + tx * (c[nxy_ + 1] - c[nxy_]);
+  const double c11 = c[nxy_ + nx_] + tx * (c[nxy_ + nx_ + 1] - c[nxy_ + nx_]);
+  const double c0 = c00 + ty * (c10 - c00), c1 = c01 + ty * (c11 - c01);
+  return c0 + tz * (c1 - c0);
+}
+
+__attribute__((always_inline)) inline double SdfChecker::phi(double level) const {
+  const double b = (level - levelLo_) * invLevelWidth_;
+  const std::size_t k = std::min(static_cast<std::size_t>(std::max(b, 0.0)), levels_.size() - 1);
+  return levels_[k].base + level * levels_[k].invSlope;
+}
+
+__attribute__((always_inline)) inline double SdfChecker::blockBound(const Eigen::Vector3d& x) const {
+  if (!grid_) return -kInf;
+  const double u = (x.x() - gx_) * invCell_, v = (x.y() - gy_) * invCell_, w = (x.z() - gz_) * invCell_;
+  if (!(u >= 0.0 && u <= maxU_ && v >= 0.0 && v <= maxV_ && w >= 0.0 && w <= maxW_)) return -kInf;
+  constexpr int b = DistanceGrid::kBlock;
+  const int i = std::min(static_cast<int>(u), ix_) / b, j = std::min(static_cast<int>(v), iy_) / b,
+            k = std::min(static_cast<int>(w), iz_) / b;
+  return blockBounds_[static_cast<std::size_t>(k) * bxy_ + static_cast<std::size_t>(j) * bx_ +
+                      static_cast<std::size_t>(i)];
+}
+
+double SdfChecker::levelBound(double level) const {
+  const double f = phi(level);
+  return f >= kExactMargin ? f : std::min(level - offset_, kExactMargin);
+}
+
+double SdfChecker::sphereObstacleClearance(const Eigen::Vector3d& x) const {
+  if (obstacles_->empty()) return kInf;
+  const double lv = grid_ ? level(x) : std::numeric_limits<double>::quiet_NaN();
+  if (!(lv == lv)) return obstacles_->distance(x, kInf) - inflate_;  // outside the grid: exact
+  const double f = phi(lv);
+  if (f >= kExactMargin) return f;
+  // G = min(t, 2 m - phi): equal to phi where phi = m, and to t within m of contact.
+  const double cap = 2.0 * kExactMargin - f;
+  return obstacles_->distance(x, inflate_ + cap) - inflate_;
+}
+
+double SdfChecker::clearance(const Eigen::Ref<const Eigen::VectorXd>& q) const {
+  if (!robot().inBounds(q)) return -kInf;
+  // Pass 1: the cavity terms (exact, cheap) of every sphere, the centres and each centre's
+  // block bound (G >= it, one read of a small table) into stack buffers. Pass 2: the spheres in
+  // increasing order of their block bounds, each looked up in the grid, until the next bound
+  // reaches the running minimum: no sphere left can lower it, so the result is the minimum
+  // over all of them.
+  constexpr std::size_t kStack = 512;
+  std::array<Eigen::Vector3d, kStack> centres;  // trivially constructed: not zeroed per call
+  std::array<double, kStack> bounds;
+  std::size_t n = 0;
+  double lo = kInf, hi = 0.0;
+  const bool cavity = hasCavity_;
+  body().grid().forEachPoint(q, [&](std::size_t, const Eigen::Vector3d& p) {
+    if (cavity) {
+      const double dx = p.x() - ox_, dy = p.y() - oy_, d2 = dx * dx + dy * dy;
+      lo = std::min(lo, d2);
+      hi = std::max(hi, d2);
+    }
+    if (n < kStack) {
+      centres[n] = p;
+      bounds[n] = blockBound(p);
+    }
+    ++n;
+    return true;
+  });
+  double best = cavity ? std::min(std::sqrt(lo) - rMin_, rMax_ - std::sqrt(hi)) : kInf;
+  if (obstacles_->empty()) return best;
+  if (n > kStack) {  // a body of more than kStack spheres: one more pass over the backbone
+    body().grid().forEachPoint(q, [&](std::size_t, const Eigen::Vector3d& p) {
+      best = std::min(best, sphereObstacleClearance(p));
+      return true;
+    });
+    return best;
+  }
+  for (;;) {
+    std::size_t next = n;
+    double bound = best;
+    for (std::size_t i = 0; i < n; ++i)
+      if (bounds[i] < bound) {
+        bound = bounds[i];
+        next = i;
+      }
+    if (next == n) return best;  // every bound left reaches best
+    bounds[next] = kInf;
+    const Eigen::Vector3d& p = centres[next];
+    const double lv = grid_ ? level(p) : std::numeric_limits<double>::quiet_NaN();
+    double g;
+    if (!(lv == lv)) {
+      g = obstacles_->distance(p, kInf) - inflate_;
+    } else {
+      const double f = phi(lv);
+      if (f >= kExactMargin) {
+        g = f;
+      } else {
+        // G = min(t, cap) >= min(o, cap) (o <= t): the exact query can only matter below best,
+        // and min(G, best) is all the running minimum needs.
+        const double cap = 2.0 * kExactMargin - f;
+        g = std::min(lv - offset_, cap);
+        if (g < best) g = obstacles_->distance(p, inflate_ + std::min(cap, best)) - inflate_;
+      }
+    }
+    best = std::min(best, g);
+  }
+}
+
+bool SdfChecker::isValid(const Eigen::Ref<const Eigen::VectorXd>& q) const {
+  if (!robot().inBounds(q)) return false;
+  double lo = kInf, hi = 0.0, bound = -kInf;
+  const double step = body().spacing();
+  const bool obstacles = !obstacles_->empty();
+  const bool cavity = hasCavity_;
+  const bool free = body().grid().forEachPoint(q, [&](std::size_t, const Eigen::Vector3d& p) {
+    if (cavity) {
+      const double dx = p.x() - ox_, dy = p.y() - oy_, d2 = dx * dx + dy * dy;
+      lo = std::min(lo, d2);
+      hi = std::max(hi, d2);
+    }
+    if (obstacles) {
+      bound -= step;  // as in clearance(): G >= bound >= 0 needs no look-up
+      if (bound < 0.0) bound = blockBound(p);  // G >= the block bound
+      if (bound < 0.0) {
+        const double lv = grid_ ? level(p) : std::numeric_limits<double>::quiet_NaN();
+        if (lv >= offset_) {
+          bound = phi(lv);  // t >= o >= 0
+        } else if (lv < rejectLevel_) {
+          return false;  // d < r without an exact query
+        } else {
+          // Within reach of contact (or outside the grid) the exact distance decides.
+          if (obstacles_->distance(p, inflate_) < inflate_) return false;
+          bound = 0.0;
+        }
+      }
+    }
+    return true;
+  });
+  if (!free) return false;
+  if (!cavity) return true;
+  return std::sqrt(lo) >= rMin_ && rMax_ - std::sqrt(hi) >= 0.0;
+}
+
+Contact SdfChecker::closest(const Eigen::Ref<const Eigen::VectorXd>& q) const {
+  // The cavity's closest sphere is the annulus test's; the obstacles' then compete with it.
+  Contact c;
+  if (cavity_) {
+    c = cavity_->closest(q);
+  } else if (!robot().inBounds(q)) {
+    c.clearance = -kInf;
+    c.obstacle = "joint limits";
+  }
+  if (c.obstacle == "joint limits" || obstacles_->empty()) return c;
+  int obstacleSphere = -1;
+  Eigen::Vector3d at = Eigen::Vector3d::Zero();
+  body().grid().forEachPoint(q, [&](std::size_t k, const Eigen::Vector3d& p) {
+    const double g = sphereObstacleClearance(p);
+    if (g < c.clearance) {
+      c.clearance = g;
+      obstacleSphere = static_cast<int>(k);
+      at = p;
+    }
+    return true;
+  });
+  if (obstacleSphere >= 0) {
+    // Name the obstacle nearest to that sphere's centre.
+    int which = -1;
+    obstacles_->distance(at, kInf, &which);
+    c.sphere = obstacleSphere;
+    c.obstacle = which >= 0 ? obstacles_->name(static_cast<std::size_t>(which)) : "obstacle";
+    c.arcLength = body().grid().arcLengths()[static_cast<std::size_t>(obstacleSphere)];
+  }
+  return c;
+}
+
+namespace {
+template <typename Each>
+void splitColumns(Eigen::Index n, int threads, Each each) {
+  int t = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (n < kMinParallelBatch) t = 1;
+  t = static_cast<int>(std::min<Eigen::Index>(t, std::max<Eigen::Index>(n, 1)));
+  const Eigen::Index chunk = (n + t - 1) / t;
+  std::vector<std::thread> pool;
+  for (int k = 1; k < t; ++k)
+    pool.emplace_back([&, k] {
+      for (Eigen::Index i = k * chunk; i < std::min(n, (k + 1) * chunk); ++i) each(i);
+    });
+  for (Eigen::Index i = 0; i < std::min(n, chunk); ++i) each(i);
+  for (std::thread& th : pool) th.join();
+}
+}  // namespace
+
+void SdfChecker::clearanceBatch(const Eigen::Ref<const Eigen::MatrixXd>& qs, Eigen::Ref<Eigen::VectorXd> out,
+                                int threads) const {
+  if (out.size() != qs.cols()) throw std::invalid_argument("clearanceBatch: out must have one entry per column");
+  splitColumns(qs.cols(), threads, [&](Eigen::Index i) { out[i] = clearance(qs.col(i)); });
+}
+
+void SdfChecker::isValidBatch(const Eigen::Ref<const Eigen::MatrixXd>& qs,
+                              Eigen::Ref<Eigen::Matrix<bool, Eigen::Dynamic, 1>> out, int threads) const {
+  if (out.size() != qs.cols()) throw std::invalid_argument("isValidBatch: out must have one entry per column");
+  splitColumns(qs.cols(), threads, [&](Eigen::Index i) { out[i] = isValid(qs.col(i)); });
+}
+
+SdfOptions sdfOptionsFromName(const std::string& name) {
+  SdfOptions o;
+  if (name == "sdf") return o;
+  const std::string cell = name.rfind("sdf:", 0) == 0 ? name.substr(4) : std::string();
+  char* end = nullptr;
+  const double h = std::strtod(cell.c_str(), &end);
+  if (cell.empty() || end != cell.c_str() + cell.size() || !(h >= 0.25 && h <= 100.0))
+    throw std::invalid_argument("checker '" + name + "': expected sdf or sdf:CELL with CELL the grid spacing in mm, in [0.25, 100]");
+  o.cell = h;
+  o.band = std::max(o.band, 4.0 * h);
+  return o;
+}
+
+}  // namespace ccplan

@@ -1,0 +1,352 @@
+#include "ccplan/planning/ompl/irrt_connect.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include <ompl/base/goals/GoalSampleableRegion.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/util/Exception.h>
+
+#include "ccplan/kinematics/robot.hpp"
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+namespace ccplan {
+
+namespace {
+
+/** D_q of the step prior: sum of |differences|, phi (odd coordinates) along the shorter arc. */
+double stepPriorDistance(const ob::State* a, const ob::State* b, unsigned dim) {
+  const double* x = a->as<ob::RealVectorStateSpace::StateType>()->values;
+  const double* y = b->as<ob::RealVectorStateSpace::StateType>()->values;
+  double s = 0.0;
+  for (unsigned i = 0; i < dim; ++i) s += (i % 2 == 0) ? std::abs(y[i] - x[i]) : std::abs(angleDiff(x[i], y[i]));
+  return s;
+}
+
+void checkSettings(const IRRTSettings& s) {
+  if (!(s.delta > 0.0) || !std::isfinite(s.delta)) throw std::invalid_argument("IRRT-Connect: delta must be > 0");
+  if (!std::isfinite(s.t1) || !std::isfinite(s.t2) || s.t2 < 0.0 || s.t1 < s.t2)
+    throw std::invalid_argument("IRRT-Connect: thresholds must satisfy 0 <= t2 <= t1");
+  if (s.multipliers.empty()) throw std::invalid_argument("IRRT-Connect: no step multipliers");
+  for (std::size_t i = 0; i < s.multipliers.size(); ++i) {
+    if (!(s.multipliers[i] > 0.0) || !std::isfinite(s.multipliers[i]))
+      throw std::invalid_argument("IRRT-Connect: step multipliers must be > 0");
+    if (i > 0 && !(s.multipliers[i] > s.multipliers[i - 1]))
+      throw std::invalid_argument("IRRT-Connect: step multipliers must increase");
+  }
+}
+
+}  // namespace
+
+IRRTConnect::IRRTConnect(const ob::SpaceInformationPtr& si, const IRRTSettings& settings)
+    : og::RRTConnect(si, false), settings_(settings) {
+  checkSettings(settings_);
+  setName("IRRTConnect");
+  // Every tunable is an OMPL parameter, so OMPL's benchmark tools and parameter files see it.
+  Planner::declareParam<double>("delta", this, &IRRTConnect::setDelta, &IRRTConnect::getDelta, "0.01:0.01:3.");
+  Planner::declareParam<double>("t1", this, &IRRTConnect::setT1, &IRRTConnect::getT1, "0.:0.1:20.");
+  Planner::declareParam<double>("t2", this, &IRRTConnect::setT2, &IRRTConnect::getT2, "0.:0.1:20.");
+  Planner::declareParam<std::string>("multipliers", this, &IRRTConnect::setMultipliers, &IRRTConnect::getMultipliers);
+  Planner::declareParam<bool>("step_prior", this, &IRRTConnect::setStepPrior, &IRRTConnect::getStepPrior, "0,1");
+  Planner::declareParam<bool>("greedy_step", this, &IRRTConnect::setGreedyStep, &IRRTConnect::getGreedyStep, "0,1");
+  Planner::declareParam<bool>("balance", this, &IRRTConnect::setBalance, &IRRTConnect::getBalance, "0,1");
+  Planner::declareParam<bool>("prune", this, &IRRTConnect::setPrune, &IRRTConnect::getPrune, "0,1");
+  Planner::declareParam<bool>("greedy_connect", this, &IRRTConnect::setGreedyConnect, &IRRTConnect::getGreedyConnect,
+                              "0,1");
+  Planner::declareParam<bool>("try_direct", this, &IRRTConnect::setTryDirect, &IRRTConnect::getTryDirect, "0,1");
+  Planner::declareParam<bool>("largest_first", this, &IRRTConnect::setLargestFirst, &IRRTConnect::getLargestFirst,
+                              "0,1");
+}
+
+IRRTConnect::~IRRTConnect() = default;
+
+void IRRTConnect::setSettings(const IRRTSettings& s) {
+  checkSettings(s);
+  settings_ = s;
+}
+
+void IRRTConnect::setMultipliers(std::string text) {
+  std::vector<double> m;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      std::size_t used = 0;
+      m.push_back(std::stod(item, &used));
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw ompl::Exception("IRRTConnect: multipliers: '" + item + "' is not a number");
+    }
+  }
+  IRRTSettings s = settings_;
+  s.multipliers = m;
+  try {
+    checkSettings(s);
+  } catch (const std::invalid_argument& e) {
+    throw ompl::Exception(e.what());
+  }
+  settings_ = s;
+}
+
+std::string IRRTConnect::getMultipliers() const {
+  std::ostringstream os;
+  for (std::size_t i = 0; i < settings_.multipliers.size(); ++i) os << (i ? "," : "") << settings_.multipliers[i];
+  return os.str();
+}
+
+void IRRTConnect::setup() {
+  og::RRTConnect::setup();
+  checkSettings(settings_);
+  setRange(settings_.delta);
+}
+
+void IRRTConnect::clear() {
+  og::RRTConnect::clear();
+  stats_ = IRRTStats{};
+  rawPath_.clear();
+}
+
+bool IRRTConnect::validEdge(bool startTree, const ob::State* from, const ob::State* to) const {
+  // As in RRTConnect: checkMotion assumes its first state valid, so the goal tree (grown
+  // backwards) checks the new state first and the motion from it.
+  return startTree ? si_->checkMotion(from, to) : (si_->isValid(to) && si_->checkMotion(to, from));
+}
+
+og::RRTConnect::GrowState IRRTConnect::growGreedy(TreeData& tree, TreeGrowingInfo& tgi, Motion* rmotion, double eps,
+                                                  const std::vector<double>& mult) {
+  Motion* nmotion = tree->nearest(rmotion);
+  const double d = si_->distance(nmotion->state, rmotion->state);
+  bool any = false, reached = false;
+  if (settings_.largestFirst) {
+    // Largest multiple first; the first whose whole motion from the tree is free wins. All
+    // multiples at or beyond the sample are one candidate: the sample itself.
+    for (std::size_t k = mult.size(); k-- > 0;) {
+      const double step = mult[k] * eps;
+      const bool reach = step >= d;
+      if (reach && k + 1 < mult.size()) continue;  // the sample was already tried
+      const ob::State* target = rmotion->state;
+      if (!reach) {
+        si_->getStateSpace()->interpolate(nmotion->state, rmotion->state, step / d, best_);
+        target = best_;
+      }
+      if (validEdge(tgi.start, nmotion->state, target)) {
+        if (reach) si_->copyState(best_, target);
+        any = true;
+        reached = reach;
+        break;
+      }
+    }
+  } else {
+    // Change 2: test the multiples of eps in order along the same straight segment; each test
+    // only checks the piece from the last accepted point, so the union is near -> candidate.
+    const ob::State* prev = nmotion->state;
+    for (double m : mult) {
+      const double step = m * eps;
+      const ob::State* target = rmotion->state;
+      const bool reach = step >= d;
+      if (!reach) {
+        si_->getStateSpace()->interpolate(nmotion->state, rmotion->state, step / d, candidate_);
+        target = candidate_;
+      }
+      if (!validEdge(tgi.start, prev, target)) break;
+      // Swap instead of copying: best_ holds the last accepted candidate.
+      if (reach)
+        si_->copyState(best_, target);
+      else
+        std::swap(best_, candidate_);
+      prev = best_;
+      any = true;
+      if (reach) {
+        reached = true;
+        break;
+      }
+    }
+  }
+  if (!any) return TRAPPED;
+  auto* motion = new Motion(si_);
+  si_->copyState(motion->state, best_);
+  motion->parent = nmotion;
+  motion->root = nmotion->root;
+  tgi.xmotion = motion;
+  tree->add(motion);
+  return reached ? REACHED : ADVANCED;
+}
+
+std::vector<const ob::State*> IRRTConnect::prunePath(const ob::SpaceInformationPtr& si,
+                                                     const std::vector<const ob::State*>& path) {
+  if (path.size() <= 2) return path;
+  std::vector<const ob::State*> out{path.front()};
+  std::size_t fixed = 0;
+  while (fixed + 1 < path.size()) {
+    // Scan from the goal backwards for the first waypoint visible from fixed; the next
+    // waypoint always is (it is a tree edge), so this ends.
+    std::size_t next = fixed + 1;
+    for (std::size_t j = path.size() - 1; j > fixed + 1; --j)
+      if (si->checkMotion(path[fixed], path[j])) {
+        next = j;
+        break;
+      }
+    out.push_back(path[next]);
+    fixed = next;
+  }
+  return out;
+}
+
+ob::PlannerStatus IRRTConnect::solve(const ob::PlannerTerminationCondition& ptc) {
+  checkValidity();
+  auto* goal = dynamic_cast<ob::GoalSampleableRegion*>(pdef_->getGoal().get());
+  if (!goal) {
+    OMPL_ERROR("%s: Unknown type of goal", getName().c_str());
+    return ob::PlannerStatus::UNRECOGNIZED_GOAL_TYPE;
+  }
+  while (const ob::State* st = pis_.nextStart()) {
+    auto* motion = new Motion(si_);
+    si_->copyState(motion->state, st);
+    motion->root = motion->state;
+    tStart_->add(motion);
+  }
+  if (tStart_->size() == 0) {
+    OMPL_ERROR("%s: Motion planning start tree could not be initialized!", getName().c_str());
+    return ob::PlannerStatus::INVALID_START;
+  }
+  if (!goal->couldSample()) {
+    OMPL_ERROR("%s: Insufficient states in sampleable goal region", getName().c_str());
+    return ob::PlannerStatus::INVALID_GOAL;
+  }
+  if (!sampler_) sampler_ = si_->allocStateSampler();
+
+  // The first goal state, needed by the step prior before iterating.
+  if (tGoal_->size() == 0) {
+    if (const ob::State* st = pis_.nextGoal(ptc)) {
+      auto* motion = new Motion(si_);
+      si_->copyState(motion->state, st);
+      motion->root = motion->state;
+      tGoal_->add(motion);
+    }
+  }
+  if (tGoal_->size() == 0) {
+    OMPL_ERROR("%s: Unable to sample any valid states for goal tree", getName().c_str());
+    return ob::PlannerStatus::INVALID_GOAL;
+  }
+
+  // Change 1: the step prior.
+  std::vector<Motion*> roots;
+  tStart_->list(roots);
+  std::vector<Motion*> goals;
+  tGoal_->list(goals);
+  stats_ = IRRTStats{};
+  stats_.dq = stepPriorDistance(roots.front()->state, goals.front()->state, si_->getStateDimension());
+  double eps = settings_.delta;
+  if (settings_.stepPrior) {
+    if (stats_.dq >= settings_.t1)
+      eps = 2.0 * settings_.delta;
+    else if (stats_.dq >= settings_.t2)
+      eps = 1.6 * settings_.delta;
+  }
+  stats_.eps = eps;
+
+  // The candidates of change 2 in the extend and in the connect step (ablations: one step of
+  // eps; connect without greediness: the largest multiple, as RRTConnect steps by its range).
+  const std::vector<double> extendMult = settings_.greedyStep ? settings_.multipliers : std::vector<double>{1.0};
+  const std::vector<double> connectMult =
+      !settings_.greedyStep ? extendMult
+      : settings_.greedyConnect ? settings_.multipliers
+                                : std::vector<double>{settings_.multipliers.back()};
+
+  const unsigned dim = si_->getStateDimension();
+  auto finish = [&](std::vector<const ob::State*> states) {
+    stats_.rawPathNodes = states.size();
+    rawPath_.clear();
+    for (const ob::State* s : states)
+      rawPath_.emplace_back(Eigen::Map<const Eigen::VectorXd>(s->as<ob::RealVectorStateSpace::StateType>()->values, dim));
+    if (settings_.prune) states = prunePath(si_, states);  // change 4
+    stats_.prunedPathNodes = states.size();
+    auto path = std::make_shared<og::PathGeometric>(si_);
+    for (const ob::State* s : states) path->append(s);
+    pdef_->addSolutionPath(path, false, 0.0, getName());
+  };
+
+  // The straight motion first: when it is free, no path is shorter and pruning would end there.
+  if (settings_.tryDirect && roots.size() == 1 && goals.size() == 1 &&
+      goal->isStartGoalPairValid(roots.front()->state, goals.front()->state) &&
+      si_->checkMotion(roots.front()->state, goals.front()->state)) {
+    finish({roots.front()->state, goals.front()->state});
+    return ob::PlannerStatus::EXACT_SOLUTION;
+  }
+
+  TreeGrowingInfo tgi{};
+  tgi.xstate = si_->allocState();
+  candidate_ = si_->allocState();
+  best_ = si_->allocState();
+  auto* rmotion = new Motion(si_);
+  ob::State* rstate = rmotion->state;
+  bool startTree = true;
+  bool solved = false;
+
+  while (!ptc) {
+    TreeData& tree = startTree ? tStart_ : tGoal_;
+    tgi.start = startTree;
+    startTree = !startTree;
+    TreeData& otherTree = startTree ? tStart_ : tGoal_;
+
+    // More goal states (e.g. several IK branches) join the goal tree as in RRTConnect.
+    if (pis_.getSampledGoalsCount() < tGoal_->size() / 2) {
+      if (const ob::State* st = pis_.nextGoal()) {
+        auto* motion = new Motion(si_);
+        si_->copyState(motion->state, st);
+        motion->root = motion->state;
+        tGoal_->add(motion);
+      }
+    }
+
+    sampler_->sampleUniform(rstate);
+    ++stats_.iterations;
+
+    GrowState gs = growGreedy(tree, tgi, rmotion, eps, extendMult);
+    if (gs != TRAPPED) {
+      Motion* addedMotion = tgi.xmotion;
+      // Connect: grow the other tree towards the new node until blocked or reached.
+      if (gs != REACHED) si_->copyState(rstate, addedMotion->state);
+      GrowState gsc = ADVANCED;
+      tgi.start = startTree;
+      while (gsc == ADVANCED && !ptc) gsc = growGreedy(otherTree, tgi, rmotion, eps, connectMult);
+
+      Motion* startMotion = startTree ? tgi.xmotion : addedMotion;
+      Motion* goalMotion = startTree ? addedMotion : tgi.xmotion;
+      if (gsc == REACHED && goal->isStartGoalPairValid(startMotion->root, goalMotion->root)) {
+        // Both trees hold the meeting state; step one back on one side to avoid a duplicate.
+        if (startMotion->parent)
+          startMotion = startMotion->parent;
+        else
+          goalMotion = goalMotion->parent;
+        connectionPoint_ = std::make_pair(startMotion->state, goalMotion->state);
+
+        std::vector<const ob::State*> states;
+        for (Motion* m = startMotion; m; m = m->parent) states.push_back(m->state);
+        std::reverse(states.begin(), states.end());
+        for (Motion* m = goalMotion; m; m = m->parent) states.push_back(m->state);
+        finish(std::move(states));
+        solved = true;
+        break;
+      }
+    }
+    // Change 3: balance, grow the smaller tree next.
+    if (settings_.balance) startTree = tStart_->size() <= tGoal_->size();
+  }
+
+  si_->freeState(tgi.xstate);
+  si_->freeState(candidate_);
+  si_->freeState(best_);
+  candidate_ = best_ = nullptr;
+  si_->freeState(rstate);
+  rmotion->state = nullptr;
+  delete rmotion;
+  return solved ? ob::PlannerStatus::EXACT_SOLUTION : ob::PlannerStatus::TIMEOUT;
+}
+
+}  // namespace ccplan
