@@ -21,8 +21,6 @@ add_custom_target(ccplan_benchmarks DEPENDS ${CCPLAN_BENCH_TARGETS})
 # Smoke runs in CTest (label "bench"), so no benchmark can rot: every bench_*.cpp found
 # above, whoever wrote it, runs briefly. What "briefly" means, per source:
 #   - a line "// smoke-args: ARGS" runs it with ARGS (one test per such line);
-#     "// smoke-args[FILE,...]: ARGS" only when every FILE (relative to the source tree)
-#     exists at configure time (e.g. a scene that is still being written);
 #   - otherwise a Google Benchmark binary (BENCHMARK_MAIN or benchmark::Initialize) runs
 #     every benchmark with --benchmark_min_time=0.01 (seconds; benchmark 1.7 takes a plain
 #     number);
@@ -32,29 +30,16 @@ if(CCPLAN_BUILD_TESTS)
     get_filename_component(name ${src} NAME_WE)
     # Editing a smoke-args line re-runs CMake.
     set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${src})
-    file(STRINGS ${src} smokeLines REGEX "^// smoke-args(\\[[^]]*\\])?:")
+    file(STRINGS ${src} smokeLines REGEX "^// smoke-args:")
     set(cases "")
     set(index 0)
     foreach(line IN LISTS smokeLines)
-      string(REGEX MATCH "^// smoke-args(\\[([^]]*)\\])?:(.*)$" _ "${line}")
-      set(requires "${CMAKE_MATCH_2}")
-      string(STRIP "${CMAKE_MATCH_3}" argText)
-      set(ok TRUE)
-      if(requires)
-        string(REPLACE "," ";" requiredFiles "${requires}")
-        foreach(f IN LISTS requiredFiles)
-          string(STRIP "${f}" f)
-          if(NOT EXISTS "${PROJECT_SOURCE_DIR}/${f}")
-            set(ok FALSE)
-          endif()
-        endforeach()
-      endif()
-      if(ok)
-        separate_arguments(args UNIX_COMMAND "${argText}")
-        add_test(NAME bench_smoke.${name}.${index} COMMAND ${name} ${args}
-                 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-        list(APPEND cases bench_smoke.${name}.${index})
-      endif()
+      string(REGEX REPLACE "^// smoke-args:(.*)$" "\\1" argText "${line}")
+      string(STRIP "${argText}" argText)
+      separate_arguments(args UNIX_COMMAND "${argText}")
+      add_test(NAME bench_smoke.${name}.${index} COMMAND ${name} ${args}
+               WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+      list(APPEND cases bench_smoke.${name}.${index})
       math(EXPR index "${index} + 1")
     endforeach()
     if(NOT smokeLines)

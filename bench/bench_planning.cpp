@@ -21,7 +21,6 @@
 
 #include <algorithm>
 #include <ctime>
-#include <fstream>
 #include <functional>
 
 #include "bench_util.hpp"
@@ -129,8 +128,6 @@ void runReusedVsPlan(benchmark::State& state, const CheckerPtr& checker, const b
   state.counters["reused_to_plan"] = built > 0.0 ? reused / built : 0.0;
 }
 
-bool fileExists(const std::string& path) { return std::ifstream(path).good(); }
-
 const bool kRegistered = [] {
   struct CheckerCase {
     std::string name;
@@ -138,16 +135,10 @@ const bool kRegistered = [] {
   };
   std::vector<CheckerCase> checkers = {
       {"annulus", [] { return bench::makeBenchChecker("annulus", Scene::defaultScene()); }}};
-  if (bench::haveFcl()) {
-    checkers.push_back({"fcl", [] { return bench::makeBenchChecker("fcl", Scene::defaultScene()); }});
-#ifdef CCPLAN_SOURCE_DIR
-    const std::string scene3d = std::string(CCPLAN_SOURCE_DIR) + "/scenes/gis550_insulators.json";
-    if (fileExists(scene3d))
-      checkers.push_back({"fcl_insulators", [scene3d] { return bench::makeBenchChecker("fcl", loadScene(scene3d)); }});
-    if (fileExists(scene3d))
-      checkers.push_back({"sdf_insulators", [scene3d] { return bench::makeBenchChecker("sdf", loadScene(scene3d)); }});
-#endif
-  }
+  checkers.push_back({"fcl", [] { return bench::makeBenchChecker("fcl", Scene::defaultScene()); }});
+  const std::string scene3d = std::string(CCPLAN_SOURCE_DIR) + "/scenes/gis550_insulators.json";
+  checkers.push_back({"fcl_insulators", [scene3d] { return bench::makeBenchChecker("fcl", loadScene(scene3d)); }});
+  checkers.push_back({"sdf_insulators", [scene3d] { return bench::makeBenchChecker("sdf", loadScene(scene3d)); }});
   // The reused Planner beside plan(), in the default scene with the annulus test.
   {
     auto annulus = std::make_shared<CheckerPtr>();

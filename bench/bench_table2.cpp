@@ -11,9 +11,9 @@
 //   build-bench/bench/bench_table2 --scene scenes/gis550_insulators.json --checker sdf
 //
 // smoke-args: --runs 3
-// smoke-args[include/ccplan/collision/make_checker.hpp]: --runs 3 --checker fcl
-// smoke-args[include/ccplan/collision/make_checker.hpp,scenes/gis550_insulators.json]: --runs 3 --checker fcl --scene scenes/gis550_insulators.json
-// smoke-args[include/ccplan/collision/sdf_checker.hpp,scenes/gis550_insulators.json]: --runs 3 --checker sdf --scene scenes/gis550_insulators.json
+// smoke-args: --runs 3 --checker fcl
+// smoke-args: --runs 3 --checker fcl --scene scenes/gis550_insulators.json
+// smoke-args: --runs 3 --checker sdf --scene scenes/gis550_insulators.json
 #include <chrono>
 #include <ctime>
 #include <limits>

@@ -25,14 +25,8 @@
 #include "ccplan/motion/certified_motion.hpp"
 #include "ccplan/planning/ompl/adapters.hpp"
 #include "ccplan/planning/plan.hpp"
-#include "ccplan/collision/scene.hpp"
-
-#if __has_include("ccplan/collision/make_checker.hpp")
 #include "ccplan/collision/make_checker.hpp"
-#define CCPLAN_BENCH_HAVE_MAKE_CHECKER 1
-#else
-#define CCPLAN_BENCH_HAVE_MAKE_CHECKER 0
-#endif
+#include "ccplan/collision/scene.hpp"
 
 namespace ccplan::bench {
 
@@ -53,10 +47,7 @@ inline std::vector<Example> paperExamples() {
   };
 }
 
-/** \brief True when the FCL checker can be built in this tree. */
-constexpr bool haveFcl() { return CCPLAN_BENCH_HAVE_MAKE_CHECKER != 0; }
-
-/** \brief "annulus" (any tree) or "fcl" (once collision/make_checker.hpp has landed) over the prototype's
+/** \brief A checker by name ("" = the scene's default) over the prototype's
  *  default body model (10 mm sphere spacing), built once and shared by every plan: the
  *  checker is the scene's state, not per-plan work. Throws std::invalid_argument. */
 inline CheckerPtr makeBenchChecker(const std::string& name, const Scene& scene,
