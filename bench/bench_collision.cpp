@@ -1,7 +1,6 @@
-// Collision-check cost per configuration (issue 3, "Speed": annulus isValid <= 150 ns, FCL
-// isValid <= 20 us in the default scene, Release, median; FCL clearance is what the certified
-// motion check calls, about 600 times per plan of Example 1). Every benchmark's time is per
-// configuration. Run:
+// Collision-check cost per configuration (Release, median; clearance is what the certified
+// motion check calls, several hundred times per plan of Example 1). Every benchmark's time is
+// per configuration; docs/benchmarks.md has the numbers. Run:
 //   bench_collision --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 

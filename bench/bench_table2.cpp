@@ -250,7 +250,7 @@ int main(int argc, char** argv) {
 
   printTable(cells);
 
-  // Ratios IRRT / RRTConnect per example, and the targets (issue 6).
+  // Ratios IRRT / RRTConnect per example, and the paper's targets.
   Json ratios = Json::array();
   Json targets = Json::array();
   const Cell* irrtCell = nullptr;
@@ -297,7 +297,7 @@ int main(int argc, char** argv) {
                             scene.cavity->conductorRadius == d.conductorRadius &&
                             scene.cavity->dangerThreshold == d.dangerThreshold;
   if (!defaultScene) targets = Json::array();
-  std::printf(defaultScene ? "\nTargets (issue 6):\n" : "\nTargets (issue 6): set for the default scene, not evaluated here\n");
+  std::printf(defaultScene ? "\nTargets (the paper's ratios):\n" : "\nTargets (the paper's ratios): set for the default scene, not evaluated here\n");
   for (const Json& t : targets)
     std::printf("  %-44s %8.3f  %s\n", t["name"].get<std::string>().c_str(), t["value"].get<double>(),
                 t["pass"].get<bool>() ? "pass" : "MISS");

@@ -91,7 +91,7 @@ TEST(FclChecker, RepresentationErrorIsTheInscribedPolygonsSagitta) {
   EXPECT_EQ(FclChecker(body, none).representationError(), 0.0);
 }
 
-/** The agreement test: 10 000 random configurations of the default scene. */
+/** Agreement of the two methods: 10 000 random configurations of the default scene. */
 TEST(FclChecker, AgreesWithTheAnnulusTestOnRandomConfigurations) {
   const BodyModel body(Robot::prototype());
   const Scene scene = Scene::defaultScene();

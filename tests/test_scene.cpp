@@ -1,4 +1,4 @@
-// Scene files (issue 3's schema): the shipped scenes, round trips, every class of bad file with
+// Scene files: the shipped scenes, round trips, every class of bad file with
 // the JSON path in the message, mesh loading (STL ASCII and binary, OBJ) and relative paths.
 #include <gtest/gtest.h>
 

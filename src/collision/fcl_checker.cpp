@@ -26,10 +26,9 @@ constexpr double kReachMargin = 10.0;
 constexpr double kPruneFloor = 1e-9;
 /** \brief Largest FclOptions::sphereGroup. */
 constexpr std::size_t kMaxGroup = 16;
-/** \brief Group size of clearance()'s cavity pass. Measured in the default scene, ns per
- *  clearance of a free configuration: 3670 alone, 2810 in groups of 2, 2470 of 3, 2430 of 4,
- *  2710 of 6, 3040 of 8 (isValid's cavity pass uses FclOptions::sphereGroup: 2990 ns alone,
- *  1090 of 4, 870 of 6 and 8). */
+/** \brief Group size of clearance()'s cavity pass: the fastest in the default scene by
+ *  bench_collision (larger groups bound too loosely, smaller ones prune too little; isValid's
+ *  pass uses FclOptions::sphereGroup). */
 constexpr std::size_t kClearanceGroup = 4;
 /** \brief Sphere centres of one clearance query live on the stack up to this many. */
 constexpr Eigen::Index kMaxStackSpheres = 256;
@@ -209,8 +208,7 @@ bool gatherCallback(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* 
 
 /** \brief A scene object with a tight world AABB. FCL bounds a rotated object by the cube
  *  around its bounding sphere, which for the long shell boxes (and any long rotated obstacle)
- *  is hundreds of mm too big and made every sphere test most of the ring (~80 narrowphase
- *  calls per sphere, 1 ms per configuration). The scene objects never move, so their AABB is
+ *  is hundreds of mm too big and would make every sphere test most of the ring. The scene objects never move, so their AABB is
  *  set once here and never recomputed (only the probe sphere's is). */
 class SceneObject final : public fcl::CollisionObjectd {
  public:
@@ -443,8 +441,7 @@ struct FclChecker::Impl {
    *
    *  Cavity first: per sphere one FCL sphere-cylinder and one sphere-box narrowphase call
    *  (shellObject picks the box), so the whole cavity costs 2 n analytic FCL calls, exact as a
-   *  broadphase query over all M + 1 objects (which this replaced: 18 us per configuration
-   *  in the default scene, most of it traversing the ring's tree; now about 2 us).
+   *  broadphase query over all M + 1 objects and without traversing the ring's tree.
    *
    *  Then the obstacles, through the broadphase tree, pruned by the best so far: each sphere
    *  asks the tree only for the objects whose AABB overlaps a window sphere of radius

@@ -1,4 +1,4 @@
-// Scene files (issue 3's JSON schema, documented at parseScene in collision/scene.hpp) and mesh loading.
+// Scene files (the JSON schema documented at parseScene in collision/scene.hpp) and mesh loading.
 #include "ccplan/collision/scene.hpp"
 
 #include <algorithm>

@@ -199,7 +199,7 @@ PlanResult Planner::Impl::solve(const Eigen::VectorXd& start, const Eigen::Vecto
   m.motionChecks = counters.motionChecks;
   m.clearanceEvaluations = counters.clearanceEvaluations;
   if (!hooks || !hooks->countTrees(m.treeNodes, m.leafNodes)) {
-    // Reading an OMPL planner's graph costs about 5 us per vertex. It is read only if that fits
+    // Reading an OMPL planner's graph costs microseconds per vertex. It is read only if that fits
     // in the 10 % the time limit allows beyond itself; otherwise the two graph counts are
     // reported as not counted.
     const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();

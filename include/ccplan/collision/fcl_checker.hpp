@@ -1,7 +1,7 @@
 #pragma once
 /** \file collision/fcl_checker.hpp
  *  \brief The general 3-D collision test: the BodyModel's spheres against FCL geometry for the
- *  GIS cavity and the scene's obstacles (issue 3, "Checkers"). FCL stays behind a pimpl, so
+ *  GIS cavity and the scene's obstacles. FCL stays behind a pimpl, so
  *  including this header does not pull in FCL. */
 
 #include <memory>

@@ -95,7 +95,7 @@ class SceneError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/** \brief Parses a scene from JSON text (issue 3's schema; mm and rad):
+/** \brief Parses a scene from JSON text (mm and rad):
  *
  *      {"cavity": {"center": [x, y], "shell_radius": R, "conductor_radius": rc,
  *                  "danger_threshold": d},
