@@ -20,15 +20,7 @@ using namespace ccplan;
 
 namespace {
 
-Eigen::VectorXd randomConfig(const Robot& robot, std::mt19937& rng) {
-  Eigen::VectorXd q(static_cast<Eigen::Index>(robot.dof()));
-  for (std::size_t i = 0; i < robot.numSegments(); ++i) {
-    const Segment& s = robot.segment(i);
-    q[static_cast<Eigen::Index>(2 * i)] = std::uniform_real_distribution<double>(s.thetaMin, s.thetaMax)(rng);
-    q[static_cast<Eigen::Index>(2 * i + 1)] = std::uniform_real_distribution<double>(0.0, kTwoPi)(rng);
-  }
-  return q;
-}
+using test::randomConfig;
 
 struct Outcome {
   PlanStatus status = PlanStatus::InvalidInput;

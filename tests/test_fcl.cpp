@@ -15,22 +15,8 @@ using namespace ccplan;
 
 namespace {
 
-Eigen::VectorXd vec(std::initializer_list<double> v) {
-  Eigen::VectorXd q(static_cast<Eigen::Index>(v.size()));
-  Eigen::Index i = 0;
-  for (double x : v) q[i++] = x;
-  return q;
-}
-
-Eigen::VectorXd randomConfig(const Robot& robot, std::mt19937& rng) {
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  Eigen::VectorXd q(static_cast<Eigen::Index>(robot.dof()));
-  for (std::size_t i = 0; i < robot.numSegments(); ++i) {
-    q[2 * i] = robot.segment(i).thetaMax * u(rng);
-    q[2 * i + 1] = kTwoPi * u(rng);
-  }
-  return q;
-}
+using test::vec;
+using test::randomConfig;
 
 /** The straight C-space segment (linear in theta, shorter arc in phi; docs/method.md). */
 Eigen::VectorXd interpolate(const Eigen::VectorXd& a, const Eigen::VectorXd& b, double t) {

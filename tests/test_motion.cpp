@@ -14,15 +14,7 @@ using namespace ccplan;
 
 namespace {
 
-Eigen::VectorXd randomConfig(const Robot& robot, std::mt19937& rng) {
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  Eigen::VectorXd q(static_cast<Eigen::Index>(robot.dof()));
-  for (std::size_t i = 0; i < robot.numSegments(); ++i) {
-    q[2 * i] = robot.segment(i).thetaMin + (robot.segment(i).thetaMax - robot.segment(i).thetaMin) * u(rng);
-    q[2 * i + 1] = kTwoPi * u(rng);
-  }
-  return q;
-}
+using test::randomConfig;
 
 Eigen::VectorXd randomNear(const Robot& robot, const Eigen::VectorXd& q, double radius, std::mt19937& rng) {
   std::uniform_real_distribution<double> u(-radius, radius);

@@ -18,16 +18,7 @@ using namespace ccplan;
 
 namespace {
 
-Eigen::VectorXd randomConfig(const Robot& robot, std::mt19937& rng) {
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  Eigen::VectorXd q(static_cast<Eigen::Index>(robot.dof()));
-  for (std::size_t i = 0; i < robot.numSegments(); ++i) {
-    const Segment& s = robot.segment(i);
-    q[static_cast<Eigen::Index>(2 * i)] = s.thetaMin + (s.thetaMax - s.thetaMin) * u(rng);
-    q[static_cast<Eigen::Index>(2 * i + 1)] = kTwoPi * u(rng);
-  }
-  return q;
-}
+using test::randomConfig;
 
 /** A free configuration with more than minClearance mm by checker (fails the test after
  *  100 000 draws rather than looping). */
