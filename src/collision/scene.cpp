@@ -16,6 +16,7 @@
 
 #include "ccplan/kinematics/pcc.hpp"
 #include "io/read_file.hpp"
+#include "io/format.hpp"
 
 namespace ccplan {
 
@@ -25,13 +26,6 @@ using nlohmann::json;
 namespace fs = std::filesystem;
 
 /** \brief A number as a user would write it: "-1", "0.5", "1e+300". */
-std::string formatNumber(double v) {
-  std::ostringstream os;
-  os.precision(10);
-  os << v;
-  return os.str();
-}
-
 /** \brief "a.b[2].c" from a parent path and a key ("" is the top level). */
 std::string child(const std::string& path, const std::string& key) {
   return path.empty() ? key : path + "." + key;
@@ -173,15 +167,15 @@ class Reader {
   double number(const json& j, const std::string& path) const {
     if (!j.is_number()) fail(path, "must be a number (got " + std::string(j.type_name()) + ")");
     const double v = j.get<double>();
-    if (!std::isfinite(v)) fail(path, "must be finite (got " + formatNumber(v) + ")");
+    if (!std::isfinite(v)) fail(path, "must be finite (got " + detail::formatNumber(v) + ")");
     if (std::abs(v) > kMaxSceneCoordinate)
-      fail(path, "must be within +-" + formatNumber(kMaxSceneCoordinate) + " (got " + formatNumber(v) + ")");
+      fail(path, "must be within +-" + detail::formatNumber(kMaxSceneCoordinate) + " (got " + detail::formatNumber(v) + ")");
     return v;
   }
 
   double positive(const json& j, const std::string& path) const {
     const double v = number(j, path);
-    if (!(v > 0.0)) fail(path, "must be > 0 (got " + formatNumber(v) + ")");
+    if (!(v > 0.0)) fail(path, "must be > 0 (got " + detail::formatNumber(v) + ")");
     return v;
   }
 
@@ -207,7 +201,7 @@ class Reader {
     c.conductorRadius = positive(require(j, path, "conductor_radius"), child(path, "conductor_radius"));
     const std::string dp = child(path, "danger_threshold");
     c.dangerThreshold = number(require(j, path, "danger_threshold"), dp);
-    if (c.dangerThreshold < 0.0) fail(dp, "must be >= 0 (got " + formatNumber(c.dangerThreshold) + ")");
+    if (c.dangerThreshold < 0.0) fail(dp, "must be >= 0 (got " + detail::formatNumber(c.dangerThreshold) + ")");
     try {
       validateCavity(c, path);
     } catch (const SceneError& e) {
@@ -322,8 +316,8 @@ const char* obstacleTypeName(Obstacle::Type type) {
 
 std::shared_ptr<const Mesh> loadMesh(const std::string& path, double scale) {
   if (!(scale >= kMinMeshScale && scale <= kMaxMeshScale))
-    throw SceneError("mesh scale must be between " + formatNumber(kMinMeshScale) + " and " +
-                     formatNumber(kMaxMeshScale) + " (got " + formatNumber(scale) + ")");
+    throw SceneError("mesh scale must be between " + detail::formatNumber(kMinMeshScale) + " and " +
+                     detail::formatNumber(kMaxMeshScale) + " (got " + detail::formatNumber(scale) + ")");
   Assimp::Importer importer;
   // Points and lines carry no volume: drop them rather than fail on a mixed file.
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
@@ -340,8 +334,8 @@ std::shared_ptr<const Mesh> loadMesh(const std::string& path, double scale) {
       const Eigen::Vector3d x = scale * Eigen::Vector3d(p.x, p.y, p.z);
       if (!x.allFinite()) throw SceneError("mesh '" + path + "' has a non-finite vertex");
       if (x.cwiseAbs().maxCoeff() > kMaxSceneCoordinate)
-        throw SceneError("mesh '" + path + "' has a vertex farther than " + formatNumber(kMaxSceneCoordinate) +
-                         " mm from its origin after scaling (got " + formatNumber(x.cwiseAbs().maxCoeff()) + ")");
+        throw SceneError("mesh '" + path + "' has a vertex farther than " + detail::formatNumber(kMaxSceneCoordinate) +
+                         " mm from its origin after scaling (got " + detail::formatNumber(x.cwiseAbs().maxCoeff()) + ")");
       mesh->vertices.push_back(x);
     }
     for (unsigned f = 0; f < am->mNumFaces; ++f) {
@@ -448,8 +442,8 @@ void validateCavity(const Cavity& c, const std::string& prefix) {
     fail("danger_threshold", "must be >= 0 and finite");
   if (c.conductorRadius + 2.0 * c.dangerThreshold >= c.shellRadius)
     fail("conductor_radius", "the conductor plus twice the danger threshold must fit inside the shell (got " +
-                                 formatNumber(c.conductorRadius) + " + 2 * " + formatNumber(c.dangerThreshold) +
-                                 " >= " + formatNumber(c.shellRadius) + ")");
+                                 detail::formatNumber(c.conductorRadius) + " + 2 * " + detail::formatNumber(c.dangerThreshold) +
+                                 " >= " + detail::formatNumber(c.shellRadius) + ")");
 }
 
 }  // namespace ccplan

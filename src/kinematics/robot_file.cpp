@@ -1,6 +1,7 @@
 // Robot description files (schema at parseRobot in kinematics/robot_file.hpp).
 #include "ccplan/kinematics/robot_file.hpp"
 #include "io/read_file.hpp"
+#include "io/format.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -18,12 +19,6 @@ using nlohmann::json;
 
 constexpr double kDeg = kPi / 180.0;
 
-std::string formatNumber(double v) {
-  std::ostringstream os;
-  os.precision(10);
-  os << v;
-  return os.str();
-}
 std::string child(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
 std::string element(const std::string& path, std::size_t i) { return path + "[" + std::to_string(i) + "]"; }
 
@@ -83,17 +78,17 @@ class Reader {
   double number(const json& j, const std::string& path) const {
     if (!j.is_number()) fail(path, "must be a number (got " + std::string(j.type_name()) + ")");
     const double v = j.get<double>();
-    if (!std::isfinite(v)) fail(path, "must be finite (got " + formatNumber(v) + ")");
+    if (!std::isfinite(v)) fail(path, "must be finite (got " + detail::formatNumber(v) + ")");
     return v;
   }
   double positive(const json& j, const std::string& path) const {
     const double v = number(j, path);
-    if (!(v > 0.0)) fail(path, "must be > 0 (got " + formatNumber(v) + ")");
+    if (!(v > 0.0)) fail(path, "must be > 0 (got " + detail::formatNumber(v) + ")");
     return v;
   }
   double nonNegative(const json& j, const std::string& path) const {
     const double v = number(j, path);
-    if (v < 0.0) fail(path, "must be >= 0 (got " + formatNumber(v) + ")");
+    if (v < 0.0) fail(path, "must be >= 0 (got " + detail::formatNumber(v) + ")");
     return v;
   }
 
@@ -120,7 +115,7 @@ class Reader {
     }
     if (j.contains("theta_min_deg")) s.thetaMin = nonNegative(j.at("theta_min_deg"), child(path, "theta_min_deg")) * kDeg;
     if (j.contains("theta_max_deg")) s.thetaMax = positive(j.at("theta_max_deg"), child(path, "theta_max_deg")) * kDeg;
-    if (s.thetaMax > kPi + 1e-12) fail(child(path, "theta_max_deg"), "must be <= 180 (got " + formatNumber(s.thetaMax / kDeg) + ")");
+    if (s.thetaMax > kPi + 1e-12) fail(child(path, "theta_max_deg"), "must be <= 180 (got " + detail::formatNumber(s.thetaMax / kDeg) + ")");
     if (s.thetaMin > s.thetaMax) fail(child(path, "theta_min_deg"), "must be <= theta_max_deg");
     return s;
   }

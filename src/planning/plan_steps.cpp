@@ -1,33 +1,25 @@
 #include "planning/plan_steps.hpp"
 
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 
 #include "ccplan/kinematics/ik.hpp"
 #include "ccplan/motion/certified_motion.hpp"
+#include "io/format.hpp"
 
 namespace ccplan::detail {
-
-std::string fixed(double v, int precision) {
-  std::ostringstream os;
-  os.setf(std::ios::fixed);
-  os.precision(precision);
-  os << v;
-  return os.str();
-}
 
 namespace {
 
 /** "sphere 17 (arc 170.0 mm) is 3.2 mm inside the danger zone of the conductor". */
 std::string describeContact(const Contact& c) {
   if (c.sphere < 0) return "no contact";
-  std::string s = "sphere " + std::to_string(c.sphere) + " (arc " + fixed(c.arcLength, 1) + " mm) ";
+  std::string s = "sphere " + std::to_string(c.sphere) + " (arc " + formatFixed(c.arcLength, 1) + " mm) ";
   if (c.clearance < 0.0)
-    s += "is " + fixed(-c.clearance, 2) + " mm inside the danger zone of the " + c.obstacle;
+    s += "is " + formatFixed(-c.clearance, 2) + " mm inside the danger zone of the " + c.obstacle;
   else
     s += "is closest to the " + c.obstacle;
-  return s + " (clearance " + fixed(c.clearance, 2) + " mm)";
+  return s + " (clearance " + formatFixed(c.clearance, 2) + " mm)";
 }
 
 /** Checks a configuration given by the user: size and finiteness (InvalidInput), limits
@@ -62,8 +54,8 @@ Eigen::VectorXd wrapPhi(Eigen::VectorXd q) {
 
 /** "start" below the motion floor: free by the checker's test but no motion can leave it. */
 std::string belowFloor(const std::string& what, double clearance, double floor) {
-  return what + " has clearance " + fixed(clearance, 3) + " mm, below the certified motion check's floor of " +
-         fixed(floor, 3) + " mm: no certified motion can leave it";
+  return what + " has clearance " + formatFixed(clearance, 3) + " mm, below the certified motion check's floor of " +
+         formatFixed(floor, 3) + " mm: no certified motion can leave it";
 }
 
 /** A start or goal configuration: valid, and free by the motion check's floor. */
@@ -86,14 +78,14 @@ bool checkEndpoint(const Checker& checker, double floor, const Eigen::VectorXd& 
 
 std::string optionsError(const PlanOptions& options) {
   if (!(options.timeLimit > 0.0))  // also NaN; infinity is allowed: until solved or interrupted
-    return "time limit must be > 0 s (or infinity), got " + fixed(options.timeLimit, 6);
+    return "time limit must be > 0 s (or infinity), got " + formatFixed(options.timeLimit, 6);
   try {
     validateClearanceFloor(options.clearanceFloor);
   } catch (const std::invalid_argument& e) {
     return e.what();
   }
   if (options.range && (!(*options.range > 0.0) || !std::isfinite(*options.range)))
-    return "range must be > 0 (or unset: irrt.delta), got " + fixed(*options.range, 6);
+    return "range must be > 0 (or unset: irrt.delta), got " + formatFixed(*options.range, 6);
   return "";
 }
 

@@ -28,7 +28,4 @@ bool resolveEndpoints(const Checker& checker, double clearanceFloor, const Eigen
                       const Eigen::VectorXd* goal, const Eigen::Vector3d* goalPosition, Endpoints& out,
                       PlanResult& result);
 
-/** \brief Fixed-point text of v (messages). */
-std::string fixed(double v, int precision = 3);
-
 }  // namespace ccplan::detail

@@ -16,6 +16,7 @@
 #include "ccplan/planning/ompl/setup.hpp"
 #include "planning/ompl/problem.hpp"
 #include "planning/plan_steps.hpp"
+#include "io/format.hpp"
 
 namespace ob = ompl::base;
 namespace og = ompl::geometric;
@@ -211,13 +212,13 @@ PlanResult Planner::Impl::solve(const Eigen::VectorXd& start, const Eigen::Vecto
   m.planTimeS = std::chrono::duration<double>(Clock::now() - t0).count();
   if (!path && interrupted) {
     r.status = PlanStatus::Interrupted;
-    r.message = "interrupted after " + detail::fixed(m.planTimeS, 3) + " s (" + std::to_string(m.iterations) +
+    r.message = "interrupted after " + detail::formatFixed(m.planTimeS, 3) + " s (" + std::to_string(m.iterations) +
                 " iterations)";
     return r;
   }
   if (!path) {
     r.status = PlanStatus::Timeout;
-    r.message = "no path within " + detail::fixed(options.timeLimit, 3) + " s (" + std::to_string(m.iterations) +
+    r.message = "no path within " + detail::formatFixed(options.timeLimit, 3) + " s (" + std::to_string(m.iterations) +
                 " iterations, " + (m.graphCounted ? std::to_string(m.treeNodes) : std::string("uncounted")) +
                 " tree nodes)";
     return r;
@@ -228,7 +229,7 @@ PlanResult Planner::Impl::solve(const Eigen::VectorXd& start, const Eigen::Vecto
   for (std::size_t i = 1; i < r.path.size(); ++i) m.pathLength += configDistance(r.path[i - 1], r.path[i]);
   r.goal = r.path.back();
   r.status = PlanStatus::Solved;
-  r.message = "solved in " + detail::fixed(m.planTimeS * 1e3, 3) + " ms: " + std::to_string(m.pathNodes) + " waypoints";
+  r.message = "solved in " + detail::formatFixed(m.planTimeS * 1e3, 3) + " ms: " + std::to_string(m.pathNodes) + " waypoints";
   if (r.obstaclesIgnored) r.message += " (3-D obstacles ignored as asked: the path is not checked against them)";
   return r;
 }

@@ -1,6 +1,7 @@
 // trajectory.csv read back (the writer is Trajectory::toCsv) and the command checks.
 #include "ccplan/trajectory/cable_commands.hpp"
 #include "io/read_file.hpp"
+#include "io/format.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -22,13 +23,6 @@ std::vector<std::string> splitCells(const std::string& line) {
   }
   if (!line.empty() && line.back() == ',') cells.emplace_back();
   return cells;
-}
-
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
 }
 
 }  // namespace
@@ -147,23 +141,23 @@ std::optional<CommandIssue> validateCableCommands(const CableCommands& c, const 
     const double t = c.times[ri];
     if (!std::isfinite(t) || (r == 0 ? t < 0.0 : !(t > c.times[ri - 1])))
       return CommandIssue{Kind::BadTime, r + 1, 0,
-                          row + ": time t = " + num(t) + " s is not finite or not after the previous row's"};
+                          row + ": time t = " + detail::formatNumber(t, 6) + " s is not finite or not after the previous row's"};
     for (std::size_t k = 0; k < c.cables(); ++k) {
       const Eigen::Index ki = static_cast<Eigen::Index>(k);
       const double v = c.setpoints(ri, ki);
       if (!std::isfinite(v)) return CommandIssue{Kind::NotFinite, r + 1, k, row + ", " + name(k) + ": setpoint is not finite"};
       if (std::abs(v) > range[ki] + kJumpToleranceMm)
         return CommandIssue{Kind::OutOfRange, r + 1, k,
-                            row + ", " + name(k) + ": setpoint " + num(v) + " mm is outside the cable's range +-" +
-                                num(range[ki]) + " mm (theta limits)"};
+                            row + ", " + name(k) + ": setpoint " + detail::formatNumber(v, 6) + " mm is outside the cable's range +-" +
+                                detail::formatNumber(range[ki], 6) + " mm (theta limits)"};
       if (r > 0) {
         const double step = std::abs(v - c.setpoints(ri - 1, ki)), dt = t - c.times[ri - 1];
         const double allowed = limits.cableVelocity * dt + kJumpToleranceMm;
         if (step > allowed)
           return CommandIssue{Kind::Jump, r + 1, k,
-                              row + ", " + name(k) + ": jump of " + num(step) + " mm in " + num(dt) +
-                                  " s exceeds the " + num(allowed) + " mm the cable velocity limit " +
-                                  num(limits.cableVelocity) + " mm/s allows"};
+                              row + ", " + name(k) + ": jump of " + detail::formatNumber(step, 6) + " mm in " + detail::formatNumber(dt, 6) +
+                                  " s exceeds the " + detail::formatNumber(allowed, 6) + " mm the cable velocity limit " +
+                                  detail::formatNumber(limits.cableVelocity, 6) + " mm/s allows"};
       }
     }
   }

@@ -30,6 +30,7 @@
 #include "ccplan/planning/ompl/irrt_connect.hpp"
 #include "planning/ompl/problem.hpp"
 #include "planning/plan_steps.hpp"
+#include "io/format.hpp"
 
 namespace ob = ompl::base;
 namespace og = ompl::geometric;
@@ -151,12 +152,6 @@ const std::map<std::string, std::string>& plannerAliases() {
   return a;
 }
 
-std::string fullPrecision(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
 
 }  // namespace
 
@@ -201,7 +196,7 @@ ob::PlannerPtr makePlanner(const std::string& name, const ob::SpaceInformationPt
     planner = it->second(si, seed);
   }
   const double range = options.range.value_or(options.irrt.delta);
-  if (planner->params().hasParam("range")) planner->params().setParam("range", fullPrecision(range));
+  if (planner->params().hasParam("range")) planner->params().setParam("range", detail::formatNumber(range, 17));
   return planner;
 }
 
