@@ -19,6 +19,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "ccplan/planning/paper_examples.hpp"
 #include "ccplan/trajectory/cable_commands.hpp"
 #include "ccplan/stream/stream.hpp"
 #include "ccplan/stream/emulator.hpp"
@@ -62,7 +63,7 @@ int main(int argc, char** argv) {
 
   // Example 1's start and goal, there and back, sampled at the period; repeated to --rows.
   const Robot robot = Robot::prototype();
-  Eigen::Vector4d a(1.57, 2.36, 1.10, 3.93), b(1.57, 3.93, 1.10, 2.36);
+  const Eigen::Vector4d a = paperExample(1).start, b = paperExample(1).goal;
   TrajectoryOptions to;
   to.period = period;
   const CableCommands one = cableCommands(Trajectory(robot, {a, b, a}, TrajectoryLimits{}, to), period);

@@ -3,19 +3,18 @@
 #include <algorithm>
 #include <cmath>
 
+#include "ccplan/planning/paper_examples.hpp"
 #include "ccplan/collision/annulus_checker.hpp"
 #include "ccplan/motion/certified_motion.hpp"
 #include "ccplan/planning/plan.hpp"
 
 namespace ccplan::test {
 
-/** Example 1 (large change), the paper's rounded values (docs/method.md). */
-inline Eigen::VectorXd example1Start() { return Eigen::Vector4d(1.57, 2.36, 1.10, 3.93); }
-inline Eigen::VectorXd example1Goal() { return Eigen::Vector4d(1.57, 3.93, 1.10, 2.36); }
-/** Example 2 (small change): the paper gives no numbers; a nearby goal whose straight
- *  motion is free in the default scene (checked in test_motion.cpp). */
-inline Eigen::VectorXd example2Start() { return Eigen::Vector4d(1.57, 2.36, 1.10, 3.93); }
-inline Eigen::VectorXd example2Goal() { return Eigen::Vector4d(1.40, 2.20, 1.00, 3.80); }
+/** The paper's examples (planning/paper_examples.hpp). */
+inline Eigen::VectorXd example1Start() { return paperExample(1).start; }
+inline Eigen::VectorXd example1Goal() { return paperExample(1).goal; }
+inline Eigen::VectorXd example2Start() { return paperExample(2).start; }
+inline Eigen::VectorXd example2Goal() { return paperExample(2).goal; }
 
 inline std::shared_ptr<AnnulusChecker> defaultAnnulus() {
   return std::make_shared<AnnulusChecker>(BodyModel(Robot::prototype()), *Scene::defaultScene().cavity);
