@@ -24,6 +24,7 @@
 #include "ccplan/collision/annulus_checker.hpp"
 #include "ccplan/motion/certified_motion.hpp"
 #include "ccplan/planning/ompl/adapters.hpp"
+#include "ccplan/planning/paper_examples.hpp"
 #include "ccplan/planning/plan.hpp"
 #include "ccplan/collision/make_checker.hpp"
 #include "ccplan/collision/scene.hpp"
@@ -37,14 +38,11 @@ struct Example {
   Eigen::VectorXd start, goal;
 };
 
-/** \brief Example 1 (large change): the paper's rounded values (docs/method.md). Example 2
- *  (small change): ours, the paper gives none; its straight motion is free in the default
- *  scene. */
+/** \brief The paper's examples (planning/paper_examples.hpp) as the benchmarks name them. */
 inline std::vector<Example> paperExamples() {
-  return {
-      {1, "example1", Eigen::Vector4d(1.57, 2.36, 1.10, 3.93), Eigen::Vector4d(1.57, 3.93, 1.10, 2.36)},
-      {2, "example2", Eigen::Vector4d(1.57, 2.36, 1.10, 3.93), Eigen::Vector4d(1.40, 2.20, 1.00, 3.80)},
-  };
+  std::vector<Example> out;
+  for (const PaperExample& e : ccplan::paperExamples()) out.push_back({e.id, e.name, e.start, e.goal});
+  return out;
 }
 
 /** \brief A checker by name ("" = the scene's default) over the prototype's
