@@ -4,6 +4,7 @@
 
 #include <random>
 
+#include <ompl/base/ScopedState.h>
 #include <ompl/base/SpaceInformation.h>
 
 #include "ccplan/planning/ompl/adapters.hpp"

@@ -141,7 +141,8 @@ TEST(PlannerObject, SimpleSetupSolvesToPlansPathAndItIsCertified) {
   o.seed = 4;
   auto setup = ompl_setup::makeSimpleSetup(p, o);
   EXPECT_EQ(setup->getPlanner()->getName(), "IRRTConnect");
-  EXPECT_TRUE(setup->getPlanner()->params().setParam("delta", "0.5"));  // OMPL's generic parameters reach it
+  // OMPL's generic parameters reach it (set to the value plan() uses, so the paths agree).
+  EXPECT_TRUE(setup->getPlanner()->params().setParam("delta", std::to_string(o.irrt.delta)));
   ASSERT_EQ(setup->solve(5.0), ompl::base::PlannerStatus::EXACT_SOLUTION);
   const auto& path = setup->getSolutionPath();
   std::vector<Eigen::VectorXd> waypoints;
