@@ -56,6 +56,7 @@
 #include <ompl/tools/benchmark/MachineSpecs.h>
 
 #include "bench_util.hpp"
+#include "ccplan/planning/planner.hpp"
 #include "ccplan/version.hpp"
 #include "problem_suite.hpp"
 
@@ -66,7 +67,7 @@ namespace ob = ompl::base;
 namespace og = ompl::geometric;
 
 /** A competitor family; each runs at one or several ranges. */
-enum class Family { Ompl, OmplSafe, CcplanRrtconnect, CcplanIrrt };
+enum class Family { Ompl, OmplSafe, CcplanRrtconnect, CcplanIrrt, CcplanPlanner };
 
 const char* familyName(Family f) {
   switch (f) {
@@ -74,6 +75,7 @@ const char* familyName(Family f) {
     case Family::OmplSafe: return "ompl_safe";
     case Family::CcplanRrtconnect: return "ccplan_rrtconnect";
     case Family::CcplanIrrt: return "ccplan_irrt";
+    case Family::CcplanPlanner: return "ccplan_planner";
   }
   return "?";
 }
@@ -85,6 +87,7 @@ const char* familyLabel(Family f) {
     case Family::OmplSafe: return "plain OMPL, RRTConnect, DiscreteMotionValidator safe resolution";
     case Family::CcplanRrtconnect: return "ccplan plan(), rrtconnect (certified)";
     case Family::CcplanIrrt: return "ccplan plan(), irrt defaults (certified)";
+    case Family::CcplanPlanner: return "ccplan Planner reused, irrt defaults (certified)";
   }
   return "?";
 }
@@ -99,7 +102,7 @@ struct Competitor {
       if (r.back() == '.') r.pop_back();
       std::replace(r.begin(), r.end(), '.', 'p');  // table names of OMPL's script: no dots
     }
-    return std::string(familyName(family)) + (family == Family::CcplanIrrt ? "" : "_range_" + r);
+    return std::string(familyName(family)) + (family == Family::CcplanIrrt || family == Family::CcplanPlanner ? "" : "_range_" + r);
   }
 };
 
@@ -232,8 +235,10 @@ ob::PlannerStatus::StatusType toOmplStatus(PlanStatus s) {
   }
 }
 
+/** One ccplan plan: plan() (everything built per call), or a solve on `reused`, the Planner a
+ *  controller builds once for its robot and scene (Family::CcplanPlanner). */
 Outcome runCcplan(const CheckerPtr& checker, const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
-                  const Competitor& c, std::uint32_t seed, double timeLimit) {
+                  const Competitor& c, std::uint32_t seed, double timeLimit, Planner* reused = nullptr) {
   PlanProblem problem;
   problem.checker = checker;
   problem.start = start;
@@ -247,7 +252,7 @@ Outcome runCcplan(const CheckerPtr& checker, const Eigen::VectorXd& start, const
   }
   const double c0 = threadCpuMs();
   const auto t0 = std::chrono::steady_clock::now();
-  PlanResult r = plan(problem, options);
+  PlanResult r = reused ? reused->solve(start, goal, seed) : plan(problem, options);
   Outcome out;
   out.wallMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   out.cpuMs = threadCpuMs() - c0;
@@ -255,7 +260,7 @@ Outcome runCcplan(const CheckerPtr& checker, const Eigen::VectorXd& start, const
   out.solved = r.solved();
   out.length = r.metrics.pathLength;
   out.graphStates = r.metrics.treeNodes;
-  out.rangeUsed = c.family == Family::CcplanIrrt ? 0.0 : (c.range > 0.0 ? c.range : options.irrt.delta);
+  out.rangeUsed = c.family == Family::CcplanIrrt || c.family == Family::CcplanPlanner ? 0.0 : (c.range > 0.0 ? c.range : options.irrt.delta);
   out.path = std::move(r.path);
   return out;
 }
@@ -321,7 +326,7 @@ int main(int argc, char** argv) {
   std::uint32_t seed = 0;
   double timeLimit = 1.0, recheckStep = 0.1, safePointStep = 0.1;
   std::string partsArg = "example1,example2,random_default,random_3d,random_3d_fcl";
-  std::string familiesArg = "ompl,ompl_safe,ccplan_rrtconnect,ccplan_irrt";
+  std::string familiesArg = "ompl,ompl_safe,ccplan_rrtconnect,ccplan_irrt,ccplan_planner";
   std::string rangesArg = "0.25,0.5,1,3", logPrefix;
   app.add_option("--runs", runs, "seeds per paper example (seed .. seed + runs - 1)")->check(CLI::PositiveNumber);
   app.add_option("--pairs", pairs, "random start/goal pairs per random part (pair i: seed + i)")
@@ -343,13 +348,13 @@ int main(int argc, char** argv) {
   std::vector<Family> families;
   for (const std::string& f : splitList(familiesArg)) {
     bool found = false;
-    for (Family k : {Family::Ompl, Family::OmplSafe, Family::CcplanRrtconnect, Family::CcplanIrrt})
+    for (Family k : {Family::Ompl, Family::OmplSafe, Family::CcplanRrtconnect, Family::CcplanIrrt, Family::CcplanPlanner})
       if (f == familyName(k)) {
         families.push_back(k);
         found = true;
       }
     if (!found) {
-      std::cerr << "bench_peers: unknown family '" << f << "' (ompl, ompl_safe, ccplan_rrtconnect, ccplan_irrt)\n";
+      std::cerr << "bench_peers: unknown family '" << f << "' (ompl, ompl_safe, ccplan_rrtconnect, ccplan_irrt, ccplan_planner)\n";
       return 2;
     }
   }
@@ -366,7 +371,7 @@ int main(int argc, char** argv) {
   }
   std::vector<Competitor> competitors;
   for (Family f : families) {
-    if (f == Family::CcplanIrrt)
+    if (f == Family::CcplanIrrt || f == Family::CcplanPlanner)
       competitors.push_back({f, 0.0});
     else
       for (double r : ranges) competitors.push_back({f, r});
@@ -441,6 +446,9 @@ int main(int argc, char** argv) {
                 ompl.si()->getStateValidityCheckingResolution() * ompl.si()->getMaximumExtent(), safeRes,
                 safeRes * ompl.si()->getMaximumExtent(), safePointStep, bench::maxPointSpeedPerRadian(robot));
 
+    PlanOptions reusedOptions;
+    reusedOptions.timeLimit = timeLimit;
+    Planner reused(part.checker, reusedOptions);  // built once per part, outside the timing
     std::vector<Cell> cells(competitors.size());
     for (std::size_t c = 0; c < competitors.size(); ++c) cells[c].competitor = competitors[c];
     const auto partStart = ompl::time::now();
@@ -459,6 +467,8 @@ int main(int argc, char** argv) {
           o = ompl.solve(start, goal, c.range, part.seeds[k], timeLimit);
         else if (c.family == Family::OmplSafe)
           o = omplSafe.solve(start, goal, c.range, part.seeds[k], timeLimit);
+        else if (c.family == Family::CcplanPlanner)
+          o = runCcplan(part.checker, start, goal, c, part.seeds[k], timeLimit, &reused);
         else
           o = runCcplan(part.checker, start, goal, c, part.seeds[k], timeLimit);
         ++cell.runs;
@@ -509,7 +519,7 @@ int main(int argc, char** argv) {
     auto row = [&](const Cell& c, const char* tag) {
       const double med = bench::median(c.cpuMs);
       std::printf("| %s%s | %s | %s | %s | %s | %zu/%zu | %zu | %s |\n", familyLabel(c.competitor.family), tag,
-                  c.competitor.family == Family::CcplanIrrt ? "-" : fmt(c.rangeUsed, 2).c_str(), fmt(med, 3).c_str(),
+                  c.competitor.family == Family::CcplanIrrt || c.competitor.family == Family::CcplanPlanner ? "-" : fmt(c.rangeUsed, 2).c_str(), fmt(med, 3).c_str(),
                   ref ? (fmt(med / refMs, 2) + "x").c_str() : "-", fmt(bench::median(c.wallMs), 3).c_str(), c.solved,
                   c.runs, c.unsafe,
                   c.lengths.empty() ? "-" : fmt(bench::median(c.lengths), 2).c_str());
@@ -522,7 +532,7 @@ int main(int argc, char** argv) {
         if (c.competitor.range == 0.0) def = &c;
         if (!best || better(c, *best)) best = &c;
       }
-      if (def) row(*def, f == Family::CcplanIrrt ? "" : best == def ? ", default range (= best)" : ", default range");
+      if (def) row(*def, f == Family::CcplanIrrt || f == Family::CcplanPlanner ? "" : best == def ? ", default range (= best)" : ", default range");
       if (best && best != def) row(*best, ", best range");
       auto cell = [&](const Cell& c) {
         const double med = bench::median(c.cpuMs);
@@ -536,17 +546,17 @@ int main(int argc, char** argv) {
       if (f == Family::OmplSafe && best) summary.push_back({part.name, "OMPL safe res., best range", cell(*best)});
       if (f == Family::CcplanRrtconnect && best) summary.push_back({part.name, "ccplan rrtconnect, best range", cell(*best)});
       if (f == Family::CcplanIrrt && def) summary.push_back({part.name, "ccplan irrt defaults", cell(*def)});
+      if (f == Family::CcplanPlanner && def) summary.push_back({part.name, "ccplan Planner reused", cell(*def)});
     }
     std::printf("\nsweep (median CPU ms, solved):");
     for (const Cell& c : cells)
-      if (c.competitor.family != Family::CcplanIrrt)
+      if (c.competitor.family != Family::CcplanIrrt && c.competitor.family != Family::CcplanPlanner)
         std::printf(" %s %s %zu;", c.competitor.logName().c_str(), fmt(bench::median(c.cpuMs), 3).c_str(), c.solved);
     std::printf("\n");
     for (const Cell& c : cells) {
       if (!c.firstUnsafe.empty())
         std::printf("  %s: %zu unsafe, first at %s\n", c.competitor.logName().c_str(), c.unsafe, c.firstUnsafe.c_str());
-      if (c.competitor.family == Family::CcplanRrtconnect || c.competitor.family == Family::CcplanIrrt)
-        ccplanUnsafe += c.unsafe;
+      if (c.competitor.family != Family::Ompl && c.competitor.family != Family::OmplSafe) ccplanUnsafe += c.unsafe;
     }
     std::printf("part wall time %.1f s\n\n", totalS);
 
@@ -578,7 +588,7 @@ int main(int argc, char** argv) {
                                  .si()
                                  ->getStateValidityCheckingResolution());
         c.log.common["certified BOOLEAN"] =
-            c.competitor.family == Family::CcplanRrtconnect || c.competitor.family == Family::CcplanIrrt ? "1" : "0";
+            c.competitor.family != Family::Ompl && c.competitor.family != Family::OmplSafe ? "1" : "0";
         exp.planners.push_back(c.log);
       }
       const std::string path = logPrefix + part.name + ".log";

@@ -18,7 +18,7 @@ TYPES = {"REAL", "INTEGER", "BOOLEAN", "ENUM", "STRING"}
 RUNS, PAIRS = 2, 2
 RANGES = ["1"]
 PARTS = ["example1", "random_default"]
-FAMILIES = ["ompl", "ompl_safe", "ccplan_rrtconnect", "ccplan_irrt"]
+FAMILIES = ["ompl", "ompl_safe", "ccplan_rrtconnect", "ccplan_irrt", "ccplan_planner"]
 
 
 class LogError(Exception):
@@ -168,7 +168,7 @@ def main():
         tables[block.split()[0]] = block
     expected_names = set()
     for f in FAMILIES:
-        if f == "ccplan_irrt":
+        if f in ("ccplan_irrt", "ccplan_planner"):
             expected_names.add(f)
         else:
             expected_names.update("%s_range_%s" % (f, r) for r in ["default"] + RANGES)

@@ -13,7 +13,7 @@ import subprocess
 import sys
 import tempfile
 
-REPO = pathlib.Path(__file__).resolve().parents[1]
+REPO = pathlib.Path(__file__).resolve().parents[2]
 TARGET = REPO / "python" / "ccplan" / "_ccplan.pyi"
 SCENE_LIKE = "Scene | dict[str, typing.Any] | str | os.PathLike[str] | None"
 

@@ -9,18 +9,26 @@ import os
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AnnulusChecker', 'BackboneGrid', 'BackbonePoint', 'BodyModel', 'CableCommands', 'CableCommandsError', 'CableSolution', 'Cavity', 'Checker', 'Contact', 'Emulator', 'IRRTSettings', 'IkOptions', 'IkResult', 'IkSolution', 'LinkError', 'MotionCheck', 'Obstacle', 'PI', 'PlanOptions', 'PlanProblem', 'PlanResult', 'Planner', 'Robot', 'RobotDescription', 'RobotFileError', 'Scene', 'SceneError', 'SdfChecker', 'SdfOptions', 'Segment', 'StreamReport', 'Trajectory', 'TrajectoryLimits', 'TrajectorySegmentInfo', 'angle_diff', 'backbone', 'backbone_point', 'cable_commands', 'cable_jacobian', 'cables', 'cables_to_q', 'config_distance', 'default_scene', 'euler_zyx', 'fk', 'ik', 'interpolate', 'load_cable_commands', 'load_robot', 'load_scene', 'make_checker', 'parse_robot', 'parse_scene', 'plan', 'plan_problem', 'pose_vector', 'rotation_zyx', 'segment_frames', 'stream', 'to_scene', 'tool_jacobian', 'tool_pose', 'trajectory', 'validate_cable_commands', 'wrap_angle']
+__all__: list[str] = ['AnnulusChecker', 'BackboneGrid', 'BackbonePoint', 'BodyModel', 'CableCommands', 'CableCommandsError', 'CableSolution', 'Cavity', 'Checker', 'Contact', 'Emulator', 'IRRTSettings', 'IkOptions', 'IkResult', 'IkSolution', 'LinkError', 'MotionCheck', 'Obstacle', 'PI', 'PlanOptions', 'PlanProblem', 'PlanResult', 'Planner', 'Robot', 'RobotDescription', 'RobotFileError', 'Scene', 'SceneError', 'SdfChecker', 'SdfOptions', 'Segment', 'StreamReport', 'Trajectory', 'TrajectoryLimits', 'TrajectorySegmentInfo', 'angle_diff', 'backbone', 'backbone_point', 'cable_commands', 'cable_jacobian', 'cables', 'cables_to_q', 'config_distance', 'default_scene', 'euler_zyx', 'fk', 'ik', 'interpolate', 'load_cable_commands', 'load_robot', 'load_scene', 'make_checker', 'parse_robot', 'parse_scene', 'plan', 'plan_problem', 'pose_vector', 'problem_checker', 'rotation_zyx', 'segment_frames', 'stream', 'to_scene', 'tool_jacobian', 'tool_pose', 'trajectory', 'validate_cable_commands', 'wrap_angle']
 class SceneError(ValueError):
     pass
 class Segment:
     """
     One bending (constant-curvature) section and the rigid section after it (C++ ccplan::Segment). Lengths in mm, angles in rad. Read-only: a Robot validates its segments when it is built, so they cannot change afterwards.
     """
+    def __eq__(self, arg0: Segment) -> bool:
+        ...
+    def __getstate__(self) -> tuple[float, float, list[float], float, float, float]:
+        ...
+    def __hash__(self) -> int:
+        ...
     def __init__(self, bending_length: typing.SupportsFloat | typing.SupportsIndex, rigid_length: typing.SupportsFloat | typing.SupportsIndex = 0.0, hole_angles: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] = [0.0, 2.0943951023931953, 4.1887902047863905], cable_radius: typing.SupportsFloat | typing.SupportsIndex = 7.25, theta_min: typing.SupportsFloat | typing.SupportsIndex = 0.0, theta_max: typing.SupportsFloat | typing.SupportsIndex = 2.0943951023931953) -> None:
         """
         A segment; hole_angles are the angles psi of the cables that end at this segment.
         """
     def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
         ...
     @property
     def bending_length(self) -> float:
@@ -61,9 +69,19 @@ class Robot:
         """
         The paper's prototype: l = (173, 101) mm, L = (18, 12) mm, r = 7.25 mm, 3 cables per segment (0/120/240 and 60/180/300 deg), 0 <= theta <= 2 pi/3, body diameter 20 mm.
         """
+    def __eq__(self, arg0: Robot) -> bool:
+        """
+        Same geometry and limits (C++ operator==)
+        """
+    def __getstate__(self) -> tuple[list[Segment], float]:
+        ...
+    def __hash__(self) -> int:
+        ...
     def __init__(self, segments: collections.abc.Sequence[Segment], body_radius: typing.SupportsFloat | typing.SupportsIndex = 10.0) -> None:
         ...
     def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
         ...
     def check_config(self, q: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> None:
         """
@@ -281,9 +299,16 @@ class Cavity:
     """
     The annular GIS cavity between conductor and shell, axes parallel to the base z axis (C++ Cavity; the paper's Fig. 7). mm.
     """
+    __hash__: typing.ClassVar[None] = None
+    def __eq__(self, arg0: Cavity) -> bool:
+        ...
+    def __getstate__(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"], float, float, float]:
+        ...
     def __init__(self, center: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"] = ..., shell_radius: typing.SupportsFloat | typing.SupportsIndex = 250.0, conductor_radius: typing.SupportsFloat | typing.SupportsIndex = 50.0, danger_threshold: typing.SupportsFloat | typing.SupportsIndex = 10.0) -> None:
         ...
     def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
         ...
     def validate(self) -> None:
         """
@@ -313,7 +338,16 @@ class Obstacle:
     """
     A 3-D obstacle of a scene (C++ Obstacle). mm; pose in the base frame. Read-only: scenes are built from their JSON schema (Scene.from_dict / from_json / from_file), which validates every obstacle.
     """
+    __hash__: typing.ClassVar[None] = None
+    def __eq__(self, arg0: Obstacle) -> bool:
+        """
+        Same shape, pose and name; meshes compare by their triangles
+        """
+    def __getstate__(self) -> tuple:
+        ...
     def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
         ...
     @property
     def length(self) -> float:
@@ -349,6 +383,7 @@ class Scene:
     """
     A GIS scene: an optional cavity and 3-D obstacles (C++ Scene). Build with Scene.default(), Scene.from_file(path), Scene.from_json(text) or Scene.from_dict(d).
     """
+    __hash__: typing.ClassVar[None] = None
     @staticmethod
     def default() -> Scene:
         """
@@ -369,11 +404,19 @@ class Scene:
         """
         Parses JSON text; relative mesh paths against base_dir (C++ parseScene). Raises SceneError.
         """
+    def __eq__(self, arg0: Scene) -> bool:
+        """
+        Same cavity and obstacles (the source label is not compared)
+        """
+    def __getstate__(self) -> tuple[Cavity | None, list, str]:
+        ...
     def __init__(self) -> None:
         """
         An empty scene (no cavity, no obstacles).
         """
     def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
         ...
     @property
     def cavity(self) -> Cavity | None:
@@ -712,6 +755,11 @@ class IRRTSettings:
     balance: bool
     greedy_step: bool
     step_prior: bool
+    @staticmethod
+    def paper() -> IRRTSettings:
+        """
+        The paper's IRRT-Connect, all four changes as its Table 1 states them (options.irrt = IRRTSettings.paper() reproduces Table 2; the defaults are tuned, docs/planning.md).
+        """
     def __init__(self) -> None:
         ...
     @property
@@ -721,6 +769,22 @@ class IRRTSettings:
         """
     @delta.setter
     def delta(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def greedy_connect(self) -> bool:
+        """
+        greedy step in the connect step too (the paper); False: steps of the largest multiple
+        """
+    @greedy_connect.setter
+    def greedy_connect(self, arg0: bool) -> None:
+        ...
+    @property
+    def largest_first(self) -> bool:
+        """
+        greedy candidates largest first, keep the first free (False: the paper's increasing order)
+        """
+    @largest_first.setter
+    def largest_first(self, arg0: bool) -> None:
         ...
     @property
     def multipliers(self) -> list[float]:
@@ -753,6 +817,14 @@ class IRRTSettings:
         """
     @t2.setter
     def t2(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def try_direct(self) -> bool:
+        """
+        test the straight motion start -> goal first and return it when free (not in the paper)
+        """
+    @try_direct.setter
+    def try_direct(self, arg0: bool) -> None:
         ...
 class PlanOptions:
     """
@@ -897,11 +969,19 @@ class PlanResult:
     """
     def __bool__(self) -> bool:
         ...
+    def __getstate__(self) -> tuple:
+        ...
     def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
         ...
     def trajectory(self, limits: TrajectoryLimits | None = None, duration: typing.SupportsFloat | typing.SupportsIndex | None = None, blend: bool = False, period: typing.SupportsFloat | typing.SupportsIndex = 0.05, enforce_limits: bool = True) -> Trajectory:
         """
         The timed path with the plan's own robot and checker (C++ makeTrajectory(result, ...)): cable columns of the robot that was planned for, blends certified by the checker that certified the path.
+        """
+    def with_checker(self, checker: Checker) -> PlanResult:
+        """
+        A copy carrying checker as its collision_checker (a pickled result carries none); the checker must have the plan's robot and checker name.
         """
     @property
     def checker(self) -> str:
@@ -1047,7 +1127,7 @@ class SdfChecker(Checker):
     @property
     def lipschitz(self) -> float:
         """
-        the bound positive values are divided by
+        the largest slope bound L(level) of the rescaling phi, in [1, sqrt(3)]
         """
     @property
     def options(self) -> SdfOptions:
@@ -1237,6 +1317,14 @@ def _obstacle_surface(obstacle: Obstacle, sides: typing.SupportsInt | typing.Sup
     """
     (vertices (V, 3) mm in the base frame, triangles (F, 3) int) of an obstacle's surface (C++ obstacleSurface).
     """
+def _plan_args(start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], goal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], scene: Scene | dict[str, typing.Any] | str | os.PathLike[str] | None = None, planner: str = 'irrt', checker: str | Checker | None = None, seed: typing.SupportsInt | typing.SupportsIndex = 0, time_limit: typing.SupportsFloat | typing.SupportsIndex = 1.0, prune: bool = True, *, robot: Robot | None = None, options: PlanOptions | None = None, ignore_obstacles: bool = False) -> tuple[PlanProblem, PlanOptions]:
+    """
+    ccplan.plan's arguments as (PlanProblem, PlanOptions), without planning (ccplan.plan_many's dicts).
+    """
+def _plan_many(problems: collections.abc.Sequence[PlanProblem], options: collections.abc.Sequence[PlanOptions], threads: typing.SupportsInt | typing.SupportsIndex = 0) -> list[PlanResult]:
+    """
+    C++ planMany; options: one shared PlanOptions in a list, or one per problem. Releases the GIL; Ctrl-C stops the whole batch (statuses 'interrupted'). Use ccplan.plan_many.
+    """
 def _view_html(scene: Scene, path: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], trajectory: Trajectory, plotly_js: str, checker: Checker | None = None, title: str = 'ccplan plan', subtitle: str = '', max_frames: typing.SupportsInt | typing.SupportsIndex = 120) -> str:
     """
     The HTML text of the interactive view (C++ viewHtml).
@@ -1343,6 +1431,10 @@ def plan_problem(problem: PlanProblem, options: PlanOptions = ...) -> PlanResult
 def pose_vector(T: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]", "flags.f_contiguous"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
     """
     A 4x4 frame as (x, y, z, yaw, pitch, roll) (C++ poseVector).
+    """
+def problem_checker(problem: PlanProblem, options: PlanOptions = ...) -> Checker:
+    """
+    The checker a problem describes, as plan() builds it (C++ problemChecker). Raises ValueError for a conflict.
     """
 def rotation_zyx(yaw: typing.SupportsFloat | typing.SupportsIndex, pitch: typing.SupportsFloat | typing.SupportsIndex, roll: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
     """
