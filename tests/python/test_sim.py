@@ -39,7 +39,11 @@ def static_configs():
 
 @pytest.fixture(scope="module")
 def example1_trajectory():
-    r = ccplan.plan(EXAMPLE1_START, EXAMPLE1_GOAL, seed=0)
+    # The paper's planner: its Example 1 path passes close to the conductor, where the simulated
+    # sag reaches into the danger zone (what the contact test below needs).
+    options = ccplan.PlanOptions()
+    options.irrt = ccplan.IRRTSettings.paper()
+    r = ccplan.plan(EXAMPLE1_START, EXAMPLE1_GOAL, seed=0, options=options)
     assert r.status == "solved"
     return r.trajectory()
 
