@@ -118,12 +118,6 @@ struct Outcome {
   std::vector<Eigen::VectorXd> path;
 };
 
-double threadCpuMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
-}
-
 /** OMPL's state sampler with its generator seeded, so a seed gives the same run for every
  *  competitor family that samples this way. */
 class SeededSampler : public ob::RealVectorStateSampler {
@@ -179,7 +173,7 @@ class PlainOmpl {
                 double timeLimit) {
     Outcome out;
     seed_ = seed;
-    const double c0 = threadCpuMs();
+    const double c0 = bench::threadCpuMs();
     const auto t0 = std::chrono::steady_clock::now();
     ob::ScopedState<ob::RealVectorStateSpace> s(space_), g(space_);
     for (std::size_t i = 0; i < dof_; ++i) {
@@ -206,7 +200,7 @@ class PlainOmpl {
       }
     }
     out.wallMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    out.cpuMs = threadCpuMs() - c0;
+    out.cpuMs = bench::threadCpuMs() - c0;
     // Outside the timed call: the length as the robot executes it (linear in all four numbers),
     // and the size of the trees.
     for (std::size_t k = 1; k < out.path.size(); ++k) out.length += (out.path[k] - out.path[k - 1]).norm();
@@ -250,12 +244,12 @@ Outcome runCcplan(const CheckerPtr& checker, const Eigen::VectorXd& start, const
     options.planner = "rrtconnect";
     if (c.range > 0.0) options.range = c.range;  // 0: the planner's own default
   }
-  const double c0 = threadCpuMs();
+  const double c0 = bench::threadCpuMs();
   const auto t0 = std::chrono::steady_clock::now();
   PlanResult r = reused ? reused->solve(start, goal, seed) : plan(problem, options);
   Outcome out;
   out.wallMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  out.cpuMs = threadCpuMs() - c0;
+  out.cpuMs = bench::threadCpuMs() - c0;
   out.status = toOmplStatus(r.status);
   out.solved = r.solved();
   out.length = r.metrics.pathLength;
@@ -301,15 +295,6 @@ double safeResolution(const Robot& robot, const ob::SpaceInformation& si, double
   return pointStep / bench::maxPointSpeedPerRadian(robot) / si.getMaximumExtent();
 }
 
-std::vector<std::string> splitList(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ','))
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
 /** One suite part: its problems (one per run) and the checker that plans / re-checks them. */
 struct Part {
   std::string name, sceneName;
@@ -346,7 +331,7 @@ int main(int argc, char** argv) {
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
 
   std::vector<Family> families;
-  for (const std::string& f : splitList(familiesArg)) {
+  for (const std::string& f : bench::splitList(familiesArg)) {
     bool found = false;
     for (Family k : {Family::Ompl, Family::OmplSafe, Family::CcplanRrtconnect, Family::CcplanIrrt, Family::CcplanPlanner})
       if (f == familyName(k)) {
@@ -360,7 +345,7 @@ int main(int argc, char** argv) {
   }
   std::vector<double> ranges = {0.0};
   try {
-    for (const std::string& r : splitList(rangesArg)) {
+    for (const std::string& r : bench::splitList(rangesArg)) {
       const double v = std::stod(r);
       if (!(v > 0.0) || !std::isfinite(v)) throw std::invalid_argument(r);
       ranges.push_back(v);
@@ -376,7 +361,7 @@ int main(int argc, char** argv) {
     else
       for (double r : ranges) competitors.push_back({f, r});
   }
-  const std::vector<std::string> partNames = splitList(partsArg);
+  const std::vector<std::string> partNames = bench::splitList(partsArg);
   const std::vector<std::string> known = {"example1", "example2", "random_default", "random_3d", "random_3d_fcl"};
   for (const std::string& p : partNames)
     if (std::find(known.begin(), known.end(), p) == known.end()) {

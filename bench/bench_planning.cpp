@@ -99,11 +99,7 @@ void runReusedVsPlan(benchmark::State& state, const CheckerPtr& checker, const b
   PlanOptions options;
   variant.apply(options);
   Planner planner(checker, options);
-  auto cpuMs = [] {
-    timespec t{};
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-    return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
-  };
+  const auto cpuMs = bench::threadCpuMs;
   std::vector<double> reusedMs, planMs;
   std::uint32_t seed = 0;
   for (auto _ : state) {

@@ -91,15 +91,6 @@ struct Cell {
   }
 };
 
-std::vector<std::string> splitList(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ','))
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
 std::string withPaper(double ours, const std::optional<PaperRow>& p, double PaperRow::*field, int precision) {
   char buf[64];
   if (p)
@@ -127,12 +118,6 @@ void printTable(const std::vector<Cell>& cells) {
                 withPaper(bench::median(c.solveMs), p, &PaperRow::timeMs, 3).c_str(), bench::median(c.callMs),
                 bench::median(c.callCpuMs));
   }
-}
-
-double threadCpuMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
 }
 
 }  // namespace
@@ -169,7 +154,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::vector<bench::Example> chosen;
-  for (const std::string& id : splitList(examples)) {
+  for (const std::string& id : bench::splitList(examples)) {
     bool found = false;
     for (const bench::Example& e : bench::paperExamples())
       if (std::to_string(e.id) == id) {
@@ -181,7 +166,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  const std::vector<std::string> plannerList = splitList(planners);
+  const std::vector<std::string> plannerList = bench::splitList(planners);
 
   std::printf("ccplan %s, Table 2: %zu runs per cell, seeds %u..%zu, scene %s, checker %s, time limit %.3g s\n",
               CCPLAN_VERSION, runs, seed, static_cast<std::size_t>(seed) + runs - 1, scene.source.c_str(),
@@ -208,11 +193,11 @@ int main(int argc, char** argv) {
         options.seed = static_cast<std::uint32_t>(seed + k);
         options.timeLimit = timeLimit;
         options.irrt = irrt;
-        const double c0 = threadCpuMs();
+        const double c0 = bench::threadCpuMs();
         const auto t0 = std::chrono::steady_clock::now();
         const PlanResult r = plan(problem, options);
         const auto t1 = std::chrono::steady_clock::now();
-        const double c1 = threadCpuMs();
+        const double c1 = bench::threadCpuMs();
         if (r.status != PlanStatus::Solved && r.status != PlanStatus::Timeout) {
           std::cerr << "bench_table2: example " << e.id << ", " << options.planner << ": " << toString(r.status)
                     << ": " << r.message << "\n";

@@ -9,8 +9,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <ctime>
 #include <memory>
 #include <random>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -30,6 +32,24 @@
 #include "ccplan/collision/scene.hpp"
 
 namespace ccplan::bench {
+
+/** \brief This thread's CPU time, ms: what the benchmarks rank by on a shared machine (wall
+ *  time also counts the other processes' preemption). */
+inline double threadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
+/** \brief "a,b,,c" -> {"a", "b", "c"} (the benchmarks' comma-list options). */
+inline std::vector<std::string> splitList(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
 
 /** \brief One start/goal pair of the paper's Table 2. */
 struct Example {
