@@ -609,6 +609,8 @@ TEST(Trajectory, RandomBlendsRespectLimitsAndJointBounds) {
     const Trajectory tb(robot, path, {}, opt, &none);
     blended += tb.numBlendedSegments();
     legs += tb.segments().size();
+    // Blending is for speed: never slower than stopping at every waypoint.
+    EXPECT_LE(tb.duration(), Trajectory(robot, path).duration() * (1.0 + 1e-12));
     const Peaks p = samplePeaks(tb, 0, tb.duration());
     EXPECT_LE(std::max({p.jointVelocity, p.jointAcceleration, p.cableVelocity, p.cableAcceleration}), 1 + 1e-9);
     Eigen::VectorXd q(4), qd(4), qdd(4);

@@ -409,7 +409,7 @@ Trajectory::Trajectory(const Robot& robot, const std::vector<Eigen::VectorXd>& p
         }
         if (nominal[w].cwiseAbs().maxCoeff() == 0.0) stop[w] = 1;  // every joint stops anyway
       }
-      bool anyFailed = false;
+      bool anyFailed = false, anyStopped = false;
       std::size_t a = 0;
       while (a < nLegs) {
         std::size_t b = a + 1;  // piece: legs a..b-1, nodes a and b are stops
@@ -434,6 +434,14 @@ Trajectory::Trajectory(const Robot& robot, const std::vector<Eigen::VectorXd>& p
           ra = std::max(ra, r.second);
         }
         const double scale = std::max(rv, std::sqrt(ra)) * (1.0 + kLimitSlack);
+        if (scale > 1.0) {
+          // One time scale for the piece: above 1 it would take longer blended than stopping
+          // at each of its waypoints, so it stops there instead (blending never slows a path).
+          for (std::size_t w = a + 1; w < b; ++w) stop[w] = 1;
+          anyStopped = true;
+          a = b;
+          continue;
+        }
         for (std::size_t k = a; k < b; ++k) {
           durations[k] = legs[k].restDuration * scale;
           blendedLeg[k] = nominal[k].cwiseAbs().maxCoeff() > 0.0 ||
@@ -457,7 +465,7 @@ Trajectory::Trajectory(const Robot& robot, const std::vector<Eigen::VectorXd>& p
         }
         a = b;
       }
-      if (!anyFailed) break;
+      if (!anyFailed && !anyStopped) break;
     }
     blendFallbacks_ = static_cast<std::size_t>(std::count(failed.begin(), failed.end(), 1));
   }

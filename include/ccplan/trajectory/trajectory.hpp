@@ -10,7 +10,8 @@
  *  smallest that respects the joint and cable velocity and acceleration limits. Optionally the
  *  interior waypoints are passed without stopping (blending); blended curves leave the
  *  certified segments, so they are re-certified against a Checker and fall back to
- *  rest-to-rest wherever that fails. */
+ *  rest-to-rest wherever that fails, and wherever a blended piece would take longer than
+ *  stopping at its waypoints (a blended trajectory is never slower than the rest-to-rest one). */
 
 #include <array>
 #include <cmath>
