@@ -3,7 +3,8 @@
 #  1. one AddressSanitizer + UndefinedBehaviorSanitizer build (-O1 -g, float-cast-overflow,
 #     every report fatal) of the unit-test binaries and the CLI, in build-asan/, running the
 #     C++ and CLI CTest cases at a reduced randomised scale;
-#  2. one ThreadSanitizer build of tests/test_concurrency.cpp alone, in build-tsan/.
+#  2. one ThreadSanitizer build of the multi-threaded tests (tests/test_concurrency.cpp and
+#     tests/test_plan_many.cpp), in build-tsan/.
 # No benchmarks, examples, Python module or package test. Prints the wall time of each part.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -30,8 +31,9 @@ ctest --test-dir "$ASAN_DIR" --output-on-failure -j "$JOBS" -R "$FULL"
 asan_end=$(date +%s)
 
 cmake -S . -B "$TSAN_DIR" "${common[@]}" -DCCPLAN_BUILD_CLI=OFF -DCCPLAN_SANITIZE=thread
-cmake --build "$TSAN_DIR" -j "$JOBS" --target test_concurrency
-TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1" CCPLAN_TEST_SCALE="$SCALE" \
-  "$TSAN_DIR/tests/test_concurrency"
+cmake --build "$TSAN_DIR" -j "$JOBS" --target test_concurrency test_plan_many
+for t in test_concurrency test_plan_many; do
+  TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1" CCPLAN_TEST_SCALE="$SCALE" "$TSAN_DIR/tests/$t"
+done
 end=$(date +%s)
 echo "test-sanitizers: ASan+UBSan $((asan_end - start)) s, TSan $((end - asan_end)) s, total $((end - start)) s"
