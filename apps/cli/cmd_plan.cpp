@@ -44,29 +44,12 @@ nlohmann::json pathJson(const std::vector<Eigen::VectorXd>& path) {
 }
 
 nlohmann::json resultJson(const PlanResult& r, const PlanArgs& a) {
-  const PlanMetrics& m = r.metrics;
-  return nlohmann::json{{"status", toString(r.status)},
-                        {"message", r.message},
-                        {"planner", r.planner},
-                        {"seed", r.seed},
-                        {"reproducible", r.reproducible},
-                        {"checker", r.checker},
-                        {"obstacles_ignored", r.obstaclesIgnored},
-                        {"scene", a.scene.empty() ? "default" : a.scene},
-                        {"iterations", m.iterations},
-                        {"tree_nodes", m.treeNodes},
-                        {"leaf_nodes", m.leafNodes},
-                        {"path_nodes_raw", m.pathNodesRaw},
-                        {"path_nodes", m.pathNodes},
-                        {"validity_checks", m.validityChecks},
-                        {"motion_checks", m.motionChecks},
-                        {"clearance_evaluations", m.clearanceEvaluations},
-                        {"plan_time_s", m.planTimeS},
-                        {"path_length", m.pathLength},
-                        {"step_eps", m.stepEps},
-                        {"graph_counted", m.graphCounted},
-                        {"path", pathJson(r.path)},
-                        {"raw_path", pathJson(r.rawPath)}};
+  nlohmann::json j;
+  forEachResultField(r, [&j](const char* key, const auto& value) { j[key] = value; });
+  j["scene"] = a.scene.empty() ? "default" : a.scene;
+  j["path"] = pathJson(r.path);
+  j["raw_path"] = pathJson(r.rawPath);
+  return j;
 }
 
 void writePathCsv(const std::string& file, const std::vector<Eigen::VectorXd>& path, std::size_t segments) {

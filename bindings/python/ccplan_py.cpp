@@ -165,26 +165,8 @@ Trajectory trajectoryFromRows(const RowMatrixXd& path, const Robot* robot,
 }
 
 py::dict metricsDict(const PlanResult& r) {
-  const PlanMetrics& m = r.metrics;
   py::dict d;
-  d["status"] = toString(r.status);
-  d["message"] = r.message;
-  d["planner"] = r.planner;
-  d["seed"] = r.seed;
-  d["checker"] = r.checker;
-  d["obstacles_ignored"] = r.obstaclesIgnored;
-  d["reproducible"] = r.reproducible;
-  d["iterations"] = m.iterations;
-  d["tree_nodes"] = m.treeNodes;
-  d["leaf_nodes"] = m.leafNodes;
-  d["path_nodes_raw"] = m.pathNodesRaw;
-  d["path_nodes"] = m.pathNodes;
-  d["validity_checks"] = m.validityChecks;
-  d["motion_checks"] = m.motionChecks;
-  d["clearance_evaluations"] = m.clearanceEvaluations;
-  d["plan_time_s"] = m.planTimeS;
-  d["path_length"] = m.pathLength;
-  d["step_eps"] = m.stepEps;
+  forEachResultField(r, [&d](const char* key, const auto& value) { d[key] = value; });
   return d;
 }
 

@@ -11,9 +11,10 @@ import pytest
 import ccplan
 from conftest import EXAMPLE1_GOAL, EXAMPLE1_START, EXAMPLE2_GOAL, REPO, SCALE, dense_path_free
 
-METRIC_KEYS = {"planner", "seed", "iterations", "tree_nodes", "leaf_nodes", "path_nodes_raw", "path_nodes",
-               "validity_checks", "motion_checks", "clearance_evaluations", "plan_time_s", "path_length",
-               "step_eps"}
+# The result schema (C++ forEachResultField): the CLI's --json keys without scene, path and raw_path.
+METRIC_KEYS = {"status", "message", "planner", "seed", "reproducible", "checker", "obstacles_ignored", "iterations",
+               "tree_nodes", "leaf_nodes", "path_nodes_raw", "path_nodes", "validity_checks", "motion_checks",
+               "clearance_evaluations", "plan_time_s", "path_length", "step_eps", "graph_counted"}
 
 
 @pytest.mark.parametrize("planner", ["irrt", "rrtconnect"])
@@ -28,7 +29,7 @@ def test_example1_every_seed_solved_and_densely_free(planner, checker):
         np.testing.assert_allclose(r.goal, EXAMPLE1_GOAL)
         assert dense_path_free(checker, r.path), f"{planner} seed {seed}"
         m = r.metrics
-        assert METRIC_KEYS <= set(m)
+        assert set(m) == METRIC_KEYS
         assert m["planner"] == planner and m["seed"] == seed
         assert m["status"] == "solved" and m["checker"] == "annulus" and m["message"] == r.message
         assert m["path_nodes"] == len(r.path) and m["path_nodes_raw"] == len(r.raw_path)

@@ -114,6 +114,34 @@ struct PlanResult {
   bool solved() const { return status == PlanStatus::Solved; }
 };
 
+/** \brief The result's summary in its one schema, the CLI's `--json` keys and Python's
+ *  PlanResult.metrics: calls visit(key, value) for each field in this order, value a
+ *  std::string, bool, std::uint32_t, std::uint64_t or double. The paths (and, in the CLI, the
+ *  scene) are written beside these fields by their writers. */
+template <class Visit>
+void forEachResultField(const PlanResult& r, Visit&& visit) {
+  const PlanMetrics& m = r.metrics;
+  visit("status", toString(r.status));
+  visit("message", r.message);
+  visit("planner", r.planner);
+  visit("seed", r.seed);
+  visit("reproducible", r.reproducible);
+  visit("checker", r.checker);
+  visit("obstacles_ignored", r.obstaclesIgnored);
+  visit("iterations", m.iterations);
+  visit("tree_nodes", m.treeNodes);
+  visit("leaf_nodes", m.leafNodes);
+  visit("path_nodes_raw", m.pathNodesRaw);
+  visit("path_nodes", m.pathNodes);
+  visit("validity_checks", m.validityChecks);
+  visit("motion_checks", m.motionChecks);
+  visit("clearance_evaluations", m.clearanceEvaluations);
+  visit("plan_time_s", m.planTimeS);
+  visit("path_length", m.pathLength);
+  visit("step_eps", m.stepEps);
+  visit("graph_counted", m.graphCounted);
+}
+
 /** \brief Whether the same seed gives the same path for this planner (and simplify flag). OMPL's
  *  PRM and PRMstar grow their roadmap in a second thread, KPIECE1, BKPIECE1, LBKPIECE1 and
  *  STRIDE draw from random generators OMPL gives no access to, and RRTstar and BITstar refine
