@@ -283,7 +283,7 @@ TEST(IRRTSettings, DefaultsSolveTheSuiteCertified) {
   so.randomPairs = static_cast<std::size_t>(test::randomCount(6));
   so.include3d = false;
   const auto suite = bench::problemSuite(so);
-  ASSERT_GE(suite.size(), 4u);
+  ASSERT_EQ(suite.size(), 2u + so.randomPairs);  // the two examples and every random pair
   for (const bench::SuiteProblem& sp : suite)
     for (std::uint32_t seed = 0; seed < 3; ++seed) {
       PlanProblem p = problem(sp.start, sp.goal);
