@@ -30,17 +30,24 @@ struct TempDir {
   ~TempDir() { std::filesystem::remove_all(path); }
 };
 
-SdfOptions options(const TempDir& dir, double cell = 3.0) {
+template <class Dir>
+SdfOptions options(const Dir& dir, double cell = 3.0) {
   SdfOptions o;
   o.cell = cell;
   o.cacheDir = dir.path.string();
   return o;
 }
 
-/** One cache directory for the insulator scene's default grid, shared by the tests that only
- *  read it (built once per run, then loaded). */
-const TempDir& sharedDir() {
-  static const TempDir dir;
+/** The cache directory of the insulator scene's default grid, shared by the tests that only
+ *  read it. CTest runs every test in its own process, so the directory lies in the build tree
+ *  (not per process): the first test builds the grid, the others load it. The CTest fixture
+ *  sdf_shared_cache empties it before each run, so a run never reads a grid an older build
+ *  wrote. The cache's own behaviour is tested with fresh directories below. */
+struct SharedDir {
+  std::filesystem::path path = std::filesystem::path(CCPLAN_BINARY_DIR) / "tests" / "sdf_shared_cache";
+};
+const SharedDir& sharedDir() {
+  static const SharedDir dir;
   return dir;
 }
 
@@ -233,7 +240,9 @@ TEST(Sdf, LevelSlopeBoundsTheInterpolantsGradient) {
   };
   std::mt19937 rng(12);
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  const int n = test::randomCount(100000);
+  // A fixed count, not scaled: the closing checks assert what the sample contains (a cell
+  // whose gradient comes within 20 % of its level's bound), and 1e5 lookups take milliseconds.
+  const int n = 100000;
   double worst = 0.0, steepest = 0.0;
   for (int s = 0; s < n; ++s) {
     const int i = static_cast<int>(u(rng) * (g.nx() - 1)), j = static_cast<int>(u(rng) * (g.ny() - 1)),
@@ -452,7 +461,7 @@ TEST(Sdf, BadInputIsRejected) {
   Scene bad = insulators();
   bad.obstacles[1].radius = -1.0;
   EXPECT_THROW(SdfChecker(body, bad, options(dir)), std::invalid_argument);
-  const SdfChecker sdf(body, insulators(), options(dir));
+  const SdfChecker sdf(body, insulators(), options(sharedDir()));
   EXPECT_FALSE(sdf.isValid(Eigen::Vector4d(NAN, 0, 0, 0)));
   EXPECT_EQ(sdf.clearance(Eigen::Vector4d(3.0, 0, 0, 0)), -std::numeric_limits<double>::infinity());
 }

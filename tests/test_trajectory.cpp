@@ -668,7 +668,10 @@ TEST(Trajectory, BlendOfAWideBendRobotIsCollisionFreeWhenReCheckedDensely) {
   const auto checker = std::make_shared<AnnulusChecker>(BodyModel(robot), *Scene::defaultScene().cavity);
   std::mt19937 rng(11);
   int checked = 0, blended = 0;
-  for (int attempt = 0; attempt < 200 && checked < test::randomCount(4); ++attempt) {
+  // At least the scaled count of paths and at least one that has a blended piece (a reduced
+  // scale's single path may have none), so the blends are what gets re-checked.
+  const int want = test::randomCount(4);
+  for (int attempt = 0; attempt < 200 && (checked < want || blended == 0); ++attempt) {
     Eigen::VectorXd a = randomConfig(robot, rng), b = randomConfig(robot, rng);
     a[0] = 2.4 + 0.7 * std::uniform_real_distribution<double>(0, 1)(rng);  // past the radial factor's peak
     if (!checker->isValid(a) || !checker->isValid(b)) continue;
@@ -692,7 +695,7 @@ TEST(Trajectory, BlendOfAWideBendRobotIsCollisionFreeWhenReCheckedDensely) {
     }
     ++checked;
   }
-  EXPECT_EQ(checked, test::randomCount(4));
+  EXPECT_GE(checked, want);
   EXPECT_GT(blended, 0);
 }
 
