@@ -29,14 +29,9 @@
 #include <sstream>
 #include <vector>
 
-#include <ompl/base/ProblemDefinition.h>
-#include <ompl/base/ScopedState.h>
 #include <ompl/geometric/PathGeometric.h>
-#include <ompl/geometric/planners/rrt/RRTConnect.h>
 
-#include "ccplan/planning/ompl/irrt_connect.hpp"
-#include "ccplan/motion/certified_motion.hpp"
-#include "ccplan/planning/ompl/adapters.hpp"
+#include "ccplan/planning/ompl/setup.hpp"
 #include "ccplan/planning/plan.hpp"
 #include "problem_suite.hpp"
 
@@ -59,47 +54,29 @@ struct Run {
   std::vector<Eigen::VectorXd> path;
 };
 
-/** The OMPL set-up plan() builds (its space, validity checker, certified motion validator and
- *  seeded sampler), then one timed solve() of IRRT-Connect (with its pruning) or RRTConnect. */
+/** One timed solve() of IRRT-Connect (with its pruning) or RRTConnect on the OMPL set-up
+ *  plan() solves, so the experiment measures the planners as the library assembles them. */
 Run solveOnce(const bench::SuiteProblem& sp, const PlanOptions& o) {
   namespace ob = ompl::base;
   namespace og = ompl::geometric;
-  const CheckerPtr& checker = sp.checker;
-  auto space = std::make_shared<ConfigSpace>(checker->robot());
-  const std::uint32_t seed = o.seed;
-  space->setStateSamplerAllocator([seed](const ob::StateSpace* s) -> ob::StateSamplerPtr {
-    return std::make_shared<CountingSampler>(s, nullptr, seed);
-  });
-  auto si = std::make_shared<ob::SpaceInformation>(space);
-  si->setStateValidityChecker(std::make_shared<CheckerValidity>(si, checker));
-  si->setMotionValidator(std::make_shared<CertifiedMotionValidator>(si, checker, o.clearanceFloor));
-  si->setup();
-  auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-  ob::ScopedState<> a(space), b(space);
-  space->fromEigen(sp.start, a.get());
-  space->fromEigen(sp.goal, b.get());
-  pdef->setStartAndGoalStates(a, b, 1e-9);
-  ob::PlannerPtr planner;
-  if (o.planner == "irrt") {
-    auto irrt = std::make_shared<IRRTConnect>(si, o.irrt);
-    irrt->setSeed(seed);
-    planner = irrt;
-  } else {
-    auto rrtc = std::make_shared<og::RRTConnect>(si);
-    rrtc->setRange(o.range.value_or(o.irrt.delta));
-    planner = rrtc;
-  }
-  planner->setProblemDefinition(pdef);
-  planner->setup();
+  PlanProblem problem;
+  problem.checker = sp.checker;
+  problem.start = sp.start;
+  problem.goal = sp.goal;
+  const og::SimpleSetupPtr setup = ompl_setup::makeSimpleSetup(problem, o);
+  // Set up before the clock starts: SimpleSetup::solve would set up inside it.
+  setup->setup();
   Run run;
   const auto t0 = std::chrono::steady_clock::now();
-  const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(o.timeLimit));
+  const ob::PlannerStatus status = setup->getPlanner()->solve(ob::timedPlannerTerminationCondition(o.timeLimit));
   run.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   run.solved = status == ob::PlannerStatus::EXACT_SOLUTION;
   if (run.solved) {
-    const auto& path = static_cast<const og::PathGeometric&>(*pdef->getSolutionPath());
+    const auto& path = static_cast<const og::PathGeometric&>(*setup->getProblemDefinition()->getSolutionPath());
     run.length = path.length();
-    for (std::size_t i = 0; i < path.getStateCount(); ++i) run.path.emplace_back(space->view(path.getState(i)));
+    const std::size_t dof = sp.checker->robot().dof();
+    for (std::size_t i = 0; i < path.getStateCount(); ++i)
+      run.path.emplace_back(ConfigSpace::view(path.getState(i), dof));
   }
   return run;
 }
