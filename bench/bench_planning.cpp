@@ -7,24 +7,16 @@
 // work). Counters are means per plan: iterations (the planner's own samples: those OMPL's
 // set-up draws are subtracted while plan() counts them, see bench_util.hpp), tree/leaf/path
 // nodes, solve_ms (the time plan() itself reports: solve + pruning), solved (fraction).
-//
-// BM_Reused/annulus/<example>/<planner>: the same problems solved on one reused Planner
-// (planning/planner.hpp) and by plan() (a Planner built per call), interleaved seed for seed in one
-// loop, each call timed alone on the thread's CPU clock (a loaded machine preempts the thread:
-// wall time then measures the other processes): medians per call (reused_ms, plan_ms) and their
-// ratio (reused_to_plan), so the cost of building is measured in the same run as the solve.
+// A reused Planner is not measured here: bench_peers' competitor ccplan_planner runs it beside
+// plan() and plain OMPL in one interleaved loop, so there is one such measurement.
 //
 //   build-bench/bench/bench_planning --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 //   build-bench/bench/bench_planning --benchmark_filter='annulus/example1/(irrt|rrtconnect)$'
-//   build-bench/bench/bench_planning --benchmark_filter='BM_Reused' --benchmark_min_time=2
 #include <benchmark/benchmark.h>
 
-#include <algorithm>
-#include <ctime>
 #include <functional>
 
 #include "bench_util.hpp"
-#include "ccplan/planning/planner.hpp"
 
 namespace {
 
@@ -84,46 +76,6 @@ void runPlans(benchmark::State& state, const CheckerPtr& checker, const bench::E
   state.counters["solved"] = avg(solved);
 }
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
-
-void runReusedVsPlan(benchmark::State& state, const CheckerPtr& checker, const bench::Example& example,
-                     const Variant& variant) {
-  PlanProblem problem;
-  problem.checker = checker;
-  problem.start = example.start;
-  problem.goal = example.goal;
-  PlanOptions options;
-  variant.apply(options);
-  Planner planner(checker, options);
-  const auto cpuMs = bench::threadCpuMs;
-  std::vector<double> reusedMs, planMs;
-  std::uint32_t seed = 0;
-  for (auto _ : state) {
-    options.seed = seed;
-    // Alternate which goes first, so neither always finds the caches warm.
-    for (int k = 0; k < 2; ++k) {
-      const double t0 = cpuMs();
-      const PlanResult r = (k == static_cast<int>(seed % 2)) ? planner.solve(example.start, example.goal, seed)
-                                                              : plan(problem, options);
-      const double t = cpuMs() - t0;
-      (k == static_cast<int>(seed % 2) ? reusedMs : planMs).push_back(t);
-      if (!r.solved()) {
-        state.SkipWithError(r.message.c_str());
-        return;
-      }
-    }
-    ++seed;
-  }
-  const double reused = median(reusedMs), built = median(planMs);
-  state.counters["reused_ms"] = reused;
-  state.counters["plan_ms"] = built;
-  state.counters["reused_to_plan"] = built > 0.0 ? reused / built : 0.0;
-}
-
 const bool kRegistered = [] {
   struct CheckerCase {
     std::string name;
@@ -135,19 +87,6 @@ const bool kRegistered = [] {
   const std::string scene3d = std::string(CCPLAN_SOURCE_DIR) + "/scenes/gis550_insulators.json";
   checkers.push_back({"fcl_insulators", [scene3d] { return bench::makeBenchChecker("fcl", loadScene(scene3d)); }});
   checkers.push_back({"sdf_insulators", [scene3d] { return bench::makeBenchChecker("sdf", loadScene(scene3d)); }});
-  // The reused Planner beside plan(), in the default scene with the annulus test.
-  {
-    auto annulus = std::make_shared<CheckerPtr>();
-    for (const bench::Example& e : bench::paperExamples())
-      for (const Variant& v : variants()) {
-        if (v.name != "irrt" && v.name != "rrtconnect") continue;
-        const std::string name = "BM_Reused/annulus/" + e.name + "/" + v.name;
-        benchmark::RegisterBenchmark(name.c_str(), [annulus, e, v](benchmark::State& s) {
-          if (!*annulus) *annulus = bench::makeBenchChecker("annulus", Scene::defaultScene());
-          runReusedVsPlan(s, *annulus, e, v);
-        })->Unit(benchmark::kMillisecond);
-      }
-  }
   for (const CheckerCase& c : checkers) {
     // One checker per checker case, built lazily on first use and shared by its benchmarks.
     auto shared = std::make_shared<CheckerPtr>();
