@@ -41,6 +41,9 @@ if(CCPLAN_BUILD_CLI)
   add_executable(ccplan_cli ${CCPLAN_CLI_SOURCES})
   set_target_properties(ccplan_cli PROPERTIES OUTPUT_NAME ccplan)
   target_link_libraries(ccplan_cli PRIVATE ccplan CLI11::CLI11 nlohmann_json::nlohmann_json ccplan_warnings)
+  # The command line is an in-tree program: it writes numbers with the library's internal
+  # formatter (src/io/format.hpp), so its messages match the library's.
+  target_include_directories(ccplan_cli PRIVATE "${PROJECT_SOURCE_DIR}/src")
   add_executable(ccplan_emulator apps/emulator/ccplan_emulator.cpp)  # the controller emulator of docs/streaming.md
   target_link_libraries(ccplan_emulator PRIVATE ccplan CLI11::CLI11 ccplan_warnings)
   include(ccplanPlotlyJs)

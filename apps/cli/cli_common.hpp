@@ -17,6 +17,7 @@
 #include "ccplan/kinematics/robot_file.hpp"
 #include "ccplan/collision/scene.hpp"
 #include "ccplan/trajectory/cable_commands.hpp"
+#include "io/format.hpp"
 
 namespace ccplan::cli {
 
@@ -60,14 +61,11 @@ inline nlohmann::json toJson(const Eigen::Ref<const Eigen::VectorXd>& v) {
   return a;
 }
 
-inline std::string fmtVec(const Eigen::Ref<const Eigen::VectorXd>& v, int precision = 4) {
-  std::ostringstream os;
-  os.setf(std::ios::fixed);
-  os.precision(precision);
-  os << "(";
-  for (Eigen::Index i = 0; i < v.size(); ++i) os << (i ? ", " : "") << v[i];
-  os << ")";
-  return os.str();
+/// "(a, b, ...)", each number as the library writes one with `decimals` digits after the point.
+inline std::string fmtVec(const Eigen::Ref<const Eigen::VectorXd>& v, int decimals = 4) {
+  std::string s = "(";
+  for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + ccplan::detail::formatFixed(v[i], decimals);
+  return s + ")";
 }
 
 /// The scene of --scene FILE (the default GIS scene when empty); a bad file is bad input.

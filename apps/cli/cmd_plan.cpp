@@ -12,11 +12,15 @@
 #include "ccplan/planning/plan.hpp"
 #include "ccplan/trajectory/trajectory.hpp"
 #include "cli_common.hpp"
+#include "io/format.hpp"
 #include "output_dir.hpp"
 #include "cli_view.hpp"
 
 namespace ccplan::cli {
 namespace {
+
+// Numbers in messages as the library writes them (six significant digits, a stream's default).
+using ccplan::detail::formatNumber;
 
 // The paper's Example 1 (docs/method.md), the default problem of `ccplan plan`.
 const char* const kExample1Start = "1.57,2.36,1.10,3.93";
@@ -64,12 +68,6 @@ void writePathCsv(const std::string& file, const std::vector<Eigen::VectorXd>& p
   writeTextFile(file, os.str());
 }
 
-std::string fmtNum(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
-
 /** The trajectory of a solved path with the command line's options. A --duration shorter
  *  than the limits allow is bad input, reported with the shortest one. */
 Trajectory planTrajectory(const PlanResult& r, const PlanArgs& a) {
@@ -82,8 +80,8 @@ Trajectory planTrajectory(const PlanResult& r, const PlanArgs& a) {
   try {
     Trajectory trajectory = makeTrajectory(r, a.limits, to);
     if (a.duration && *a.duration < trajectory.minimumDuration() * (1.0 - 1e-12))
-      throw InputError("--duration " + fmtNum(*a.duration) + " s is shorter than the " +
-                       fmtNum(trajectory.minimumDuration()) +
+      throw InputError("--duration " + formatNumber(*a.duration, 6) + " s is shorter than the " +
+                       formatNumber(trajectory.minimumDuration(), 6) +
                        " s the joint and cable velocity and acceleration limits allow for this path");
     return trajectory;
   } catch (const std::invalid_argument& e) {
@@ -168,9 +166,9 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
     c->callback([a, duration, period, blend, &exitCode] {
       if (duration->count() > 0) a->duration = duration->as<double>();
       if (!(a->period > 0.0) || !std::isfinite(a->period))
-        throw InputError("--period must be > 0 and finite (got " + fmtNum(a->period) + ")");
+        throw InputError("--period must be > 0 and finite (got " + formatNumber(a->period, 6) + ")");
       if (a->duration && (!(*a->duration > 0.0) || !std::isfinite(*a->duration)))
-        throw InputError("--duration must be > 0 and finite (got " + fmtNum(*a->duration) + ")");
+        throw InputError("--duration must be > 0 and finite (got " + formatNumber(*a->duration, 6) + ")");
       // The trajectory options shape only the trajectory of --out or --stream: without either
       // they would be ignored.
       if (a->out.empty() && a->stream.empty())
