@@ -30,11 +30,6 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr char kMagic[8] = {'C', 'C', 'P', 'L', 'S', 'D', 'F', '\n'};
 constexpr std::uint32_t kVersion = 2;
 
-void requirePositive(double v, const std::string& what) {
-  if (!(v > 0.0) || !std::isfinite(v))
-    throw std::invalid_argument(what + " must be > 0 and finite (got " + std::to_string(v) + ")");
-}
-
 /** \brief A 64-bit word hash (FNV-1a's offset and prime over 8-byte words, with a final
  *  avalanche): fast enough to checksum tens of MB in a few ms; not cryptographic (it guards
  *  against stale and damaged files, not against forgery). */
@@ -165,43 +160,28 @@ ObstacleDistance::ObstacleDistance(const Scene& scene) {
   bounds_.setEmpty();
   for (std::size_t i = 0; i < scene.obstacles.size(); ++i) {
     const Obstacle& o = scene.obstacles[i];
-    const std::string where = "obstacle " + (o.name.empty() ? std::to_string(i) : "'" + o.name + "'") + ": ";
-    if (!o.pose.matrix().allFinite()) throw std::invalid_argument(where + "pose is not finite");
+    const std::shared_ptr<const Mesh> mesh = validateObstacle(o, i);
     Item item;
     item.type = o.type;
     item.toLocal = o.pose.inverse();
     Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();  // local bounds
     switch (o.type) {
       case Obstacle::Type::Box:
-        for (int k = 0; k < 3; ++k) requirePositive(o.size[k], where + "size");
         item.half = 0.5 * o.size;
         hi = item.half;
         break;
       case Obstacle::Type::Cylinder:
       case Obstacle::Type::Capsule:
-        requirePositive(o.radius, where + "radius");
-        requirePositive(o.length, where + "length");
         item.radius = o.radius;
         item.half = Eigen::Vector3d(o.radius, o.radius, 0.5 * o.length);
         hi = item.half;
         if (o.type == Obstacle::Type::Capsule) hi.z() += o.radius;
         break;
       case Obstacle::Type::Sphere:
-        requirePositive(o.radius, where + "radius");
         item.radius = o.radius;
         hi = Eigen::Vector3d::Constant(o.radius);
         break;
       case Obstacle::Type::Mesh: {
-        std::shared_ptr<const Mesh> mesh = o.mesh;
-        if (!mesh) {
-          if (o.meshFile.empty()) throw std::invalid_argument(where + "mesh obstacle without a mesh or a file");
-          mesh = loadMesh(o.meshFile, o.scale);
-        }
-        if (mesh->triangles.empty()) throw std::invalid_argument(where + "mesh has no triangles");
-        const auto nv = static_cast<int>(mesh->vertices.size());
-        for (const auto& t : mesh->triangles)
-          for (int v : t)
-            if (v < 0 || v >= nv) throw std::invalid_argument(where + "mesh triangle index out of range");
         lo = hi = mesh->vertices.front();
         for (const Eigen::Vector3d& v : mesh->vertices) {
           lo = lo.cwiseMin(v);

@@ -248,11 +248,6 @@ class Probe final : private ProbeBall, public fcl::CollisionObjectd {
   }
 };
 
-void requirePositive(double v, const std::string& what) {
-  if (!(v > 0.0) || !std::isfinite(v))
-    throw std::invalid_argument(what + " must be > 0 and finite (got " + std::to_string(v) + ")");
-}
-
 /** \brief Contact buffer of the direct sphere-primitive depth queries: one per thread, so it
  *  allocates once per thread and never again (clear() keeps the capacity). */
 std::vector<fcl::ContactPointd>& contactBuffer() {
@@ -690,50 +685,34 @@ FclChecker::FclChecker(BodyModel body, const Scene& scene, FclOptions options) :
 
   for (std::size_t i = 0; i < scene.obstacles.size(); ++i) {
     const Obstacle& o = scene.obstacles[i];
-    const std::string where = "obstacle " + (o.name.empty() ? std::to_string(i) : "'" + o.name + "'") + ": ";
-    if (!o.pose.matrix().allFinite()) throw std::invalid_argument(where + "pose is not finite");
+    const std::shared_ptr<const Mesh> mesh = validateObstacle(o, i);
     std::shared_ptr<fcl::CollisionGeometryd> g;
     Eigen::Vector3d hi = Eigen::Vector3d::Zero();  // local bounds of the geometry, lo = -hi ...
     Eigen::Vector3d lo = Eigen::Vector3d::Zero();  // ... except for meshes
     switch (o.type) {
       case Obstacle::Type::Box:
-        for (int k = 0; k < 3; ++k) requirePositive(o.size[k], where + "size");
         g = std::make_shared<fcl::Boxd>(o.size.x(), o.size.y(), o.size.z());
         hi = 0.5 * o.size;
         break;
       case Obstacle::Type::Cylinder:
-        requirePositive(o.radius, where + "radius");
-        requirePositive(o.length, where + "length");
         g = std::make_shared<fcl::Cylinderd>(o.radius, o.length);
         hi = Eigen::Vector3d(o.radius, o.radius, 0.5 * o.length);
         break;
       case Obstacle::Type::Sphere:
-        requirePositive(o.radius, where + "radius");
         g = std::make_shared<fcl::Sphered>(o.radius);
         hi = Eigen::Vector3d::Constant(o.radius);
         break;
       case Obstacle::Type::Capsule:
-        requirePositive(o.radius, where + "radius");
-        requirePositive(o.length, where + "length");
         g = std::make_shared<fcl::Capsuled>(o.radius, o.length);
         hi = Eigen::Vector3d(o.radius, o.radius, 0.5 * o.length + o.radius);
         break;
       case Obstacle::Type::Mesh: {
-        std::shared_ptr<const Mesh> mesh = o.mesh;
-        if (!mesh) {
-          if (o.meshFile.empty()) throw std::invalid_argument(where + "mesh obstacle without a mesh or a file");
-          mesh = loadMesh(o.meshFile, o.scale);
-        }
-        if (mesh->triangles.empty()) throw std::invalid_argument(where + "mesh has no triangles");
         std::vector<fcl::Triangle> tris;
         tris.reserve(mesh->triangles.size());
-        const auto nv = static_cast<int>(mesh->vertices.size());
-        for (const auto& t : mesh->triangles) {
-          for (int v : t)
-            if (v < 0 || v >= nv) throw std::invalid_argument(where + "mesh triangle index out of range");
+        for (const auto& t : mesh->triangles)
           tris.emplace_back(static_cast<std::size_t>(t[0]), static_cast<std::size_t>(t[1]),
                             static_cast<std::size_t>(t[2]));
-        }
+        const auto nv = static_cast<int>(mesh->vertices.size());
         lo = hi = mesh->vertices.front();
         for (const Eigen::Vector3d& v : mesh->vertices) {
           lo = lo.cwiseMin(v);

@@ -350,6 +350,37 @@ std::shared_ptr<const Mesh> loadMesh(const std::string& path, double scale) {
   return mesh;
 }
 
+std::shared_ptr<const Mesh> validateObstacle(const Obstacle& o, std::size_t index) {
+  const std::string where = "obstacle " + (o.name.empty() ? std::to_string(index) : "'" + o.name + "'") + ": ";
+  if (!o.pose.matrix().allFinite()) throw std::invalid_argument(where + "pose is not finite");
+  switch (o.type) {
+    case Obstacle::Type::Box:
+      for (int k = 0; k < 3; ++k) detail::requirePositive(o.size[k], where + "size");
+      return nullptr;
+    case Obstacle::Type::Cylinder:
+    case Obstacle::Type::Capsule:
+      detail::requirePositive(o.radius, where + "radius");
+      detail::requirePositive(o.length, where + "length");
+      return nullptr;
+    case Obstacle::Type::Sphere:
+      detail::requirePositive(o.radius, where + "radius");
+      return nullptr;
+    case Obstacle::Type::Mesh:
+      break;
+  }
+  std::shared_ptr<const Mesh> mesh = o.mesh;
+  if (!mesh) {
+    if (o.meshFile.empty()) throw std::invalid_argument(where + "mesh obstacle without a mesh or a file");
+    mesh = loadMesh(o.meshFile, o.scale);
+  }
+  if (mesh->triangles.empty()) throw std::invalid_argument(where + "mesh has no triangles");
+  const auto nv = static_cast<int>(mesh->vertices.size());
+  for (const auto& t : mesh->triangles)
+    for (int v : t)
+      if (v < 0 || v >= nv) throw std::invalid_argument(where + "mesh triangle index out of range");
+  return mesh;
+}
+
 Scene parseScene(const std::string& jsonText, const std::string& baseDir, const std::string& sourceName) {
   if (jsonText.size() > kMaxSceneBytes)
     throw SceneError(sourceName + ": scene text is " + std::to_string(jsonText.size()) + " bytes, more than the " +

@@ -24,8 +24,8 @@ namespace ccplan {
  *  Both are 1-Lipschitz, so their minimum is. The cavity is not included. */
 class ObstacleDistance {
  public:
-  /** \brief Throws std::invalid_argument for a size <= 0, a non-finite pose or a mesh without
-   *  triangles (a mesh not yet loaded is loaded from its file). */
+  /** \brief Checks every obstacle with validateObstacle (collision/scene.hpp), which also
+   *  loads a mesh not yet loaded, and throws what it throws. */
   explicit ObstacleDistance(const Scene& scene);
 
   bool empty() const { return items_.empty(); }

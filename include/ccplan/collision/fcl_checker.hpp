@@ -86,9 +86,9 @@ struct FclOptions {
  *  (test_fcl checks this against serial results). */
 class FclChecker final : public Checker {
  public:
-  /** \brief Throws SceneError for an invalid cavity and std::invalid_argument for an obstacle
-   *  with a size <= 0 or a mesh obstacle without triangles (a mesh not yet loaded is loaded
-   *  from meshFile). */
+  /** \brief Throws SceneError for an invalid cavity and what validateObstacle
+   *  (collision/scene.hpp) throws for an invalid obstacle (it also loads a mesh not yet
+   *  loaded from meshFile). */
   FclChecker(BodyModel body, const Scene& scene, FclOptions options = {});
   ~FclChecker() override;
   FclChecker(const FclChecker&) = delete;

@@ -137,6 +137,15 @@ Scene loadScene(const std::string& path);
  *  triangles, a vertex non-finite or beyond kMaxSceneCoordinate). */
 std::shared_ptr<const Mesh> loadMesh(const std::string& path, double scale = 1.0);
 
+/** \brief Checks one obstacle as a checker needs it and returns its mesh (null for a
+ *  primitive). parseScene guarantees all of this already; a Scene built in code has had no
+ *  check, so every checker calls this for each obstacle. Checks a finite pose and sizes > 0
+ *  and finite for the type; a mesh obstacle's mesh is o.mesh or, when that is null, loaded
+ *  from o.meshFile at o.scale (loadMesh), and must have triangles whose vertex indices are in
+ *  range. Throws std::invalid_argument "obstacle 'NAME': what" ("obstacle INDEX: what" when
+ *  unnamed), SceneError when meshFile cannot be loaded. */
+std::shared_ptr<const Mesh> validateObstacle(const Obstacle& o, std::size_t index);
+
 /** \brief The scene as JSON text in the schema parseScene reads (mesh files as absolute
  *  paths, default names left out), so parseScene(sceneToJson(s)) reproduces s. */
 std::string sceneToJson(const Scene& scene);
