@@ -45,13 +45,12 @@ void expectState(const py::tuple& t, std::size_t n, const char* what) {
                                 " fields, got " + std::to_string(t.size()) + " (pickled by another ccplan version?)");
 }
 
-const char* typeName(Obstacle::Type t) { return obstacleTypeName(t); }
-
 Obstacle::Type typeFrom(const std::string& s) {
-  for (Obstacle::Type t : {Obstacle::Type::Box, Obstacle::Type::Cylinder, Obstacle::Type::Sphere,
-                           Obstacle::Type::Capsule, Obstacle::Type::Mesh})
-    if (s == obstacleTypeName(t)) return t;
-  throw std::invalid_argument("cannot unpickle Obstacle: unknown type '" + s + "'");
+  try {
+    return obstacleTypeFromName(s);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("cannot unpickle Obstacle: ") + e.what());
+  }
 }
 
 py::tuple obstacleState(const Obstacle& o) {
@@ -65,7 +64,7 @@ py::tuple obstacleState(const Obstacle& o) {
     vertices = py::cast(v);
     triangles = py::cast(f);
   }
-  return py::make_tuple(typeName(o.type), o.name, Eigen::Vector3d(o.size), o.radius, o.length, o.meshFile, o.scale,
+  return py::make_tuple(obstacleTypeName(o.type), o.name, Eigen::Vector3d(o.size), o.radius, o.length, o.meshFile, o.scale,
                         Eigen::Matrix4d(o.pose.matrix()), vertices, triangles);
 }
 

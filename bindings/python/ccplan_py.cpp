@@ -111,26 +111,6 @@ Scene toScene(const py::object& o) {
                        std::string(py::str(py::type::of(o).attr("__name__"))));
 }
 
-std::string pyObstacleTypeName(Obstacle::Type t) {
-  switch (t) {
-    case Obstacle::Type::Box: return "box";
-    case Obstacle::Type::Cylinder: return "cylinder";
-    case Obstacle::Type::Sphere: return "sphere";
-    case Obstacle::Type::Capsule: return "capsule";
-    case Obstacle::Type::Mesh: return "mesh";
-  }
-  return "box";
-}
-
-Obstacle::Type pyObstacleType(const std::string& s) {
-  if (s == "box") return Obstacle::Type::Box;
-  if (s == "cylinder") return Obstacle::Type::Cylinder;
-  if (s == "sphere") return Obstacle::Type::Sphere;
-  if (s == "capsule") return Obstacle::Type::Capsule;
-  if (s == "mesh") return Obstacle::Type::Mesh;
-  throw std::invalid_argument("unknown obstacle type '" + s + "' (known: box, cylinder, sphere, capsule, mesh)");
-}
-
 std::shared_ptr<Checker> makeCheckerFor(const py::object& scene, const std::optional<std::string>& name,
                                         const Robot* robot, double sphereSpacing, double bodyMargin,
                                         bool ignoreObstacles) {
@@ -508,7 +488,7 @@ PYBIND11_MODULE(_ccplan, m) {
                        "A 3-D obstacle of a scene (C++ Obstacle). mm; pose in the base frame. Read-only: "
                        "scenes are built from their JSON schema (Scene.from_dict / from_json / from_file), "
                        "which validates every obstacle.")
-      .def_property_readonly("type", [](const Obstacle& o) { return pyObstacleTypeName(o.type); },
+      .def_property_readonly("type", [](const Obstacle& o) { return obstacleTypeName(o.type); },
                              "'box', 'cylinder', 'sphere', 'capsule' or 'mesh'")
       .def_readonly("name", &Obstacle::name)
       .def_property_readonly("size", [](const Obstacle& o) { return Eigen::Vector3d(o.size); }, "box edge lengths")
@@ -517,7 +497,7 @@ PYBIND11_MODULE(_ccplan, m) {
       .def_readonly("mesh_file", &Obstacle::meshFile)
       .def_readonly("scale", &Obstacle::scale)
       .def_property_readonly("pose", [](const Obstacle& o) { return Matrix4(o.pose.matrix()); }, "4x4 frame")
-      .def("__repr__", [](const Obstacle& o) { return "Obstacle(type='" + pyObstacleTypeName(o.type) + "', name='" + o.name + "')"; });
+      .def("__repr__", [](const Obstacle& o) { return "Obstacle(type='" + std::string(obstacleTypeName(o.type)) + "', name='" + o.name + "')"; });
 
   py::class_<Scene>(m, "Scene",
                     "A GIS scene: an optional cavity and 3-D obstacles (C++ Scene). Build with "

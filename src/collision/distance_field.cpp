@@ -199,8 +199,7 @@ ObstacleDistance::ObstacleDistance(const Scene& scene) {
     bounds_.extend(item.lo);
     bounds_.extend(item.hi);
     items_.push_back(std::move(item));
-    names_.push_back(o.name.empty() ? "obstacles[" + std::to_string(i) + "] (" + obstacleTypeName(o.type) + ")"
-                                    : o.name);
+    names_.push_back(o.name.empty() ? defaultObstacleName(o.type, i) : o.name);
   }
 }
 

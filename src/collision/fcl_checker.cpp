@@ -730,8 +730,7 @@ FclChecker::FclChecker(BodyModel body, const Scene& scene, FclOptions options) :
       }
     }
     if (o.type != Obstacle::Type::Mesh) lo = -hi;
-    impl->add(g, o.pose, lo, hi, o.name.empty() ? "obstacles[" + std::to_string(i) + "] (" + obstacleTypeName(o.type) + ")"
-                                        : o.name);
+    impl->add(g, o.pose, lo, hi, o.name.empty() ? defaultObstacleName(o.type, i) : o.name);
   }
 
   impl->meshOf.resize(impl->objects.size(), nullptr);

@@ -2,12 +2,14 @@
 #include "ccplan/collision/scene.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
 #include <sstream>
+#include <utility>
 
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
@@ -25,7 +27,13 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-/** \brief A number as a user would write it: "-1", "0.5", "1e+300". */
+/** \brief Every obstacle type with its JSON name, in the order error messages list them. */
+constexpr std::array<std::pair<Obstacle::Type, const char*>, 5> kObstacleTypes{{{Obstacle::Type::Box, "box"},
+                                                                              {Obstacle::Type::Cylinder, "cylinder"},
+                                                                              {Obstacle::Type::Sphere, "sphere"},
+                                                                              {Obstacle::Type::Capsule, "capsule"},
+                                                                              {Obstacle::Type::Mesh, "mesh"}}};
+
 /** \brief "a.b[2].c" from a parent path and a key ("" is the top level). */
 std::string child(const std::string& path, const std::string& key) {
   return path.empty() ? key : path + "." + key;
@@ -230,34 +238,39 @@ class Reader {
     if (!t.is_string()) fail(tp, "must be a string (got " + std::string(t.type_name()) + ")");
     const std::string type = t.get<std::string>();
     Obstacle o;
-    const std::string forType = " for a " + type + " obstacle";
-    if (type == "box") {
-      o.type = Obstacle::Type::Box;
-      allowKeys(j, path, {"type", "name", "pose", "size"}, forType);
-      o.size = vector<3>(require(j, path, "size"), child(path, "size"), true);
-    } else if (type == "cylinder" || type == "capsule") {
-      o.type = type == "cylinder" ? Obstacle::Type::Cylinder : Obstacle::Type::Capsule;
-      allowKeys(j, path, {"type", "name", "pose", "radius", "length"}, forType);
-      o.radius = positive(require(j, path, "radius"), child(path, "radius"));
-      o.length = positive(require(j, path, "length"), child(path, "length"));
-    } else if (type == "sphere") {
-      o.type = Obstacle::Type::Sphere;
-      allowKeys(j, path, {"type", "name", "pose", "radius"}, forType);
-      o.radius = positive(require(j, path, "radius"), child(path, "radius"));
-    } else if (type == "mesh") {
-      o.type = Obstacle::Type::Mesh;
-      allowKeys(j, path, {"type", "name", "pose", "file", "scale"}, forType);
-      if (j.contains("scale")) o.scale = positive(j.at("scale"), child(path, "scale"));
-      o.meshFile = meshPath(require(j, path, "file"), child(path, "file"));
-      try {
-        o.mesh = loadMesh(o.meshFile, o.scale);
-      } catch (const SceneError& e) {
-        fail(child(path, "file"), e.what());
-      }
-    } else {
-      fail(tp, "unknown obstacle type '" + type + "' (allowed: box, cylinder, sphere, capsule, mesh)");
+    try {
+      o.type = obstacleTypeFromName(type);
+    } catch (const std::invalid_argument& e) {
+      fail(tp, e.what());
     }
-    o.name = "obstacles[" + std::to_string(i) + "] (" + type + ")";
+    const std::string forType = " for a " + type + " obstacle";
+    switch (o.type) {
+      case Obstacle::Type::Box:
+        allowKeys(j, path, {"type", "name", "pose", "size"}, forType);
+        o.size = vector<3>(require(j, path, "size"), child(path, "size"), true);
+        break;
+      case Obstacle::Type::Cylinder:
+      case Obstacle::Type::Capsule:
+        allowKeys(j, path, {"type", "name", "pose", "radius", "length"}, forType);
+        o.radius = positive(require(j, path, "radius"), child(path, "radius"));
+        o.length = positive(require(j, path, "length"), child(path, "length"));
+        break;
+      case Obstacle::Type::Sphere:
+        allowKeys(j, path, {"type", "name", "pose", "radius"}, forType);
+        o.radius = positive(require(j, path, "radius"), child(path, "radius"));
+        break;
+      case Obstacle::Type::Mesh:
+        allowKeys(j, path, {"type", "name", "pose", "file", "scale"}, forType);
+        if (j.contains("scale")) o.scale = positive(j.at("scale"), child(path, "scale"));
+        o.meshFile = meshPath(require(j, path, "file"), child(path, "file"));
+        try {
+          o.mesh = loadMesh(o.meshFile, o.scale);
+        } catch (const SceneError& e) {
+          fail(child(path, "file"), e.what());
+        }
+        break;
+    }
+    o.name = defaultObstacleName(o.type, i);
     if (j.contains("name")) {
       const json& n = j.at("name");
       if (!n.is_string() || n.get<std::string>().empty())
@@ -304,14 +317,22 @@ json vec(const Eigen::Ref<const Eigen::VectorXd>& v) {
 }  // namespace
 
 const char* obstacleTypeName(Obstacle::Type type) {
-  switch (type) {
-    case Obstacle::Type::Box: return "box";
-    case Obstacle::Type::Cylinder: return "cylinder";
-    case Obstacle::Type::Sphere: return "sphere";
-    case Obstacle::Type::Capsule: return "capsule";
-    case Obstacle::Type::Mesh: return "mesh";
-  }
+  for (const auto& [t, name] : kObstacleTypes)
+    if (t == type) return name;
   return "unknown";
+}
+
+Obstacle::Type obstacleTypeFromName(const std::string& name) {
+  std::string allowed;
+  for (const auto& [t, n] : kObstacleTypes) {
+    if (name == n) return t;
+    allowed += (allowed.empty() ? "" : ", ") + std::string(n);
+  }
+  throw std::invalid_argument("unknown obstacle type '" + name + "' (allowed: " + allowed + ")");
+}
+
+std::string defaultObstacleName(Obstacle::Type type, std::size_t index) {
+  return "obstacles[" + std::to_string(index) + "] (" + obstacleTypeName(type) + ")";
 }
 
 std::shared_ptr<const Mesh> loadMesh(const std::string& path, double scale) {
@@ -436,9 +457,8 @@ std::string sceneToJson(const Scene& scene) {
     json a = json::array();
     for (std::size_t i = 0; i < scene.obstacles.size(); ++i) {
       const Obstacle& o = scene.obstacles[i];
-      const std::string type = obstacleTypeName(o.type);
-      json e = {{"type", type}};
-      if (o.name != "obstacles[" + std::to_string(i) + "] (" + type + ")") e["name"] = o.name;
+      json e = {{"type", obstacleTypeName(o.type)}};
+      if (o.name != defaultObstacleName(o.type, i)) e["name"] = o.name;
       switch (o.type) {
         case Obstacle::Type::Box: e["size"] = vec(o.size); break;
         case Obstacle::Type::Cylinder:

@@ -68,6 +68,13 @@ struct Obstacle {
 /** \brief "box", "cylinder", "sphere", "capsule" or "mesh": the JSON "type" of an obstacle. */
 const char* obstacleTypeName(Obstacle::Type type);
 
+/** \brief The type whose obstacleTypeName is name. Throws std::invalid_argument
+ *  "unknown obstacle type 'NAME' (allowed: box, cylinder, sphere, capsule, mesh)". */
+Obstacle::Type obstacleTypeFromName(const std::string& name);
+
+/** \brief "obstacles[INDEX] (TYPE)": the name of an obstacle that was given none. */
+std::string defaultObstacleName(Obstacle::Type type, std::size_t index);
+
 /** \brief A scene: cavity and obstacles are each optional. */
 struct Scene {
   std::optional<Cavity> cavity;
