@@ -3,8 +3,9 @@ file(GLOB CCPLAN_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/tes
 foreach(src ${CCPLAN_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
+  # fcl: support/exhaustive_oracle.hpp queries FCL directly.
   target_link_libraries(${name} PRIVATE ccplan GTest::gtest GTest::gtest_main ccplan_warnings
-                                        nlohmann_json::nlohmann_json)
+                                        nlohmann_json::nlohmann_json fcl)
   target_compile_definitions(${name} PRIVATE
     CCPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CCPLAN_BINARY_DIR="${PROJECT_BINARY_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cpp)

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "ccplan/collision/make_checker.hpp"
+#include "support/exhaustive_oracle.hpp"
 #include "support/test_util.hpp"
 
 using namespace ccplan;
@@ -289,10 +290,9 @@ TEST(FclChecker, MeshObstaclesCollideAndHaveNegativeClearanceInside) {
  *  distance so far) against the exhaustive oracle (every sphere against every object). */
 TEST(FclChecker, FastQueriesMatchTheExhaustiveOracle) {
   const BodyModel body(Robot::prototype());
-  FclOptions slow;
-  slow.exhaustive = true;
   for (const Scene& scene : {Scene::defaultScene(), insulatorScene()}) {
-    const FclChecker fast(body, scene), oracle(body, scene, slow);
+    const FclChecker fast(body, scene);
+    const test::ExhaustiveOracle oracle(body, scene);
     // Deeper than this past the shell wall the oracle may find a deeper box (header).
     const double deep = -(body.sphereRadius() + scene.cavity->dangerThreshold);
     std::mt19937 rng(17);
@@ -329,9 +329,7 @@ TEST(FclChecker, GrazingContactsWithMeshesNeitherCrashNorDisagree) {
   const BodyModel body(Robot::prototype());
   const Scene scene = insulatorScene();
   const FclChecker fcl(body, scene);
-  FclOptions slow;
-  slow.exhaustive = true;
-  const FclChecker oracle(body, scene, slow);
+  const test::ExhaustiveOracle oracle(body, scene);
   std::mt19937 rng(23);
   int grazing = 0, meshes = 0;
   for (int i = 0; i < test::randomCount(400); ++i) {

@@ -55,8 +55,7 @@ struct DistanceData {
   std::intptr_t object = -1;  // user data (index into names) of the object attaining best
   int sphere = -1;            // the sphere attaining best
   int current = -1;           // the sphere being measured
-  /** \brief Per object (user data): its PointMeshTree, null for a primitive; null here (the
-   *  exhaustive oracle) measures meshes with FCL too. */
+  /** \brief Per object (user data): its PointMeshTree, null for a primitive. */
   const PointMeshTree* const* meshes = nullptr;
 };
 
@@ -111,12 +110,10 @@ void measureMesh(DistanceData* data, const PointMeshTree& tree, std::intptr_t in
  *  exact distance. Overlaps (FCL's unsigned distance says about 0) are measured by
  *  penetration(). */
 void measure(DistanceData* data, const fcl::CollisionObjectd* scene) {
-  if (data->meshes) {
-    const auto index = reinterpret_cast<std::intptr_t>(scene->getUserData());
-    if (const PointMeshTree* tree = data->meshes[index]) {
-      measureMesh(data, *tree, index);
-      return;
-    }
+  const auto index = reinterpret_cast<std::intptr_t>(scene->getUserData());
+  if (const PointMeshTree* tree = data->meshes[index]) {
+    measureMesh(data, *tree, index);
+    return;
   }
   const fcl::DistanceRequestd request;  // unsigned: overlaps are measured by penetration()
   fcl::DistanceResultd result;
@@ -449,21 +446,6 @@ struct FclChecker::Impl {
     if (objects.empty()) return data;
     const Centres centres(body, q);
     const double rho = probeRadius;
-    if (options.exhaustive) {
-      Probe exact(rho);
-      for (Eigen::Index i = centres.n - 1; i >= 0; --i) {
-        exact.place(centres[i], rho);
-        for (const auto& o : objects) {
-          DistanceData one;  // no best so far: no pruning
-          one.query = &exact;
-          one.current = static_cast<int>(i);
-          measure(&one, o.get());
-          if (one.best < data.best) data = one;
-        }
-      }
-      data.query = nullptr;
-      return data;
-    }
     if (hasCavity) {
       // Best first over groups of kClearanceGroup consecutive spheres: a ball enclosing each group
       // (radius + rho) is measured first; its distance bounds every member's from below (it
@@ -569,18 +551,6 @@ struct FclChecker::Impl {
     if (objects.empty()) return true;
     const Centres centres(body, q);
     const double rho = probeRadius;
-    if (options.exhaustive) {
-      Probe probe(rho);
-      const fcl::CollisionRequestd request;
-      for (Eigen::Index i = 0; i < centres.n; ++i) {
-        probe.place(centres[i], rho);
-        for (const auto& o : objects) {
-          fcl::CollisionResultd result;
-          if (fcl::collide(&probe, o.get(), request, result) > 0) return false;
-        }
-      }
-      return true;
-    }
     if (hasCavity) {
       // The same pairs as query(), with fcl::collide's analytic overlap tests; tool first, in
       // groups whose enclosing ball, when free, frees its members.

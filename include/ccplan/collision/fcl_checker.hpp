@@ -27,11 +27,6 @@ struct FclOptions {
    *  In [1, 16]. (clearance() groups the cavity's spheres by 4 and bounds each group the same
    *  way, best group first.) */
   int sphereGroup = 6;
-  /** \brief Test oracle: every query tests every sphere against every object (cavity parts
-   *  included) with fcl::distance / fcl::collide, without the sector shortcut, the tree or any
-   *  pruning. Same answers (up to rounding, and deep past the shell wall possibly deeper),
-   *  about (M + obstacles) / 2 times slower. */
-  bool exhaustive = false;
 };
 
 /** \brief Spheres against FCL 0.7 geometry (double precision), with a dynamic AABB tree as the
@@ -52,16 +47,16 @@ struct FclOptions {
  *  sector about O (box k's face is the nearest face of the polygon for every centre in
  *  sector k, and a centre past the wall in sector k lies inside box k), which gives, for every
  *  centre inside the polygon, exactly what a query against all M + 1 objects gives, in 2
- *  calls per sphere (FclOptions::exhaustive is that query, the tests' oracle). Groups of
- *  consecutive spheres are bounded first by one enclosing ball (its distance bounds its
- *  members' from below), so most spheres need no call at all. The obstacles are in
- *  the tree; clearance() asks it, per sphere, only for the objects whose AABB comes within the
+ *  calls per sphere (the tests' oracle, tests/support/exhaustive_oracle.hpp, is that
+ *  query). Groups of consecutive spheres are bounded first by one enclosing ball (its
+ *  distance bounds its members' from below), so most spheres need no call at all. The
+ *  obstacles are in the tree; clearance() asks it, per sphere, only for the objects whose AABB comes within the
  *  best distance so far (a window sphere), and starts each FCL distance query from that best.
  *  A sphere-mesh pair is not an FCL query there: the centre's exact distance to the nearest
  *  triangle (minus the radius) comes from an AABB tree over the mesh's triangles, pruned
  *  against the best so far (FCL's sphere-BVH distance fits a bounding volume to the sphere on
- *  every call, in a heap vector: most of the time in the insulator scene). The oracle
- *  (FclOptions::exhaustive) still measures meshes with FCL.
+ *  every call, in a heap vector: most of the time in the insulator scene). The tests' oracle
+ *  measures meshes with FCL's own point-triangle distance, triangle by triangle.
  *
  *  Spheres are inflated by the danger threshold d_thr (that of the cavity, 0 without one), so
  *  "in collision" means "closer than d_thr" and the signed FCL distance of an inflated sphere
