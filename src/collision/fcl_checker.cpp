@@ -55,8 +55,7 @@ struct DistanceData {
   std::intptr_t object = -1;  // user data (index into names) of the object attaining best
   int sphere = -1;            // the sphere attaining best
   int current = -1;           // the sphere being measured
-  /** \brief Per object (user data): its PointMeshTree, null for a primitive; null here (the
-   *  exhaustive oracle) measures meshes with FCL too. */
+  /** \brief Per object (user data): its PointMeshTree, null for a primitive. */
   const PointMeshTree* const* meshes = nullptr;
 };
 
@@ -111,12 +110,10 @@ void measureMesh(DistanceData* data, const PointMeshTree& tree, std::intptr_t in
  *  exact distance. Overlaps (FCL's unsigned distance says about 0) are measured by
  *  penetration(). */
 void measure(DistanceData* data, const fcl::CollisionObjectd* scene) {
-  if (data->meshes) {
-    const auto index = reinterpret_cast<std::intptr_t>(scene->getUserData());
-    if (const PointMeshTree* tree = data->meshes[index]) {
-      measureMesh(data, *tree, index);
-      return;
-    }
+  const auto index = reinterpret_cast<std::intptr_t>(scene->getUserData());
+  if (const PointMeshTree* tree = data->meshes[index]) {
+    measureMesh(data, *tree, index);
+    return;
   }
   const fcl::DistanceRequestd request;  // unsigned: overlaps are measured by penetration()
   fcl::DistanceResultd result;
@@ -247,11 +244,6 @@ class Probe final : private ProbeBall, public fcl::CollisionObjectd {
     computeAABB();
   }
 };
-
-void requirePositive(double v, const std::string& what) {
-  if (!(v > 0.0) || !std::isfinite(v))
-    throw std::invalid_argument(what + " must be > 0 and finite (got " + std::to_string(v) + ")");
-}
 
 /** \brief Contact buffer of the direct sphere-primitive depth queries: one per thread, so it
  *  allocates once per thread and never again (clear() keeps the capacity). */
@@ -454,21 +446,6 @@ struct FclChecker::Impl {
     if (objects.empty()) return data;
     const Centres centres(body, q);
     const double rho = probeRadius;
-    if (options.exhaustive) {
-      Probe exact(rho);
-      for (Eigen::Index i = centres.n - 1; i >= 0; --i) {
-        exact.place(centres[i], rho);
-        for (const auto& o : objects) {
-          DistanceData one;  // no best so far: no pruning
-          one.query = &exact;
-          one.current = static_cast<int>(i);
-          measure(&one, o.get());
-          if (one.best < data.best) data = one;
-        }
-      }
-      data.query = nullptr;
-      return data;
-    }
     if (hasCavity) {
       // Best first over groups of kClearanceGroup consecutive spheres: a ball enclosing each group
       // (radius + rho) is measured first; its distance bounds every member's from below (it
@@ -574,18 +551,6 @@ struct FclChecker::Impl {
     if (objects.empty()) return true;
     const Centres centres(body, q);
     const double rho = probeRadius;
-    if (options.exhaustive) {
-      Probe probe(rho);
-      const fcl::CollisionRequestd request;
-      for (Eigen::Index i = 0; i < centres.n; ++i) {
-        probe.place(centres[i], rho);
-        for (const auto& o : objects) {
-          fcl::CollisionResultd result;
-          if (fcl::collide(&probe, o.get(), request, result) > 0) return false;
-        }
-      }
-      return true;
-    }
     if (hasCavity) {
       // The same pairs as query(), with fcl::collide's analytic overlap tests; tool first, in
       // groups whose enclosing ball, when free, frees its members.
@@ -690,50 +655,34 @@ FclChecker::FclChecker(BodyModel body, const Scene& scene, FclOptions options) :
 
   for (std::size_t i = 0; i < scene.obstacles.size(); ++i) {
     const Obstacle& o = scene.obstacles[i];
-    const std::string where = "obstacle " + (o.name.empty() ? std::to_string(i) : "'" + o.name + "'") + ": ";
-    if (!o.pose.matrix().allFinite()) throw std::invalid_argument(where + "pose is not finite");
+    const std::shared_ptr<const Mesh> mesh = validateObstacle(o, i);
     std::shared_ptr<fcl::CollisionGeometryd> g;
     Eigen::Vector3d hi = Eigen::Vector3d::Zero();  // local bounds of the geometry, lo = -hi ...
     Eigen::Vector3d lo = Eigen::Vector3d::Zero();  // ... except for meshes
     switch (o.type) {
       case Obstacle::Type::Box:
-        for (int k = 0; k < 3; ++k) requirePositive(o.size[k], where + "size");
         g = std::make_shared<fcl::Boxd>(o.size.x(), o.size.y(), o.size.z());
         hi = 0.5 * o.size;
         break;
       case Obstacle::Type::Cylinder:
-        requirePositive(o.radius, where + "radius");
-        requirePositive(o.length, where + "length");
         g = std::make_shared<fcl::Cylinderd>(o.radius, o.length);
         hi = Eigen::Vector3d(o.radius, o.radius, 0.5 * o.length);
         break;
       case Obstacle::Type::Sphere:
-        requirePositive(o.radius, where + "radius");
         g = std::make_shared<fcl::Sphered>(o.radius);
         hi = Eigen::Vector3d::Constant(o.radius);
         break;
       case Obstacle::Type::Capsule:
-        requirePositive(o.radius, where + "radius");
-        requirePositive(o.length, where + "length");
         g = std::make_shared<fcl::Capsuled>(o.radius, o.length);
         hi = Eigen::Vector3d(o.radius, o.radius, 0.5 * o.length + o.radius);
         break;
       case Obstacle::Type::Mesh: {
-        std::shared_ptr<const Mesh> mesh = o.mesh;
-        if (!mesh) {
-          if (o.meshFile.empty()) throw std::invalid_argument(where + "mesh obstacle without a mesh or a file");
-          mesh = loadMesh(o.meshFile, o.scale);
-        }
-        if (mesh->triangles.empty()) throw std::invalid_argument(where + "mesh has no triangles");
         std::vector<fcl::Triangle> tris;
         tris.reserve(mesh->triangles.size());
-        const auto nv = static_cast<int>(mesh->vertices.size());
-        for (const auto& t : mesh->triangles) {
-          for (int v : t)
-            if (v < 0 || v >= nv) throw std::invalid_argument(where + "mesh triangle index out of range");
+        for (const auto& t : mesh->triangles)
           tris.emplace_back(static_cast<std::size_t>(t[0]), static_cast<std::size_t>(t[1]),
                             static_cast<std::size_t>(t[2]));
-        }
+        const auto nv = static_cast<int>(mesh->vertices.size());
         lo = hi = mesh->vertices.front();
         for (const Eigen::Vector3d& v : mesh->vertices) {
           lo = lo.cwiseMin(v);
@@ -751,8 +700,7 @@ FclChecker::FclChecker(BodyModel body, const Scene& scene, FclOptions options) :
       }
     }
     if (o.type != Obstacle::Type::Mesh) lo = -hi;
-    impl->add(g, o.pose, lo, hi, o.name.empty() ? "obstacles[" + std::to_string(i) + "] (" + obstacleTypeName(o.type) + ")"
-                                        : o.name);
+    impl->add(g, o.pose, lo, hi, o.name.empty() ? defaultObstacleName(o.type, i) : o.name);
   }
 
   impl->meshOf.resize(impl->objects.size(), nullptr);
