@@ -13,7 +13,7 @@ if(NOT pybind11_FOUND)
   find_package(pybind11 2.10 CONFIG REQUIRED HINTS "${CCPLAN_PIP_PYBIND11_DIR}")
 endif()
 
-# One source per bound part of the library (ccplan_py.cpp holds the module and the core).
+# One source per bound part of the library; ccplan_py.cpp holds the module definition.
 file(GLOB CCPLAN_PY_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_py.cpp")
 pybind11_add_module(_ccplan MODULE ${CCPLAN_PY_SOURCES})
 target_link_libraries(_ccplan PRIVATE ccplan::ccplan ccplan_warnings)

@@ -23,17 +23,16 @@
 #include <vector>
 
 #include "ccplan/planning/plan_many.hpp"
-#include "interrupt_py.hpp"
+#include "ccplan_py.hpp"
 
 namespace py = pybind11;
 using namespace pybind11::literals;
 
 namespace {
 using namespace ccplan;
-using RowMatrixXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 using RowMatrixXi = Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-/** The bound class of T, reopened to add methods (it was registered by ccplan_py.cpp). */
+/** The bound class of T, reopened to add methods (bindKinematics, bindCollision and bindPlan registered it). */
 template <class T>
 py::class_<T> bound(py::module_& m, const char* name) {
   return py::reinterpret_borrow<py::class_<T>>(m.attr(name));

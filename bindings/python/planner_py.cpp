@@ -14,8 +14,7 @@
 #include <string>
 
 #include "ccplan/planning/planner.hpp"
-#include "interrupt_py.hpp"
-#include "plan_args_py.hpp"
+#include "ccplan_py.hpp"
 
 namespace py = pybind11;
 using namespace pybind11::literals;

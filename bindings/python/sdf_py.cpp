@@ -10,19 +10,10 @@
 #include <string>
 
 #include "ccplan/collision/sdf_checker.hpp"
+#include "ccplan_py.hpp"
 
 namespace py = pybind11;
 using namespace pybind11::literals;
-
-namespace {
-using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-
-void checkColumns(const RowMatrix& qs, const ccplan::Checker& c) {
-  if (static_cast<std::size_t>(qs.cols()) != c.robot().dof())
-    throw std::invalid_argument("configurations must be an (N, " + std::to_string(c.robot().dof()) +
-                                ") array, got " + std::to_string(qs.cols()) + " columns");
-}
-}  // namespace
 
 void bindSdf(py::module_& m) {
   using namespace ccplan;
@@ -70,22 +61,16 @@ void bindSdf(py::module_& m) {
            "The per-sphere obstacle term for a centre x (mm), before the cavity terms.")
       .def(
           "clearance_batch",
-          [](const SdfChecker& c, const RowMatrix& qs, int threads) {
-            checkColumns(qs, c);
-            Eigen::VectorXd out(qs.rows());
-            py::gil_scoped_release release;
-            c.clearanceBatch(qs.transpose(), out, threads);
-            return out;
+          [](const SdfChecker& c, const RowMatrixXd& qs, int threads) {
+            return configurationBatch<double>(
+                c, qs, [&](Eigen::VectorXd& out) { c.clearanceBatch(qs.transpose(), out, threads); });
           },
           "qs"_a, "threads"_a = 0, "(N,) float: clearance of every row, on `threads` threads (0 = all cores).")
       .def(
           "is_valid_batch",
-          [](const SdfChecker& c, const RowMatrix& qs, int threads) {
-            checkColumns(qs, c);
-            Eigen::Matrix<bool, Eigen::Dynamic, 1> out(qs.rows());
-            py::gil_scoped_release release;
-            c.isValidBatch(qs.transpose(), out, threads);
-            return out;
+          [](const SdfChecker& c, const RowMatrixXd& qs, int threads) {
+            return configurationBatch<bool>(
+                c, qs, [&](BoolVector& out) { c.isValidBatch(qs.transpose(), out, threads); });
           },
           "qs"_a, "threads"_a = 0, "(N,) bool: is_valid of every row, on `threads` threads (0 = all cores).");
 }

@@ -23,6 +23,7 @@
 #include "ccplan/stream/stream.hpp"
 #include "ccplan/stream/emulator.hpp"
 #include "ccplan/trajectory/trajectory.hpp"
+#include "ccplan_py.hpp"
 
 namespace py = pybind11;
 using namespace pybind11::literals;

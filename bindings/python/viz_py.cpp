@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "ccplan/viz/view.hpp"
+#include "ccplan_py.hpp"
 
 namespace py = pybind11;
 using namespace pybind11::literals;

@@ -1,5 +1,5 @@
 """The shipped type stubs (_ccplan.pyi, py.typed) match the compiled module, name for name.
-After changing bindings/python/ccplan_py.cpp, regenerate them (see the stub's header)."""
+After changing the bindings (bindings/python/*_py.cpp), regenerate them (see the stub's header)."""
 
 import ast
 import inspect
