@@ -58,8 +58,15 @@ inline RowMatrixXd rows(const std::vector<Eigen::VectorXd>& qs, Eigen::Index dof
   return out;
 }
 
-/** An (M, 3) array from a 3 x M buffer. */
-inline RowMatrixXd pointRows(const Eigen::Matrix3Xd& pts) { return pts.transpose(); }
+/** The (n, 3) array of the n points fill(pts) writes into a 3 x n buffer for q; ValueError
+ *  first when the robot rejects q. */
+template <class Fill>
+RowMatrixXd pointsFor(const Robot& robot, const Eigen::VectorXd& q, std::size_t n, Fill fill) {
+  robot.checkConfig(q);
+  Eigen::Matrix3Xd pts(3, static_cast<Eigen::Index>(n));
+  fill(pts);
+  return pts.transpose();
+}
 
 inline void checkColumns(const RowMatrixXd& qs, const Checker& checker) {
   if (static_cast<std::size_t>(qs.cols()) != checker.robot().dof())

@@ -149,10 +149,7 @@ void bindCollision(py::module_& m) {
       .def(
           "centres",
           [](const BodyModel& b, const Eigen::VectorXd& q) {
-            b.robot().checkConfig(q);
-            Eigen::Matrix3Xd pts(3, static_cast<Eigen::Index>(b.numSpheres()));
-            b.centres(q, pts);
-            return pointRows(pts);
+            return pointsFor(b.robot(), q, b.numSpheres(), [&](Eigen::Matrix3Xd& pts) { b.centres(q, pts); });
           },
           "q"_a, "(num_spheres, 3) sphere centres (C++ centres, transposed).");
 

@@ -147,11 +147,9 @@ void bindKinematics(py::module_& m) {
       "backbone",
       [](const Eigen::VectorXd& q, double spacing, const Robot* robot) {
         const Robot& r = robotOr(robot);
-        r.checkConfig(q);
+        r.checkConfig(q);  // a bad q is reported before a bad spacing
         const BackboneGrid grid(r, spacing);
-        Eigen::Matrix3Xd pts(3, static_cast<Eigen::Index>(grid.numPoints()));
-        grid.compute(q, pts);
-        return pointRows(pts);
+        return pointsFor(r, q, grid.numPoints(), [&](Eigen::Matrix3Xd& pts) { grid.compute(q, pts); });
       },
       "q"_a, "spacing"_a = 5.0, "robot"_a = nullptr,
       "(M, 3): equidistant points along the whole PCC backbone, base to tool, at most spacing mm "
@@ -175,10 +173,7 @@ void bindKinematics(py::module_& m) {
       .def(
           "compute",
           [](const BackboneGrid& g, const Eigen::VectorXd& q) {
-            g.robot().checkConfig(q);
-            Eigen::Matrix3Xd pts(3, static_cast<Eigen::Index>(g.numPoints()));
-            g.compute(q, pts);
-            return pointRows(pts);
+            return pointsFor(g.robot(), q, g.numPoints(), [&](Eigen::Matrix3Xd& pts) { g.compute(q, pts); });
           },
           "q"_a, "(num_points, 3) points for q, base to tool (C++ compute, transposed).");
 
