@@ -19,7 +19,7 @@ import ccplan.viz as viz
 
 out = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else "out")
 out.mkdir(parents=True, exist_ok=True)
-scene = ccplan.Scene.default()
+scene = ccplan.Scene.default_scene()
 checker = ccplan.make_checker(scene)
 q_init, q_goal = [1.57, 2.36, 1.10, 3.93], [1.57, 3.93, 1.10, 2.36]
 irrt, rrtc = (ccplan.plan(q_init, q_goal, scene=scene, planner=p, seed=0) for p in ("irrt", "rrtconnect"))

@@ -104,9 +104,9 @@ void bindCollision(py::module_& m) {
 
   py::class_<Scene>(m, "Scene",
                     "A GIS scene: an optional cavity and 3-D obstacles (C++ Scene). Build with "
-                    "Scene.default(), Scene.from_file(path), Scene.from_json(text) or Scene.from_dict(d).")
+                    "Scene.default_scene(), Scene.from_file(path), Scene.from_json(text) or Scene.from_dict(d).")
       .def(py::init<>(), "An empty scene (no cavity, no obstacles).")
-      .def_static("default", &Scene::defaultScene,
+      .def_static("default_scene", &Scene::defaultScene,
                   "docs/method.md's default: O = (-150, 0), R = 250, r_c = 50, d_thr = 10 mm (C++ defaultScene).")
       .def_static("from_file", &loadScene, "path"_a, "Loads a JSON scene file (C++ loadScene). Raises SceneError.")
       .def_static("from_json", &parseScene, "text"_a, "base_dir"_a = ".", "source_name"_a = "scene",
@@ -123,7 +123,7 @@ void bindCollision(py::module_& m) {
         return "Scene(source='" + s.source + "', cavity=" + (s.cavity ? "yes" : "None") +
                ", obstacles=" + std::to_string(s.obstacles.size()) + ")";
       });
-  m.def("default_scene", &Scene::defaultScene, "Same as Scene.default().");
+  m.def("default_scene", &Scene::defaultScene, "Same as Scene.default_scene().");
   m.def("load_scene", &loadScene, "path"_a, "Same as Scene.from_file(path) (C++ loadScene).");
   m.def("parse_scene", &parseScene, "text"_a, "base_dir"_a = ".", "source_name"_a = "scene",
         "Same as Scene.from_json (C++ parseScene).");
@@ -234,7 +234,7 @@ void bindCollision(py::module_& m) {
 
   // ---------------------------------------------------------------- motion/certified_motion.hpp
   m.def(
-      "interpolate",
+      "interpolate_motion",
       [](const Eigen::VectorXd& a, const Eigen::VectorXd& b, double t) {
         if (a.size() != b.size() || a.size() % 2) throw std::invalid_argument("a and b must have the same even size");
         return interpolateMotion(a, b, t);

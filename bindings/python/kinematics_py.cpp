@@ -111,18 +111,13 @@ void bindKinematics(py::module_& m) {
       });
 
   m.def(
-      "fk",
-      [](const Eigen::VectorXd& q, const Robot* robot) { return Eigen::VectorXd(poseVector(toolPose(robotOr(robot), q))); },
-      "q"_a, "robot"_a = nullptr,
-      "FK2: the tool pose vector (x, y, z, yaw, pitch, roll) in mm and rad, intrinsic Z-Y-X Euler "
-      "R = Rz(yaw) Ry(pitch) Rx(roll), as in the paper (C++ poseVector(toolPose(robot, q))). "
-      "robot=None is the prototype.");
-  m.def(
       "tool_pose", [](const Eigen::VectorXd& q, const Robot* robot) { return Matrix4(toolPose(robotOr(robot), q).matrix()); },
       "q"_a, "robot"_a = nullptr, "T_0^tool as a 4x4 homogeneous matrix (C++ toolPose).");
   m.def(
       "pose_vector", [](const Eigen::Ref<const Matrix4>& T) { return Eigen::VectorXd(poseVector(isometryFrom(T))); },
-      "T"_a, "A 4x4 frame as (x, y, z, yaw, pitch, roll) (C++ poseVector).");
+      "T"_a,
+      "A 4x4 frame as (x, y, z, yaw, pitch, roll) in mm and rad, intrinsic Z-Y-X Euler R = Rz(yaw) Ry(pitch) "
+      "Rx(roll), as in the paper (C++ poseVector). FK2 is pose_vector(tool_pose(q)), as in C++.");
   m.def("euler_zyx", &eulerZYX, "R"_a, "(yaw, pitch, roll) of R = Rz(yaw) Ry(pitch) Rx(roll) (C++ eulerZYX).");
   m.def("rotation_zyx", &rotationZYX, "yaw"_a, "pitch"_a, "roll"_a, "R = Rz(yaw) Ry(pitch) Rx(roll) (C++ rotationZYX).");
   m.def(
@@ -179,8 +174,8 @@ void bindKinematics(py::module_& m) {
 
   // ---------------------------------------------------------------- kinematics/cables.hpp
   m.def(
-      "cables", [](const Eigen::VectorXd& q, const Robot* robot) { return cableChanges(robotOr(robot), q); }, "q"_a,
-      "robot"_a = nullptr,
+      "cable_changes", [](const Eigen::VectorXd& q, const Robot* robot) { return cableChanges(robotOr(robot), q); },
+      "q"_a, "robot"_a = nullptr,
       "IK1: the length change of every cable from its straight length, mm, ordered segment by segment "
       "(dl1_1, dl1_2, dl1_3, dl2_1, ...); negative = shortened (C++ cableChanges).");
   m.def(
@@ -199,7 +194,8 @@ void bindKinematics(py::module_& m) {
         return os.str();
       });
   m.def(
-      "cables_to_q", [](const Eigen::VectorXd& dl, const Robot* robot) { return configFromCables(robotOr(robot), dl); },
+      "config_from_cables",
+      [](const Eigen::VectorXd& dl, const Robot* robot) { return configFromCables(robotOr(robot), dl); },
       "dl"_a, "robot"_a = nullptr,
       "FK1: q from cable length changes (exact for consistent data, least squares otherwise) "
       "(C++ configFromCables).");
@@ -249,7 +245,7 @@ void bindKinematics(py::module_& m) {
       });
 
   m.def(
-      "ik",
+      "solve_ik",
       [](const Eigen::Vector3d& position, std::optional<Eigen::Vector3d> axis, const Robot* robot,
          const IkOptions* options) {
         IkTarget target;

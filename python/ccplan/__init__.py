@@ -6,10 +6,10 @@ everything is re-exported here.
 
 Conventions: lengths in mm, angles in rad; q = (theta1, phi1, theta2, phi2) per segment
 (bending angle, bending-plane angle); batches of configurations are (N, dof) numpy arrays,
-points are (M, 3). Python names are the C++ names in snake_case (``toolPose`` ->
-``tool_pose``, ``cableChanges`` -> ``cables``, ``configFromCables`` -> ``cables_to_q``,
-``solveIk`` -> ``ik``, ``ccplan::plan`` -> ``plan`` / ``plan_problem``). Every function that
-takes ``robot=None`` uses the paper's prototype robot.
+points are (M, 3). Python names are the C++ names in snake_case (``solveIk`` ->
+``solve_ik``, ``Scene::defaultScene`` -> ``Scene.default_scene``; docs/python.md lists what
+is more than a rename). Every function that takes ``robot=None`` uses the paper's prototype
+robot.
 
     >>> import ccplan
     >>> r = ccplan.plan([1.57, 2.36, 1.10, 3.93], [1.57, 3.93, 1.10, 2.36], seed=1)

@@ -9,9 +9,7 @@ import os
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AnnulusChecker', 'BackboneGrid', 'BackbonePoint', 'BodyModel', 'CableCommands', 'CableCommandsError', 'CableSolution', 'Cavity', 'Checker', 'Contact', 'Emulator', 'IRRTSettings', 'IkOptions', 'IkResult', 'IkSolution', 'LinkError', 'MotionCheck', 'Obstacle', 'PI', 'PlanOptions', 'PlanProblem', 'PlanResult', 'Planner', 'Robot', 'RobotDescription', 'RobotFileError', 'Scene', 'SceneError', 'SdfChecker', 'SdfOptions', 'Segment', 'StreamReport', 'Trajectory', 'TrajectoryLimits', 'TrajectorySegmentInfo', 'angle_diff', 'backbone', 'backbone_point', 'cable_commands', 'cable_jacobian', 'cables', 'cables_to_q', 'config_distance', 'default_scene', 'euler_zyx', 'fk', 'ik', 'interpolate', 'load_cable_commands', 'load_robot', 'load_scene', 'make_checker', 'parse_robot', 'parse_scene', 'plan', 'plan_problem', 'pose_vector', 'problem_checker', 'rotation_zyx', 'segment_frames', 'stream', 'to_scene', 'tool_jacobian', 'tool_pose', 'trajectory', 'validate_cable_commands', 'wrap_angle']
-class SceneError(ValueError):
-    pass
+__all__: list[str] = ['AnnulusChecker', 'BackboneGrid', 'BackbonePoint', 'BodyModel', 'CableCommands', 'CableCommandsError', 'CableSolution', 'Cavity', 'Checker', 'Contact', 'Emulator', 'IRRTSettings', 'IkOptions', 'IkResult', 'IkSolution', 'LinkError', 'MotionCheck', 'Obstacle', 'PI', 'PlanOptions', 'PlanProblem', 'PlanResult', 'Planner', 'Robot', 'RobotDescription', 'RobotFileError', 'Scene', 'SceneError', 'SdfChecker', 'SdfOptions', 'Segment', 'StreamReport', 'Trajectory', 'TrajectoryLimits', 'TrajectorySegmentInfo', 'angle_diff', 'backbone', 'backbone_point', 'cable_changes', 'cable_commands', 'cable_jacobian', 'config_distance', 'config_from_cables', 'default_scene', 'euler_zyx', 'interpolate_motion', 'load_cable_commands', 'load_robot', 'load_scene', 'make_checker', 'parse_robot', 'parse_scene', 'plan', 'plan_problem', 'pose_vector', 'problem_checker', 'rotation_zyx', 'segment_frames', 'solve_ik', 'stream', 'to_scene', 'tool_jacobian', 'tool_pose', 'trajectory', 'validate_cable_commands', 'wrap_angle']
 class Segment:
     """
     One bending (constant-curvature) section and the rigid section after it (C++ ccplan::Segment). Lengths in mm, angles in rad. Read-only: a Robot validates its segments when it is built, so they cannot change afterwards.
@@ -295,6 +293,8 @@ class IkResult:
     @property
     def solutions(self) -> list[IkSolution]:
         ...
+class SceneError(ValueError):
+    pass
 class Cavity:
     """
     The annular GIS cavity between conductor and shell, axes parallel to the base z axis (C++ Cavity; the paper's Fig. 7). mm.
@@ -381,11 +381,11 @@ class Obstacle:
         """
 class Scene:
     """
-    A GIS scene: an optional cavity and 3-D obstacles (C++ Scene). Build with Scene.default(), Scene.from_file(path), Scene.from_json(text) or Scene.from_dict(d).
+    A GIS scene: an optional cavity and 3-D obstacles (C++ Scene). Build with Scene.default_scene(), Scene.from_file(path), Scene.from_json(text) or Scene.from_dict(d).
     """
     __hash__: typing.ClassVar[None] = None
     @staticmethod
-    def default() -> Scene:
+    def default_scene() -> Scene:
         """
         docs/method.md's default: O = (-150, 0), R = 250, r_c = 50, d_thr = 10 mm (C++ defaultScene).
         """
@@ -1341,6 +1341,10 @@ def backbone_point(q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[
     """
     The backbone point and tangent at arc length s in [0, total_length] mm (C++ backbonePoint).
     """
+def cable_changes(q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], robot: Robot | None = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+    """
+    IK1: the length change of every cable from its straight length, mm, ordered segment by segment (dl1_1, dl1_2, dl1_3, dl2_1, ...); negative = shortened (C++ cableChanges).
+    """
 def cable_commands(trajectory: Trajectory, period: typing.SupportsFloat | typing.SupportsIndex) -> CableCommands:
     """
     The commands of a trajectory sampled every period (C++ cableCommands).
@@ -1349,35 +1353,23 @@ def cable_jacobian(q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[
     """
     (num_cables, dof): d(dl)/dq, mm/rad (C++ cableJacobian).
     """
-def cables(q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], robot: Robot | None = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-    """
-    IK1: the length change of every cable from its straight length, mm, ordered segment by segment (dl1_1, dl1_2, dl1_3, dl2_1, ...); negative = shortened (C++ cableChanges).
-    """
-def cables_to_q(dl: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], robot: Robot | None = None) -> CableSolution:
-    """
-    FK1: q from cable length changes (exact for consistent data, least squares otherwise) (C++ configFromCables).
-    """
 def config_distance(a: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], b: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> float:
     """
     C-space distance of the planners: Euclidean, phi along the shorter arc (C++ configDistance).
     """
+def config_from_cables(dl: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], robot: Robot | None = None) -> CableSolution:
+    """
+    FK1: q from cable length changes (exact for consistent data, least squares otherwise) (C++ configFromCables).
+    """
 def default_scene() -> Scene:
     """
-    Same as Scene.default().
+    Same as Scene.default_scene().
     """
 def euler_zyx(R: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
     """
     (yaw, pitch, roll) of R = Rz(yaw) Ry(pitch) Rx(roll) (C++ eulerZYX).
     """
-def fk(q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], robot: Robot | None = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-    """
-    FK2: the tool pose vector (x, y, z, yaw, pitch, roll) in mm and rad, intrinsic Z-Y-X Euler R = Rz(yaw) Ry(pitch) Rx(roll), as in the paper (C++ poseVector(toolPose(robot, q))). robot=None is the prototype.
-    """
-def ik(position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], axis: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] | None = None, robot: Robot | None = None, options: IkOptions | None = None) -> IkResult:
-    """
-    IK2: every distinct q whose tool reaches position (mm), and whose tool z axis points along axis when given (C++ solveIk). found=False (not an error) for an unreachable target.
-    """
-def interpolate(a: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], b: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], t: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+def interpolate_motion(a: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], b: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], t: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
     """
     The configuration a fraction t along the straight motion a -> b: theta linear, phi along the shorter arc, wrapped to [0, 2 pi) (C++ interpolateMotion).
     """
@@ -1430,7 +1422,7 @@ def plan_problem(problem: PlanProblem, options: PlanOptions = ...) -> PlanResult
     """
 def pose_vector(T: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]", "flags.f_contiguous"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
     """
-    A 4x4 frame as (x, y, z, yaw, pitch, roll) (C++ poseVector).
+    A 4x4 frame as (x, y, z, yaw, pitch, roll) in mm and rad, intrinsic Z-Y-X Euler R = Rz(yaw) Ry(pitch) Rx(roll), as in the paper (C++ poseVector). FK2 is pose_vector(tool_pose(q)), as in C++.
     """
 def problem_checker(problem: PlanProblem, options: PlanOptions = ...) -> Checker:
     """
@@ -1443,6 +1435,10 @@ def rotation_zyx(yaw: typing.SupportsFloat | typing.SupportsIndex, pitch: typing
 def segment_frames(q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], robot: Robot | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """
     (2N, 4, 4): the frames at the end of bend 1, rigid 1, bend 2, rigid 2, ... (C++ segmentFrames).
+    """
+def solve_ik(position: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], axis: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] | None = None, robot: Robot | None = None, options: IkOptions | None = None) -> IkResult:
+    """
+    IK2: every distinct q whose tool reaches position (mm), and whose tool z axis points along axis when given (C++ solveIk). found=False (not an error) for an unreachable target.
     """
 def stream(trajectory: typing.Any, *, device: str = '', udp: str = '', baud: typing.SupportsInt | typing.SupportsIndex = 115200, period: typing.SupportsFloat | typing.SupportsIndex | None = None, robot: Robot | None = None, limits: TrajectoryLimits | None = None, ack_timeout: typing.SupportsInt | typing.SupportsIndex = 5, log: str = '', rt_priority: typing.SupportsInt | typing.SupportsIndex = 0, drain_periods: typing.SupportsInt | typing.SupportsIndex = 4, handle_signals: bool = True, check_start: bool = False, dry_run: bool = False) -> typing.Any:
     """

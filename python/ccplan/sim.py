@@ -591,14 +591,14 @@ def settle(q, robot=None, scene=None, gravity=None, params=None, model: Optional
     q = np.asarray(q, float)
     robot.check_config(q)
     body = body or cc.BodyModel(robot)
-    dl = cc.cables(q, robot)
+    dl = cc.cable_changes(q, robot)
     model.set_pcc(q)
     model.command(dl)
     model.step(model.params.settle_time if time is None else time)
     bb = model.backbone()
     centres = sphere_centres(bb, model.arc_lengths, body)
     planned = body.centres(q)
-    tip, tip_planned = bb[-1], cc.fk(q, robot)[:3]
+    tip, tip_planned = bb[-1], cc.tool_pose(q, robot)[:3, 3]
     return StaticResult(q=q, q_fit=fit_configuration(model.end_rotations()), tip=tip, tip_planned=tip_planned,
                         tip_error=float(np.linalg.norm(tip - tip_planned)), backbone=bb, centres=centres,
                         centres_planned=planned,
@@ -756,7 +756,7 @@ def run(trajectory, robot=None, scene=None, gravity=None, params: Optional[SimPa
             now += h
         record()
     backbone_planned = np.array([_pcc_points(q, model.arc_lengths, robot) for q in qs])
-    tip_planned = np.array([cc.fk(q, robot)[:3] for q in qs])
+    tip_planned = np.array([cc.tool_pose(q, robot)[:3, 3] for q in qs])
     tip = np.array(out["backbone"])[:, -1]
     planned_centres = np.array([body.centres(q) for q in qs])
     return SimResult(

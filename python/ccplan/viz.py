@@ -107,7 +107,7 @@ def wrap_path(path, samples_per_rad=40):
         d = _cc.config_distance(a, b)
         n = max(2, int(math.ceil(d * samples_per_rad)))
         t = np.linspace(0.0, 1.0, n + 1)[1:]
-        qs.append(np.array([_cc.interpolate(a, b, x) for x in t]))
+        qs.append(np.array([_cc.interpolate_motion(a, b, x) for x in t]))
         ss.append(s0 + d * t)
         s0 += d
     return _break_wraps(np.concatenate(ss), np.vstack(qs))

@@ -146,7 +146,7 @@ def test_robots_and_scenes_pickle_exactly():
         assert a == b and a.name == b.name
         np.testing.assert_array_equal(a.pose, b.pose)
     assert pickle.loads(pickle.dumps(scene.cavity)) == scene.cavity
-    assert pickle.loads(pickle.dumps(ccplan.Scene.default())) != scene
+    assert pickle.loads(pickle.dumps(ccplan.Scene.default_scene())) != scene
     assert pickle.loads(pickle.dumps(ccplan.Scene())) == ccplan.Scene()
 
 

@@ -20,7 +20,7 @@ def same_cavity(a, b):
 
 
 def test_default_scene_is_method_md():
-    s = ccplan.Scene.default()
+    s = ccplan.Scene.default_scene()
     assert s.source == "default" and s.obstacles == ()
     c = s.cavity
     np.testing.assert_allclose(c.center, [-150, 0])
@@ -31,14 +31,14 @@ def test_default_scene_is_method_md():
 def test_scene_from_dict_json_and_file(tmp_path):
     for s in (ccplan.Scene.from_dict(DEFAULT_DICT), ccplan.Scene.from_json(json.dumps(DEFAULT_DICT)),
               ccplan.to_scene(DEFAULT_DICT)):
-        assert same_cavity(s.cavity, ccplan.Scene.default().cavity)
+        assert same_cavity(s.cavity, ccplan.Scene.default_scene().cavity)
     f = tmp_path / "scene.json"
     f.write_text(json.dumps(DEFAULT_DICT))
     for s in (ccplan.Scene.from_file(str(f)), ccplan.load_scene(str(f)), ccplan.to_scene(f)):
-        assert same_cavity(s.cavity, ccplan.Scene.default().cavity)
+        assert same_cavity(s.cavity, ccplan.Scene.default_scene().cavity)
     # numpy values are fine in a dict.
     d = {"cavity": dict(DEFAULT_DICT["cavity"], center=np.array([-150.0, 0.0]), shell_radius=np.float64(250))}
-    assert same_cavity(ccplan.Scene.from_dict(d).cavity, ccplan.Scene.default().cavity)
+    assert same_cavity(ccplan.Scene.from_dict(d).cavity, ccplan.Scene.default_scene().cavity)
 
 
 def test_scene_with_obstacles_from_dict():
@@ -88,7 +88,7 @@ def test_body_model():
     assert body.sphere_radius == pytest.approx(expected) and body.spacing <= 10.0
     c = body.centres(EXAMPLE1_START)
     assert c.shape == (body.num_spheres, 3)
-    np.testing.assert_allclose(c[-1], ccplan.fk(EXAMPLE1_START)[:3], atol=1e-9)
+    np.testing.assert_allclose(c[-1], ccplan.tool_pose(EXAMPLE1_START)[:3, 3], atol=1e-9)
     assert ccplan.BodyModel(spacing=5.0, margin=1.0).sphere_radius > body.sphere_radius
 
 
@@ -156,14 +156,14 @@ def test_fcl_checker_when_available(checker, rng):
     np.testing.assert_array_equal((ca >= 0)[sure], (cf >= 0)[sure])
     box = ccplan.make_checker(
         dict(DEFAULT_DICT, obstacles=[{"type": "box", "size": [60, 60, 60],
-                                       "pose": {"xyz": list(ccplan.fk(EXAMPLE1_START)[:3])}}]),
+                                       "pose": {"xyz": list(ccplan.tool_pose(EXAMPLE1_START)[:3, 3])}}]),
         name="fcl")
     assert checker.is_valid(EXAMPLE1_START) and not box.is_valid(EXAMPLE1_START)
 
 
 def test_motion_helpers():
     a, b = np.array([0.1, 6.2, 0.3, 0.1]), np.array([0.3, 0.2, 0.5, 6.0])
-    mid = ccplan.interpolate(a, b, 0.5)
+    mid = ccplan.interpolate_motion(a, b, 0.5)
     np.testing.assert_allclose(mid, [0.2, (6.2 + (0.2 + 2 * np.pi - 6.2) / 2) % (2 * np.pi), 0.4,
                                      (0.1 - (0.1 + 2 * np.pi - 6.0) / 2) % (2 * np.pi)])
     d = motion = np.hypot(0.2, 0.2 + 2 * np.pi - 6.2) ** 2 + np.hypot(0.2, 0.1 + 2 * np.pi - 6.0) ** 2

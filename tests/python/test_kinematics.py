@@ -10,23 +10,24 @@ EXAMPLE1_EXACT = [np.pi / 2, 3 * np.pi / 4, 1.10, 5 * np.pi / 4]
 
 
 def test_example1_start_matches_method_pose():
-    p = ccplan.fk(EXAMPLE1_EXACT)
+    p = ccplan.pose_vector(ccplan.tool_pose(EXAMPLE1_EXACT))
     assert p.shape == (6,)
     np.testing.assert_allclose(p[:3], [-195.35, 109.28, 110.14], atol=0.05)
     np.testing.assert_allclose(p[3:], [1.885, -0.785, -1.571], atol=1e-3)
 
 
 def test_rounded_example1_matches_paper_print():
-    np.testing.assert_allclose(ccplan.fk(EXAMPLE1_START)[:3], [-195.35, 109.31, 110.14], atol=1.5)
-    np.testing.assert_allclose(ccplan.fk(EXAMPLE1_GOAL)[:3], [-195.35, -109.31, 110.14], atol=1.5)
+    np.testing.assert_allclose(ccplan.tool_pose(EXAMPLE1_START)[:3, 3], [-195.35, 109.31, 110.14], atol=1.5)
+    np.testing.assert_allclose(ccplan.tool_pose(EXAMPLE1_GOAL)[:3, 3], [-195.35, -109.31, 110.14], atol=1.5)
 
 
-def test_fk_is_pose_vector_of_tool_pose(robot):
+def test_pose_vector_of_tool_pose_is_fk2(robot):
     T = ccplan.tool_pose(EXAMPLE1_EXACT)
     assert T.shape == (4, 4)
     np.testing.assert_allclose(T[3], [0, 0, 0, 1])
-    np.testing.assert_allclose(ccplan.pose_vector(T), ccplan.fk(EXAMPLE1_EXACT, robot=robot))
-    yaw, pitch, roll = ccplan.fk(EXAMPLE1_EXACT)[3:]
+    np.testing.assert_allclose(ccplan.tool_pose(EXAMPLE1_EXACT, robot=robot), T)
+    np.testing.assert_allclose(ccplan.pose_vector(T)[:3], T[:3, 3])
+    yaw, pitch, roll = ccplan.pose_vector(T)[3:]
     np.testing.assert_allclose(ccplan.rotation_zyx(yaw, pitch, roll), T[:3, :3], atol=1e-12)
     np.testing.assert_allclose(ccplan.euler_zyx(T[:3, :3]), [yaw, pitch, roll], atol=1e-12)
 
@@ -48,7 +49,7 @@ def test_frames_and_backbone_agree(robot):
     pts = ccplan.backbone(EXAMPLE1_EXACT, spacing=5.0)
     assert pts.shape[1] == 3
     np.testing.assert_allclose(pts[0], 0.0, atol=1e-12)
-    np.testing.assert_allclose(pts[-1], ccplan.fk(EXAMPLE1_EXACT)[:3], atol=1e-9)
+    np.testing.assert_allclose(pts[-1], ccplan.tool_pose(EXAMPLE1_EXACT)[:3, 3], atol=1e-9)
     gaps = np.linalg.norm(np.diff(pts, axis=0), axis=1)
     assert gaps.max() <= 5.0 + 1e-9
     grid = ccplan.BackboneGrid(robot, 5.0)
@@ -72,12 +73,12 @@ def test_tool_jacobian_matches_finite_differences(rng):
 
 
 def test_cables_sign_and_coupling():
-    dl = ccplan.cables([0.5, 0.0, 0.0, 0.0])
+    dl = ccplan.cable_changes([0.5, 0.0, 0.0, 0.0])
     assert dl.shape == (6,)
     assert dl[0] == pytest.approx(-7.25 * 0.5)
     assert dl[:3].sum() == pytest.approx(0.0, abs=1e-12)
     assert dl[3] == pytest.approx(-7.25 * 0.5 * np.cos(np.pi / 3))
-    dl2 = ccplan.cables([0.0, 0.0, 0.8, np.pi])
+    dl2 = ccplan.cable_changes([0.0, 0.0, 0.8, np.pi])
     assert dl2[0] == pytest.approx(0.0, abs=1e-12)
     assert dl2[4] == pytest.approx(-7.25 * 0.8)
 
@@ -85,7 +86,7 @@ def test_cables_sign_and_coupling():
 def test_cables_round_trip_on_random_configurations(rng):
     """FK1(IK1(q)) == q, phi compared modulo 2 pi."""
     for q in random_configs(rng, 200 * SCALE):
-        s = ccplan.cables_to_q(ccplan.cables(q))
+        s = ccplan.config_from_cables(ccplan.cable_changes(q))
         assert s.within_limits and s.residual_mm < 1e-9
         np.testing.assert_allclose(s.q[0::2], q[0::2], atol=1e-9)
         dphi = (s.q[1::2] - q[1::2] + np.pi) % (2 * np.pi) - np.pi
@@ -93,8 +94,8 @@ def test_cables_round_trip_on_random_configurations(rng):
 
 
 def test_cables_inconsistent_data_is_least_squares():
-    dl = ccplan.cables([0.9, 0.3, 0.4, 1.0]) + 0.3
-    s = ccplan.cables_to_q(dl)
+    dl = ccplan.cable_changes([0.9, 0.3, 0.4, 1.0]) + 0.3
+    s = ccplan.config_from_cables(dl)
     assert s.residual_mm == pytest.approx(0.3 * np.sqrt(6.0), abs=1e-9)
     assert s.q[0] == pytest.approx(0.9, abs=1e-9)
 
@@ -106,20 +107,20 @@ def test_cable_jacobian_matches_finite_differences():
     for j in range(4):
         dq = np.zeros(4)
         dq[j] = 1e-6
-        fd = (ccplan.cables(q + dq) - ccplan.cables(q - dq)) / 2e-6
+        fd = (ccplan.cable_changes(q + dq) - ccplan.cable_changes(q - dq)) / 2e-6
         np.testing.assert_allclose(J[:, j], fd, atol=1e-6)
 
 
 def test_ik_example1_goal_and_mirror():
-    x = ccplan.fk(EXAMPLE1_GOAL)[:3]
-    r = ccplan.ik(x)
+    x = ccplan.tool_pose(EXAMPLE1_GOAL)[:3, 3]
+    r = ccplan.solve_ik(x)
     assert r.found, r.message
     assert len(r.solutions) == len(r) >= 1
     assert r.configurations.shape == (len(r), 4)
     for s in r.solutions:
-        assert np.linalg.norm(ccplan.fk(s.q)[:3] - x) < 0.01
+        assert np.linalg.norm(ccplan.tool_pose(s.q)[:3, 3] - x) < 0.01
         assert s.position_error_mm < 0.01
-    m = ccplan.ik(x * [1, -1, 1])
+    m = ccplan.solve_ik(x * [1, -1, 1])
     assert m.found
     # Every branch has its mirror image (phi -> 2 pi - phi) among the mirrored target's.
     for q in r.configurations:
@@ -134,7 +135,7 @@ def test_ik_example1_goal_and_mirror():
 def test_ik_position_and_axis_recovers_the_configuration():
     for q in (EXAMPLE1_GOAL, EXAMPLE1_START, np.array([0.6, 1.0, 0.9, 5.0])):
         T = ccplan.tool_pose(q)
-        r = ccplan.ik(T[:3, 3], axis=T[:3, 2])
+        r = ccplan.solve_ik(T[:3, 3], axis=T[:3, 2])
         assert r.found, r.message
         hit = False
         for s in r.solutions:
@@ -146,17 +147,17 @@ def test_ik_position_and_axis_recovers_the_configuration():
 
 
 def test_ik_unreachable_and_bad_input():
-    r = ccplan.ik([0, 0, 400])
+    r = ccplan.solve_ik([0, 0, 400])
     assert not r.found
     assert r.best_residual == pytest.approx(96.0, abs=0.5)
     assert r.message
     with pytest.raises(ValueError):
-        ccplan.ik([np.nan, 0, 0])
+        ccplan.solve_ik([np.nan, 0, 0])
     with pytest.raises(ValueError):
-        ccplan.ik([0, 0, 300], axis=[0, 0, 0])
+        ccplan.solve_ik([0, 0, 300], axis=[0, 0, 0])
     opts = ccplan.IkOptions()
     opts.random_seeds = 4
-    assert ccplan.ik(ccplan.fk(EXAMPLE1_GOAL)[:3], options=opts).found
+    assert ccplan.solve_ik(ccplan.tool_pose(EXAMPLE1_GOAL)[:3, 3], options=opts).found
 
 
 def test_custom_robots():
@@ -170,22 +171,22 @@ def test_custom_robots():
     ], body_radius=8.0)
     assert (three.dof, three.num_cables) == (6, 10)
     q = np.array([0.5, 0.2, 0.4, 1.0, 0.3, 2.0])
-    assert ccplan.cables(q, robot=three).shape == (10,)
-    np.testing.assert_allclose(ccplan.cables_to_q(ccplan.cables(q, robot=three), robot=three).q, q, atol=1e-9)
-    r = ccplan.ik(ccplan.fk(q, robot=three)[:3], robot=three)
+    assert ccplan.cable_changes(q, robot=three).shape == (10,)
+    np.testing.assert_allclose(ccplan.config_from_cables(ccplan.cable_changes(q, robot=three), robot=three).q, q, atol=1e-9)
+    r = ccplan.solve_ik(ccplan.tool_pose(q, robot=three)[:3, 3], robot=three)
     assert r.found and r.solutions[0].position_error_mm < 0.01
     assert ccplan.tool_jacobian(q, robot=three).shape == (6, 6)
 
 
 def test_bad_input_raises_value_error_with_the_message(robot):
     with pytest.raises(ValueError, match="3 values, the robot has 4 joints"):
-        ccplan.fk([1, 2, 3])
+        ccplan.tool_pose([1, 2, 3])
     with pytest.raises(ValueError, match="theta1"):
-        ccplan.fk([3.0, 0, 0, 0])
+        ccplan.tool_pose([3.0, 0, 0, 0])
     with pytest.raises(ValueError, match="phi2 is not finite"):
-        ccplan.cables([0.1, 0, 0.1, np.nan])
+        ccplan.cable_changes([0.1, 0, 0.1, np.nan])
     with pytest.raises(ValueError, match="expected 6 cable changes"):
-        ccplan.cables_to_q([1, 2, 3])
+        ccplan.config_from_cables([1, 2, 3])
     with pytest.raises(ValueError, match="outside"):
         ccplan.backbone_point([0, 0, 0, 0], 1000.0)
     with pytest.raises(ValueError, match="no segments"):
@@ -198,7 +199,7 @@ def test_bad_input_raises_value_error_with_the_message(robot):
         robot.check_config([0, 0, 0])
     assert robot.in_bounds([0, 0, 0, 0]) and not robot.in_bounds([0, 0, 0, np.inf])
     with pytest.raises(TypeError):
-        ccplan.fk("not a configuration")
+        ccplan.tool_pose("not a configuration")
 
 
 def test_angles():

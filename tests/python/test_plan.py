@@ -68,10 +68,10 @@ def test_same_seed_same_path_also_in_threads():
 
 
 def test_goal_as_tool_position(checker):
-    x = ccplan.fk(EXAMPLE1_GOAL)[:3]
+    x = ccplan.tool_pose(EXAMPLE1_GOAL)[:3, 3]
     r = ccplan.plan(EXAMPLE1_START, x)
     assert r.status == "solved", r.message
-    assert np.linalg.norm(ccplan.fk(r.path[-1])[:3] - x) < 0.01
+    assert np.linalg.norm(ccplan.tool_pose(r.path[-1])[:3, 3] - x) < 0.01
     assert dense_path_free(checker, r.path)
     u = ccplan.plan(EXAMPLE1_START, [0, 0, 500])
     assert u.status == "unreachable_target" and "residual" in u.message

@@ -107,8 +107,8 @@ def test_result_trajectory_uses_the_planned_robot_and_checker():
     assert r.robot.segments[0].cable_radius == 5.0
     assert r.collision_checker.robot.segments[0].cable_radius == 5.0
     t = r.trajectory()
-    np.testing.assert_allclose(t.state(0.0)["cables"], ccplan.cables(r.path[0], robot=rob), atol=1e-9)
-    assert abs(t.state(0.0)["cables"] - ccplan.cables(r.path[0])).max() > 1.0  # not the prototype's
+    np.testing.assert_allclose(t.state(0.0)["cables"], ccplan.cable_changes(r.path[0], robot=rob), atol=1e-9)
+    assert abs(t.state(0.0)["cables"] - ccplan.cable_changes(r.path[0])).max() > 1.0  # not the prototype's
     blended = r.trajectory(blend=True)  # certified by the plan's own checker
     assert blended.num_blended_segments + blended.num_blend_fallbacks == len(blended.segments)
 
@@ -120,7 +120,7 @@ def test_robots_and_scenes_are_immutable():
     assert p.total_length == 304.0
     with pytest.raises(AttributeError):
         p.segments.append(ccplan.Segment(10.0))
-    s = ccplan.Scene.default()
+    s = ccplan.Scene.default_scene()
     with pytest.raises(AttributeError):
         s.obstacles.append(None)
     with pytest.raises(AttributeError):

@@ -71,7 +71,7 @@ def test_tendon_routing_reproduces_ik1_and_converges_with_disks(static_configs):
         m = sim.SimModel(params=sim.SimParams(disks=n))
         errs[n] = 0.0
         for q in static_configs:
-            e = np.abs(_routed(m, q) - ccplan.cables(q)).max()
+            e = np.abs(_routed(m, q) - ccplan.cable_changes(q)).max()
             bound = r * np.sum(q[0::2] ** 3) / (6 * n * n)
             if n == 12:
                 assert e <= 1.25 * bound + 1e-6, (q, e, bound)
@@ -125,7 +125,7 @@ def test_example1_gravity_off_follows_the_plan(example1_off, example1_trajectory
     assert s["tip_error_max_mm"] <= TIP_TOL_MM
     assert s["q_fit_error_max_rad"] <= Q_TOL_RAD
     # FK2 of the planned q is what tip_planned is.
-    np.testing.assert_allclose(r.tip_planned[5], ccplan.fk(r.q[5])[:3], atol=1e-9)
+    np.testing.assert_allclose(r.tip_planned[5], ccplan.tool_pose(r.q[5])[:3, 3], atol=1e-9)
     # The planned body is free; the simulated one stays within the tip tolerance of it.
     assert r.clearance_planned.min() >= 0.0
     assert np.all(np.isfinite(r.clearance)) and r.clearance.min() >= r.clearance_planned.min() - TIP_TOL_MM
@@ -230,7 +230,7 @@ def test_four_cable_segments_give_a_valid_model():
     m = sim.SimModel(robot, params=sim.SimParams(gravity=0.0))
     assert m.model.ntendon == 8 and m.model.nu == 8
     q = np.array([1.0, 0.7, 0.8, 4.0])
-    assert np.abs(_routed(m, q) - ccplan.cables(q, robot)).max() < 0.06
+    assert np.abs(_routed(m, q) - ccplan.cable_changes(q, robot)).max() < 0.06
     r = sim.settle(q, model=m)
     print(f"4 cables per segment: tip error {r.tip_error:.2f} mm, q_fit {np.round(r.q_fit, 4)}")
     assert r.tip_error <= TIP_TOL_MM and sim._q_error(r.q_fit, q)[0] <= Q_TOL_RAD

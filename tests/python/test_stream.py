@@ -14,19 +14,19 @@ ROBOTS = REPO / "robots"
 def test_load_robot_prototype_file_matches_the_prototype():
     d = ccplan.load_robot(str(ROBOTS / "prototype.json"))
     assert d.name == "prototype"
-    np.testing.assert_allclose(ccplan.cables(EXAMPLE1_START, robot=d.robot), ccplan.cables(EXAMPLE1_START), atol=1e-12)
+    np.testing.assert_allclose(ccplan.cable_changes(EXAMPLE1_START, robot=d.robot), ccplan.cable_changes(EXAMPLE1_START), atol=1e-12)
 
 
 def test_robot_argument_takes_a_path_or_a_dict():
-    by_path = ccplan.cables(EXAMPLE1_START, robot=ROBOTS / "four_cable.json")
+    by_path = ccplan.cable_changes(EXAMPLE1_START, robot=ROBOTS / "four_cable.json")
     assert by_path.shape == (8,)
-    by_dict = ccplan.cables(EXAMPLE1_START, robot={"cables_per_segment": 4, "segments": [
+    by_dict = ccplan.cable_changes(EXAMPLE1_START, robot={"cables_per_segment": 4, "segments": [
         {"bending_length": 173, "rigid_length": 18}, {"bending_length": 101, "rigid_length": 12}]})
     np.testing.assert_allclose(by_path, by_dict, atol=1e-12)
     # IK1 by hand for cable dl1_1 (hole at 0 deg, segment 1 only).
     assert by_path[0] == pytest.approx(-7.25 * EXAMPLE1_START[0] * math.cos(0 - EXAMPLE1_START[1]))
     with pytest.raises(TypeError):
-        ccplan.cables(EXAMPLE1_START, robot=42)
+        ccplan.cable_changes(EXAMPLE1_START, robot=42)
 
 
 def test_bad_robot_file_names_the_json_path():

@@ -59,4 +59,4 @@ def test_package_reexports_the_module():
         # Functions with a robot= parameter are wrapped (robot= also takes a path or a dict).
         exported = getattr(ccplan, name)
         assert getattr(exported, "__wrapped__", exported) is getattr(_ccplan, name)
-    assert set(ccplan.__all__) >= {"plan", "fk", "cables", "ik", "Scene", "make_checker", "__version__"}
+    assert set(ccplan.__all__) >= {"plan", "pose_vector", "cable_changes", "solve_ik", "Scene", "make_checker", "__version__"}

@@ -42,7 +42,7 @@ def test_sample_table_starts_and_ends_on_the_path(planned):
 def test_cable_columns_are_ik1_of_the_joint_columns(planned):
     table = planned.trajectory().sample(0.01)
     for row in table:
-        np.testing.assert_allclose(row[5:], ccplan.cables(row[1:5]), atol=1e-9)
+        np.testing.assert_allclose(row[5:], ccplan.cable_changes(row[1:5]), atol=1e-9)
 
 
 def test_limits_hold_and_every_sample_is_free(planned, checker):

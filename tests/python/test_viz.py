@@ -310,7 +310,7 @@ def test_write_view_refuses_an_unsolved_result(tmp_path):
 
 def test_colliding_spheres_are_highlighted_with_their_clearance():
     checker = ccplan.make_checker()
-    mid = ccplan.interpolate(EXAMPLE1_START, EXAMPLE1_GOAL, 0.5)  # the straight motion hits the conductor
+    mid = ccplan.interpolate_motion(EXAMPLE1_START, EXAMPLE1_GOAL, 0.5)  # the straight motion hits the conductor
     assert checker.clearance(mid) < 0
     fig = viz.cross_section(np.array([EXAMPLE1_START, mid]), checker=checker)
     texts = [t.get_text() for t in fig.axes[0].texts]
