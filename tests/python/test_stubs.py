@@ -1,5 +1,5 @@
 """The shipped type stubs (_ccplan.pyi, py.typed) match the compiled module, name for name.
-After changing bindings/python/ccplan_py.cpp, regenerate them (see the stub's header)."""
+After changing the bindings (bindings/python/*_py.cpp), regenerate them (see the stub's header)."""
 
 import ast
 import inspect
@@ -59,4 +59,4 @@ def test_package_reexports_the_module():
         # Functions with a robot= parameter are wrapped (robot= also takes a path or a dict).
         exported = getattr(ccplan, name)
         assert getattr(exported, "__wrapped__", exported) is getattr(_ccplan, name)
-    assert set(ccplan.__all__) >= {"plan", "fk", "cables", "ik", "Scene", "make_checker", "__version__"}
+    assert set(ccplan.__all__) >= {"plan", "pose_vector", "cable_changes", "solve_ik", "Scene", "make_checker", "__version__"}
