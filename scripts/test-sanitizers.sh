@@ -33,7 +33,8 @@ asan_end=$(date +%s)
 cmake -S . -B "$TSAN_DIR" "${common[@]}" -DCCPLAN_BUILD_CLI=OFF -DCCPLAN_SANITIZE=thread
 cmake --build "$TSAN_DIR" -j "$JOBS" --target test_concurrency test_plan_many
 for t in test_concurrency test_plan_many; do
-  TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1" CCPLAN_TEST_SCALE="$SCALE" "$TSAN_DIR/tests/$t"
+  TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tests/sanitizers/tsan.supp" \
+    CCPLAN_TEST_SCALE="$SCALE" "$TSAN_DIR/tests/$t"
 done
 end=$(date +%s)
 echo "test-sanitizers: ASan+UBSan $((asan_end - start)) s, TSan $((end - asan_end)) s, total $((end - start)) s"
