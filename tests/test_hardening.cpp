@@ -104,7 +104,7 @@ TEST(Hardening, DeeplyNestedSceneIsRefusedQuicklyWithAShortMessage) {
       EXPECT_NE(std::string(e.what()).find("nested deeper than 64"), std::string::npos) << e.what();
       EXPECT_LT(std::string(e.what()).size(), 200u);
     }
-    EXPECT_LT(secondsSince(t0), 1.0) << depth;  // a linear scan; was 2.2 s at 1e5, > 600 s at 1e6
+    EXPECT_LT(secondsSince(t0), 1.0) << depth;  // the depth check is a linear scan: no quadratic blow-up
   }
   // Brackets inside strings do not count; legal depth parses.
   EXPECT_THROW(parseScene("{\"obstacles\": [{\"type\": \"[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[\"}]}"),
@@ -321,7 +321,7 @@ TEST(Hardening, HugePhiWrapsTheWayFkSeesIt) {
   const PlanResult r = plan(p);
   ASSERT_TRUE(r.solved()) << r.message;
   const double gap = (toolPose(robot, r.path.front()).translation() - toolPose(robot, p.start).translation()).norm();
-  EXPECT_LT(gap, 1e-9) << "path[0] is " << gap << " mm from FK of the start";  // was 107 mm
+  EXPECT_LT(gap, 1e-9) << "path[0] is " << gap << " mm from FK of the start";  // phi wrapped without losing digits
 }
 
 // 11. The IK axis is normalised without overflow; a zero axis is refused.

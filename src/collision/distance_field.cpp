@@ -164,42 +164,32 @@ ObstacleDistance::ObstacleDistance(const Scene& scene) {
     Item item;
     item.type = o.type;
     item.toLocal = o.pose.inverse();
-    Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();  // local bounds
     switch (o.type) {
       case Obstacle::Type::Box:
         item.half = 0.5 * o.size;
-        hi = item.half;
         break;
       case Obstacle::Type::Cylinder:
       case Obstacle::Type::Capsule:
         item.radius = o.radius;
         item.half = Eigen::Vector3d(o.radius, o.radius, 0.5 * o.length);
-        hi = item.half;
-        if (o.type == Obstacle::Type::Capsule) hi.z() += o.radius;
         break;
       case Obstacle::Type::Sphere:
         item.radius = o.radius;
-        hi = Eigen::Vector3d::Constant(o.radius);
         break;
       case Obstacle::Type::Mesh: {
-        lo = hi = mesh->vertices.front();
-        for (const Eigen::Vector3d& v : mesh->vertices) {
-          lo = lo.cwiseMin(v);
-          hi = hi.cwiseMax(v);
-        }
         item.mesh = std::make_shared<PointMeshTree>(*mesh, o.pose);
         break;
       }
     }
-    if (o.type != Obstacle::Type::Mesh) lo = -hi;
-    const Eigen::Vector3d c = o.pose * (0.5 * (lo + hi));
-    const Eigen::Vector3d h = o.pose.linear().cwiseAbs() * (0.5 * (hi - lo));
+    const Eigen::AlignedBox3d local = obstacleLocalBounds(o, mesh.get());
+    const Eigen::Vector3d c = o.pose * local.center();
+    const Eigen::Vector3d h = o.pose.linear().cwiseAbs() * (0.5 * local.sizes());
     item.lo = c - h;
     item.hi = c + h;
     bounds_.extend(item.lo);
     bounds_.extend(item.hi);
     items_.push_back(std::move(item));
-    names_.push_back(o.name.empty() ? defaultObstacleName(o.type, i) : o.name);
+    names_.push_back(obstacleDisplayName(o, i));
   }
 }
 

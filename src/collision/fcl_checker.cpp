@@ -657,24 +657,18 @@ FclChecker::FclChecker(BodyModel body, const Scene& scene, FclOptions options) :
     const Obstacle& o = scene.obstacles[i];
     const std::shared_ptr<const Mesh> mesh = validateObstacle(o, i);
     std::shared_ptr<fcl::CollisionGeometryd> g;
-    Eigen::Vector3d hi = Eigen::Vector3d::Zero();  // local bounds of the geometry, lo = -hi ...
-    Eigen::Vector3d lo = Eigen::Vector3d::Zero();  // ... except for meshes
     switch (o.type) {
       case Obstacle::Type::Box:
         g = std::make_shared<fcl::Boxd>(o.size.x(), o.size.y(), o.size.z());
-        hi = 0.5 * o.size;
         break;
       case Obstacle::Type::Cylinder:
         g = std::make_shared<fcl::Cylinderd>(o.radius, o.length);
-        hi = Eigen::Vector3d(o.radius, o.radius, 0.5 * o.length);
         break;
       case Obstacle::Type::Sphere:
         g = std::make_shared<fcl::Sphered>(o.radius);
-        hi = Eigen::Vector3d::Constant(o.radius);
         break;
       case Obstacle::Type::Capsule:
         g = std::make_shared<fcl::Capsuled>(o.radius, o.length);
-        hi = Eigen::Vector3d(o.radius, o.radius, 0.5 * o.length + o.radius);
         break;
       case Obstacle::Type::Mesh: {
         std::vector<fcl::Triangle> tris;
@@ -683,11 +677,6 @@ FclChecker::FclChecker(BodyModel body, const Scene& scene, FclOptions options) :
           tris.emplace_back(static_cast<std::size_t>(t[0]), static_cast<std::size_t>(t[1]),
                             static_cast<std::size_t>(t[2]));
         const auto nv = static_cast<int>(mesh->vertices.size());
-        lo = hi = mesh->vertices.front();
-        for (const Eigen::Vector3d& v : mesh->vertices) {
-          lo = lo.cwiseMin(v);
-          hi = hi.cwiseMax(v);
-        }
         auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
         model->beginModel(static_cast<int>(tris.size()), nv);
         model->addSubModel(mesh->vertices, tris);
@@ -699,8 +688,8 @@ FclChecker::FclChecker(BodyModel body, const Scene& scene, FclOptions options) :
         break;
       }
     }
-    if (o.type != Obstacle::Type::Mesh) lo = -hi;
-    impl->add(g, o.pose, lo, hi, o.name.empty() ? defaultObstacleName(o.type, i) : o.name);
+    const Eigen::AlignedBox3d local = obstacleLocalBounds(o, mesh.get());
+    impl->add(g, o.pose, local.min(), local.max(), obstacleDisplayName(o, i));
   }
 
   impl->meshOf.resize(impl->objects.size(), nullptr);

@@ -335,6 +335,35 @@ std::string defaultObstacleName(Obstacle::Type type, std::size_t index) {
   return "obstacles[" + std::to_string(index) + "] (" + obstacleTypeName(type) + ")";
 }
 
+std::string obstacleDisplayName(const Obstacle& o, std::size_t index) {
+  return o.name.empty() ? defaultObstacleName(o.type, index) : o.name;
+}
+
+Eigen::AlignedBox3d obstacleLocalBounds(const Obstacle& o, const Mesh* mesh) {
+  Eigen::Vector3d half = Eigen::Vector3d::Zero();
+  switch (o.type) {
+    case Obstacle::Type::Box:
+      half = 0.5 * o.size;
+      break;
+    case Obstacle::Type::Cylinder:
+      half = Eigen::Vector3d(o.radius, o.radius, 0.5 * o.length);
+      break;
+    case Obstacle::Type::Capsule:
+      half = Eigen::Vector3d(o.radius, o.radius, 0.5 * o.length + o.radius);
+      break;
+    case Obstacle::Type::Sphere:
+      half = Eigen::Vector3d::Constant(o.radius);
+      break;
+    case Obstacle::Type::Mesh: {
+      Eigen::AlignedBox3d box;
+      if (mesh)
+        for (const Eigen::Vector3d& v : mesh->vertices) box.extend(v);
+      return box;
+    }
+  }
+  return Eigen::AlignedBox3d(-half, half);
+}
+
 std::shared_ptr<const Mesh> loadMesh(const std::string& path, double scale) {
   if (!(scale >= kMinMeshScale && scale <= kMaxMeshScale))
     throw SceneError("mesh scale must be between " + detail::formatNumber(kMinMeshScale) + " and " +

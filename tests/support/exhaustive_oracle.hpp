@@ -49,8 +49,7 @@ class ExhaustiveOracle {
     for (std::size_t i = 0; i < scene.obstacles.size(); ++i) {
       const Obstacle& o = scene.obstacles[i];
       const std::shared_ptr<const Mesh> mesh = validateObstacle(o, i);
-      const std::string name = o.name.empty() ? defaultObstacleName(o.type, i) : o.name;
-      add(geometry(o, mesh.get()), o.pose, name, mesh);
+      add(geometry(o, mesh.get()), o.pose, obstacleDisplayName(o, i), mesh);
     }
   }
 

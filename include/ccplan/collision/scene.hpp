@@ -75,6 +75,15 @@ Obstacle::Type obstacleTypeFromName(const std::string& name);
 /** \brief "obstacles[INDEX] (TYPE)": the name of an obstacle that was given none. */
 std::string defaultObstacleName(Obstacle::Type type, std::size_t index);
 
+/** \brief The name contacts and messages give obstacles[index]: o.name, or
+ *  defaultObstacleName when it has none. */
+std::string obstacleDisplayName(const Obstacle& o, std::size_t index);
+
+/** \brief The obstacle's bounds in its own frame (before o.pose): the half sizes of a
+ *  primitive about its centre (a capsule's caps included), the vertex bounds of a mesh. mesh
+ *  is the obstacle's mesh as validateObstacle returns it (read only for Type::Mesh). */
+Eigen::AlignedBox3d obstacleLocalBounds(const Obstacle& o, const Mesh* mesh);
+
 /** \brief A scene: cavity and obstacles are each optional. */
 struct Scene {
   std::optional<Cavity> cavity;
