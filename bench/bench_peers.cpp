@@ -54,8 +54,10 @@
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/tools/benchmark/Benchmark.h>
 #include <ompl/tools/benchmark/MachineSpecs.h>
+#include <ompl/tools/config/MagicConstants.h>
 
 #include "bench_util.hpp"
+#include "ccplan/planning/ompl/setup.hpp"
 #include "ccplan/planning/planner.hpp"
 #include "ccplan/version.hpp"
 #include "problem_suite.hpp"
@@ -254,7 +256,10 @@ Outcome runCcplan(const CheckerPtr& checker, const Eigen::VectorXd& start, const
   out.solved = r.solved();
   out.length = r.metrics.pathLength;
   out.graphStates = r.metrics.treeNodes;
-  out.rangeUsed = c.family == Family::CcplanIrrt || c.family == Family::CcplanPlanner ? 0.0 : (c.range > 0.0 ? c.range : options.irrt.delta);
+  if (c.family == Family::CcplanRrtconnect)  // unset: what OMPL's SelfConfig picks in setup()
+    out.rangeUsed = c.range > 0.0 ? c.range
+                                  : ompl_setup::makeSimpleSetup(problem, options)->getSpaceInformation()->getMaximumExtent() *
+                                        ompl::magic::MAX_MOTION_LENGTH_AS_SPACE_EXTENT_FRACTION;
   out.path = std::move(r.path);
   return out;
 }

@@ -128,7 +128,7 @@ int main(int argc, char** argv) {
   std::uint32_t seed = 0;
   std::string scenePath, checkerName, jsonPath, planners = "irrt,rrtconnect", examples = "1,2";
   double timeLimit = 1.0, recheckStep = 0.1;
-  IRRTSettings irrt = IRRTSettings::paper();  // Table 2 is the paper's algorithm, not the tuned defaults
+  IRRTOptions irrt = IRRTOptions::paper();  // Table 2 is the paper's algorithm, not the tuned defaults
   app.add_option("--runs", runs, "runs per cell (seeds seed .. seed + runs - 1)")->check(CLI::PositiveNumber);
   app.add_option("--seed", seed, "first seed");
   app.add_option("--scene", scenePath, "scene JSON (default: docs/method.md's default scene)");
@@ -193,6 +193,7 @@ int main(int argc, char** argv) {
         options.seed = static_cast<std::uint32_t>(seed + k);
         options.timeLimit = timeLimit;
         options.irrt = irrt;
+        if (options.planner != "irrt") options.range = irrt.delta;  // the paper's comparison: range = Delta
         const double c0 = bench::threadCpuMs();
         const auto t0 = std::chrono::steady_clock::now();
         const PlanResult r = plan(problem, options);

@@ -141,12 +141,12 @@ ccplan_cli_out_test(plan.duration_and_period 0 "trajectory 30 s"
                           summary.json "\"trajectory_duration_s\": 30\\.0,.*\"trajectory_period_s\": 0\\.1,"
                     ARGS plan --duration 30 --period 0.1)
 ccplan_cli_out_test(plan.blend 0 "blended, 0 fell back"
-                    FILES summary.json "\"trajectory_blended_segments\": [1-9]"
+                    FILES summary.json "\"trajectory_blended_pieces\": [1-9]"
                           trajectory.csv "${_ex1_first_row}"
                     ARGS plan --blend)
 # A direct problem (Example 2: the straight motion is free) is one quintic.
 ccplan_cli_out_test(plan.direct_is_one_quintic 0 "\"status\":\"solved\""
-                    FILES summary.json "\"path_nodes\": 2,.*\"trajectory_segments\": 1,"
+                    FILES summary.json "\"path_nodes\": 2,.*\"trajectory_pieces\": 1,"
                     ARGS plan --goal 1.40,2.20,1.00,3.80 --json)
 ccplan_cli_out_test(plan.duration_too_short 2 "^ccplan: --duration 1 s is shorter than the 1[0-9]\\.[0-9]+ s"
                     ABSENT summary.json ARGS plan --duration 1)

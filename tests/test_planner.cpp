@@ -249,10 +249,10 @@ TEST(Planner, SameSeedSamePathAlsoInParallel) {
   EXPECT_FALSE(samePath(run("irrt", 0), run("irrt", 1)) && samePath(run("irrt", 1), run("irrt", 2)));
 }
 
-TEST(IRRTSettings, PaperPresetIsThePapersAlgorithm) {
+TEST(IRRTOptions, PaperPresetIsThePapersAlgorithm) {
   // Table 1: multiples 0.5, 1, 1.5, 2 of eps in increasing order, in extend and connect; all four
   // changes on; nothing that is not in the paper.
-  const IRRTSettings s = IRRTSettings::paper();
+  const IRRTOptions s = IRRTOptions::paper();
   EXPECT_EQ(s.multipliers, (std::vector<double>{0.5, 1.0, 1.5, 2.0}));
   EXPECT_TRUE(s.stepPrior && s.greedyStep && s.greedyConnect && s.balance && s.prune);
   EXPECT_FALSE(s.largestFirst);
@@ -276,7 +276,7 @@ TEST(IRRTSettings, PaperPresetIsThePapersAlgorithm) {
   EXPECT_EQ(rd.path.size(), 2u);
 }
 
-TEST(IRRTSettings, DefaultsSolveTheSuiteCertified) {
+TEST(IRRTOptions, DefaultsSolveTheSuiteCertified) {
   // The paper's examples and random colliding pairs in the default scene (the tuning suite's
   // first parts), every path re-checked densely.
   bench::SuiteOptions so;

@@ -9,6 +9,7 @@
 
 #include <ompl/base/PlannerData.h>
 #include <ompl/geometric/PathGeometric.h>
+#include <ompl/tools/config/MagicConstants.h>
 
 #include "support/alloc_counter.hpp"
 #include "ccplan/planning/ompl/setup.hpp"
@@ -166,19 +167,22 @@ TEST(PlannerObject, SimpleSetupSolvesToPlansPathAndItIsCertified) {
   }
 }
 
-TEST(PlannerObject, UnsetRangeIsIrrtDelta) {
+TEST(PlannerObject, UnsetRangeIsThePlannersOwnDefault) {
+  // As in OMPL: an unset range is what RRTConnect's SelfConfig picks, a fraction of the
+  // space's extent, whatever irrt.delta says.
   const auto checker = test::defaultAnnulus();
   const PlanProblem p = withChecker(checker, test::example1Start(), test::example1Goal());
   PlanOptions unset;
   unset.planner = "rrtconnect";
   unset.irrt.delta = 0.7;
-  PlanOptions explicitRange = unset;
-  explicitRange.range = 0.7;
-  PlanOptions otherRange = unset;
-  otherRange.range = 0.3;
-  const PlanResult a = plan(p, unset), b = plan(p, explicitRange), c = plan(p, otherRange);
+  const double extent = ompl_setup::makeSimpleSetup(p, unset)->getSpaceInformation()->getMaximumExtent();
+  PlanOptions ompls = unset;
+  ompls.range = extent * ompl::magic::MAX_MOTION_LENGTH_AS_SPACE_EXTENT_FRACTION;
+  PlanOptions delta = unset;
+  delta.range = 0.7;
+  const PlanResult a = plan(p, unset), b = plan(p, ompls), c = plan(p, delta);
   ASSERT_TRUE(a.solved() && b.solved() && c.solved());
-  expectSameRun(a, b, "range unset vs irrt.delta");
+  expectSameRun(a, b, "range unset vs OMPL's default range");
   EXPECT_NE(a.metrics.iterations + a.metrics.motionChecks, c.metrics.iterations + c.metrics.motionChecks);
 }
 
@@ -226,8 +230,11 @@ TEST(PlannerObject, BadInputIsNamed) {
   o.irrt.delta = -1.0;
   throwsNaming([&] { Planner(checker, o); }, "delta");
   o = PlanOptions{};
-  o.range = 0.0;  // unset means irrt.delta; zero is no step
+  o.range = 0.0;  // unset means the planner's default; zero is no step
   throwsNaming([&] { Planner(checker, o); }, "range");
+  o = PlanOptions{};
+  o.range = 1.0;  // IRRT-Connect's step is irrt.delta: a range for it would be ignored
+  throwsNaming([&] { Planner(checker, o); }, "irrt.delta");
   o = PlanOptions{};
   o.bodyMargin = 2.0;
   throwsNaming([&] { Planner(checker, o); }, "bodyMargin");

@@ -193,9 +193,9 @@ TEST(Trajectory, RestToRestSweepsExactlyTheStraightSegments) {
   const Robot robot = Robot::prototype();
   const auto path = example1Neighbourhood();
   const Trajectory tr(robot, path);
-  ASSERT_EQ(tr.segments().size(), path.size() - 1);
+  ASSERT_EQ(tr.pieces().size(), path.size() - 1);
   Eigen::VectorXd q(4), qd(4), qdd(4);
-  for (const TrajectorySegmentInfo& s : tr.segments()) {
+  for (const TrajectoryPiece& s : tr.pieces()) {
     EXPECT_FALSE(s.blended);
     const Eigen::VectorXd& a = path[s.fromWaypoint];
     const Eigen::VectorXd& b = path[s.toWaypoint];
@@ -245,7 +245,7 @@ TEST(Trajectory, LimitsHoldAndBindWhenSampledEveryMillisecond) {
     if (i % 3 == 1) path[2] = path[1] + vec({0.0, 0.05, 0.0, -0.02});  // a short, phi-only leg
     for (const TrajectoryLimits& limits : {TrajectoryLimits{}, custom}) {
       const Trajectory tr(robot, path, limits);
-      for (const TrajectorySegmentInfo& s : tr.segments()) {
+      for (const TrajectoryPiece& s : tr.pieces()) {
         const Peaks p = samplePeaks(tr, s.startTime, s.startTime + s.duration);
         const double tol = 1 + 1e-9;
         EXPECT_LE(p.jointVelocity, tol);
@@ -309,7 +309,7 @@ TEST(Trajectory, PhiCrossingZeroMovesTheShortWay) {
   const Trajectory tr(robot, path), ref(robot, unwrapped);
   EXPECT_NEAR(tr.duration(), ref.duration(), 1e-12);
   // Short leg: phi1 moves +0.583 rad, phi2 -0.383 rad; not the long way round (~5.7 rad).
-  EXPECT_LT(tr.segments()[0].duration, 3.0);
+  EXPECT_LT(tr.pieces()[0].duration, 3.0);
   Eigen::VectorXd q(4), qd(4), qdd(4), r(4), rd(4), rdd(4);
   for (double t = 0; t <= tr.duration(); t += 1e-3) {
     tr.evaluateJoints(t, q, qd, qdd);
@@ -328,7 +328,7 @@ TEST(Trajectory, PhiCrossingZeroMovesTheShortWay) {
   TrajectoryOptions blend;
   blend.blend = true;
   const Trajectory tb(robot, path, {}, blend, &none);
-  EXPECT_EQ(tb.numBlendedSegments(), 2u);
+  EXPECT_EQ(tb.numBlendedPieces(), 2u);
   for (double t = 0; t <= tb.duration(); t += 1e-3) {
     tb.evaluateJoints(t, q, qd, qdd);
     ASSERT_TRUE(q[1] >= 6.0 - 1e-12 || q[1] <= 0.5 + 1e-12) << q[1];
@@ -400,8 +400,8 @@ TEST(Trajectory, DurationScalesEverySegment) {
   const Trajectory slow(robot, path, {}, opt);
   EXPECT_DOUBLE_EQ(slow.duration(), 2.5 * fast.duration());
   EXPECT_NEAR(slow.minimumDuration(), fast.duration(), 1e-12);
-  for (std::size_t k = 0; k < fast.segments().size(); ++k)
-    EXPECT_NEAR(slow.segments()[k].duration, 2.5 * fast.segments()[k].duration, 1e-9);
+  for (std::size_t k = 0; k < fast.pieces().size(); ++k)
+    EXPECT_NEAR(slow.pieces()[k].duration, 2.5 * fast.pieces()[k].duration, 1e-9);
   for (double t = 0; t <= fast.duration(); t += 0.01) {
     const TrajectoryState a = fast.state(t), b = slow.state(2.5 * t);
     for (Eigen::Index j = 0; j < 4; ++j) {
@@ -424,7 +424,7 @@ TEST(Trajectory, SingleWaypointAndDuplicates) {
   const Eigen::VectorXd q0 = vec({0.5, 7.0, 0.2, -1.0});  // phi given unwrapped
   const Trajectory still(robot, {q0});
   EXPECT_EQ(still.duration(), 0.0);
-  EXPECT_TRUE(still.segments().empty());
+  EXPECT_TRUE(still.pieces().empty());
   const TrajectoryState s = still.state(3.0);
   EXPECT_NEAR(s.position[1], wrapAngle(7.0), 1e-15);
   EXPECT_NEAR(s.position[3], wrapAngle(-1.0), 1e-15);
@@ -440,9 +440,9 @@ TEST(Trajectory, SingleWaypointAndDuplicates) {
   // Repeated waypoints (also equal modulo 2 pi) are merged.
   const Eigen::VectorXd q1 = vec({0.9, 1.0, 0.4, 2.0});
   const Trajectory a(robot, {q0, q1}), b(robot, {q0, q0, vec({0.5, 7.0 - kTwoPi, 0.2, -1.0}), q1, q1});
-  EXPECT_EQ(b.segments().size(), 1u);
-  EXPECT_EQ(b.segments()[0].fromWaypoint, 0u);  // the first of the merged run
-  EXPECT_EQ(b.segments()[0].toWaypoint, 3u);
+  EXPECT_EQ(b.pieces().size(), 1u);
+  EXPECT_EQ(b.pieces()[0].fromWaypoint, 0u);  // the first of the merged run
+  EXPECT_EQ(b.pieces()[0].toWaypoint, 3u);
   EXPECT_NEAR(a.duration(), b.duration(), 1e-12);
 }
 
@@ -501,9 +501,9 @@ TEST(Trajectory, DirectProblemIsASingleQuintic) {
   ASSERT_TRUE(r.solved()) << r.message;
   ASSERT_EQ(r.path.size(), 2u);
   const Trajectory tr(robot, r.path);
-  ASSERT_EQ(tr.segments().size(), 1u);
+  ASSERT_EQ(tr.pieces().size(), 1u);
   const double T = tr.duration();
-  EXPECT_EQ(tr.segments()[0].duration, T);
+  EXPECT_EQ(tr.pieces()[0].duration, T);
   Eigen::VectorXd dq(4);
   for (Eigen::Index j = 0; j < 4; ++j)
     dq[j] = j % 2 == 0 ? r.path[1][j] - r.path[0][j] : angleDiff(r.path[0][j], r.path[1][j]);
@@ -530,13 +530,13 @@ TEST(Trajectory, BlendPassesWaypointsCollisionFreeWithinLimits) {
   opt.blend = true;
   const Trajectory rest(robot, path), tb(robot, path, {}, opt, &checker);
   EXPECT_EQ(tb.numBlendFallbacks(), 0u);
-  EXPECT_EQ(tb.numBlendedSegments(), path.size() - 1);
+  EXPECT_EQ(tb.numBlendedPieces(), path.size() - 1);
   EXPECT_GT(tb.numBlendChecks(), 0u);
   EXPECT_LT(tb.duration(), rest.duration());
   // Some interior waypoint is passed moving.
   double passing = 0;
-  for (std::size_t k = 1; k < tb.segments().size(); ++k)
-    passing = std::max(passing, tb.state(tb.segments()[k].startTime).velocity.cwiseAbs().maxCoeff());
+  for (std::size_t k = 1; k < tb.pieces().size(); ++k)
+    passing = std::max(passing, tb.state(tb.pieces()[k].startTime).velocity.cwiseAbs().maxCoeff());
   EXPECT_GT(passing, 0.05);
   // Collision-free every millisecond, within every limit, and C2 (no velocity jumps).
   Eigen::VectorXd q(4), qd(4), qdd(4), pd(4), pdd(4);
@@ -565,7 +565,7 @@ TEST(Trajectory, BlendFallsBackWhereItWouldCollide) {
   // Unverified (no obstacles seen), the blend cuts into the conductor...
   const NoObstacles none{BodyModel(robot)};
   const Trajectory naive(robot, path, {}, opt, &none);
-  EXPECT_EQ(naive.numBlendedSegments(), 4u);
+  EXPECT_EQ(naive.numBlendedPieces(), 4u);
   double worst = INFINITY;
   for (double t = 0; t <= naive.duration(); t += 1e-3) {
     naive.evaluateJoints(t, q, qd, qdd);
@@ -576,11 +576,11 @@ TEST(Trajectory, BlendFallsBackWhereItWouldCollide) {
   // the path is still blended (re-timed from the new stop at waypoint 1).
   const Trajectory tb(robot, path, {}, opt, &checker);
   EXPECT_GE(tb.numBlendFallbacks(), 1u);
-  ASSERT_EQ(tb.segments().size(), 4u);
-  EXPECT_FALSE(tb.segments()[0].blended);
-  EXPECT_TRUE(tb.segments()[2].blended);
-  EXPECT_TRUE(tb.segments()[3].blended);
-  const double stopAt = tb.segments()[1].startTime;
+  ASSERT_EQ(tb.pieces().size(), 4u);
+  EXPECT_FALSE(tb.pieces()[0].blended);
+  EXPECT_TRUE(tb.pieces()[2].blended);
+  EXPECT_TRUE(tb.pieces()[3].blended);
+  const double stopAt = tb.pieces()[1].startTime;
   EXPECT_LT(tb.state(stopAt).velocity.cwiseAbs().maxCoeff(), 1e-12);
   for (double t = 0; t <= tb.duration() + 1e-3; t += 1e-3) {
     tb.evaluateJoints(t, q, qd, qdd);
@@ -607,8 +607,8 @@ TEST(Trajectory, RandomBlendsRespectLimitsAndJointBounds) {
       if (robot.inBounds(q)) path.push_back(q);
     }
     const Trajectory tb(robot, path, {}, opt, &none);
-    blended += tb.numBlendedSegments();
-    legs += tb.segments().size();
+    blended += tb.numBlendedPieces();
+    legs += tb.pieces().size();
     // Blending is for speed: never slower than stopping at every waypoint.
     EXPECT_LE(tb.duration(), Trajectory(robot, path).duration() * (1.0 + 1e-12));
     const Peaks p = samplePeaks(tb, 0, tb.duration());
@@ -687,7 +687,7 @@ TEST(Trajectory, BlendOfAWideBendRobotIsCollisionFreeWhenReCheckedDensely) {
     TrajectoryOptions opt;
     opt.blend = true;
     const Trajectory tr(robot, r.path, {}, opt, checker.get());
-    blended += static_cast<int>(tr.numBlendedSegments());
+    blended += static_cast<int>(tr.numBlendedPieces());
     Eigen::VectorXd q(4), qd(4), qdd(4);
     for (double t = 0; t <= tr.duration() + 2e-4; t += 2e-4) {
       tr.evaluateJoints(std::min(t, tr.duration()), q, qd, qdd);
@@ -740,7 +740,7 @@ TEST(Trajectory, JsonExport) {
   EXPECT_DOUBLE_EQ(j.at("period_s").get<double>(), 0.1);
   EXPECT_EQ(j.at("columns").size(), 11u);
   EXPECT_EQ(j.at("columns")[5], "dl1_1");
-  EXPECT_EQ(j.at("segments").size(), 7u);
+  EXPECT_EQ(j.at("pieces").size(), 7u);
   EXPECT_EQ(j.at("waypoints").size(), 8u);
   const Eigen::MatrixXd table = tr.sample(0.1);
   ASSERT_EQ(j.at("samples").size(), static_cast<std::size_t>(table.rows()));

@@ -1,4 +1,4 @@
-// The experiment that chooses IRRT-Connect's defaults (IRRTSettings): candidate settings
+// The experiment that chooses IRRT-Connect's defaults (IRRTOptions): candidate settings
 // against stock RRTConnect at its best range, on the fixed problem suite of
 // bench/problem_suite.hpp (the paper's Examples 1 and 2, random colliding pairs in the default
 // scene, random colliding pairs in the 3-D insulator scene). Every problem runs every seed under
@@ -92,7 +92,7 @@ std::string multipliersText(const std::vector<double>& m) {
   return os.str();
 }
 
-std::string describe(const IRRTSettings& s) {
+std::string describe(const IRRTOptions& s) {
   std::ostringstream os;
   os << "D" << s.delta << " T" << s.t1 << "/" << s.t2 << " m" << multipliersText(s.multipliers)
      << (s.largestFirst ? " largest-first" : " increasing") << (s.greedyConnect ? " greedy-connect" : " plain-connect")
@@ -166,7 +166,7 @@ int main(int argc, char** argv) {
     c.recheck = true;
     configs.push_back(c);
     c.label = "paper";
-    c.options.irrt = IRRTSettings::paper();
+    c.options.irrt = IRRTOptions::paper();
     configs.push_back(c);
   }
   for (double delta : deltas)
@@ -180,7 +180,7 @@ int main(int argc, char** argv) {
                   for (int direct : directs) {
                   if (t2 > t1) continue;
                   Config c;
-                  IRRTSettings& s = c.options.irrt;
+                  IRRTOptions& s = c.options.irrt;
                   s.delta = delta;
                   s.t1 = t1;
                   s.t2 = t2;

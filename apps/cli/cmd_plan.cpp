@@ -33,7 +33,7 @@ struct PlanArgs {
   std::optional<double> duration;  ///< --duration; unset: the shortest the limits allow
   bool blend = false;
   bool noPrune = false, simplify = false, json = false, ignoreObstacles = false, noView = false;
-  bool paper = false;  ///< --paper: IRRTSettings::paper() instead of the defaults
+  bool paper = false;  ///< --paper: IRRTOptions::paper() instead of the defaults
   std::string robot;               ///< --robot FILE
   TrajectoryLimits limits;         ///< the robot file's, then the limit options'
   std::map<std::string, double> limitOptions;  ///< --cable-velocity ... as given
@@ -192,7 +192,7 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
       o.planner = a->planner;
       o.seed = a->seed;
       o.timeLimit = a->timeLimit;
-      if (a->paper) o.irrt = IRRTSettings::paper();
+      if (a->paper) o.irrt = IRRTOptions::paper();
       o.irrt.prune = !a->noPrune;
       o.simplify = a->simplify;
       const PlanResult r = plan(p, o);
@@ -218,8 +218,8 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
           summary["trajectory_duration_s"] = trajectory->duration();
           summary["trajectory_minimum_duration_s"] = trajectory->minimumDuration();
           summary["trajectory_period_s"] = a->period;
-          summary["trajectory_segments"] = trajectory->segments().size();
-          summary["trajectory_blended_segments"] = trajectory->numBlendedSegments();
+          summary["trajectory_pieces"] = trajectory->pieces().size();
+          summary["trajectory_blended_pieces"] = trajectory->numBlendedPieces();
           summary["trajectory_blend_fallbacks"] = trajectory->numBlendFallbacks();
         }
         writeTextFile(out->file("summary.json"), summary.dump(2) + "\n");
@@ -237,8 +237,8 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
                   << a->out << "/summary.json\n";
         if (trajectory)
           std::cout << "  trajectory " << std::setprecision(4) << trajectory->duration() << " s, "
-                    << trajectory->segments().size() << " quintic segment(s)"
-                    << (a->blend ? ", " + std::to_string(trajectory->numBlendedSegments()) + " blended, " +
+                    << trajectory->pieces().size() << " quintic piece(s)"
+                    << (a->blend ? ", " + std::to_string(trajectory->numBlendedPieces()) + " blended, " +
                                        std::to_string(trajectory->numBlendFallbacks()) + " fell back to rest-to-rest"
                                  : std::string())
                     << ", sampled every " << a->period << " s\n" << std::defaultfloat;

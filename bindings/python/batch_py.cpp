@@ -2,7 +2,7 @@
  *  \brief Python bindings of batches (C++ planMany, planning/plan_many.hpp) and the pickling of what
  *  crosses a process boundary in a batch: Segment, Robot, Cavity, Obstacle, Scene and
  *  PlanResult. ccplan.plan_many (python/ccplan/batch.py) is the public entry; the plain
- *  settings structs (PlanProblem, PlanOptions, IRRTSettings) pickle there, field by field from
+ *  settings structs (PlanProblem, PlanOptions, IRRTOptions) pickle there, field by field from
  *  their bound attributes.
  *
  *  A pickle carries the exact doubles of the C++ fields (the JSON files write degrees and

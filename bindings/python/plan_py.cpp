@@ -1,6 +1,6 @@
 /** \file plan_py.cpp
  *  \brief Python bindings of one-shot planning (planning/plan.hpp, planning/ompl/irrt_connect.hpp):
- *  IRRTSettings, PlanOptions, PlanProblem, PlanResult, ccplan.plan and ccplan.plan_problem, and
+ *  IRRTOptions, PlanOptions, PlanProblem, PlanResult, ccplan.plan and ccplan.plan_problem, and
  *  the translation of their arguments that ccplan.Planner shares (ccplan_py.hpp). */
 #include <pybind11/eigen.h>
 #include <pybind11/pybind11.h>
@@ -97,25 +97,25 @@ PlanResult planFor(const Eigen::VectorXd& start, const Eigen::VectorXd& goal, co
 void bindPlan(py::module_& m) {
   using namespace ccplan;
   // ---------------------------------------------------------------- planning/ompl/irrt_connect.hpp, planning/plan.hpp
-  py::class_<IRRTSettings>(m, "IRRTSettings", "IRRT-Connect's settings, field by field (C++ IRRTSettings).")
+  py::class_<IRRTOptions>(m, "IRRTOptions", "IRRT-Connect's options, field by field (C++ IRRTOptions).")
       .def(py::init<>())
-      .def_readwrite("delta", &IRRTSettings::delta, "Delta, rad: base step")
-      .def_readwrite("t1", &IRRTSettings::t1, "T1, rad: D_q >= T1 gives eps = 2 Delta")
-      .def_readwrite("t2", &IRRTSettings::t2, "T2, rad: D_q < T2 gives eps = Delta")
-      .def_readwrite("multipliers", &IRRTSettings::multipliers, "greedy step multiples of eps, increasing")
-      .def_readwrite("step_prior", &IRRTSettings::stepPrior)
-      .def_readwrite("greedy_step", &IRRTSettings::greedyStep)
-      .def_readwrite("greedy_connect", &IRRTSettings::greedyConnect,
+      .def_readwrite("delta", &IRRTOptions::delta, "Delta, rad: base step")
+      .def_readwrite("t1", &IRRTOptions::t1, "T1, rad: D_q >= T1 gives eps = 2 Delta")
+      .def_readwrite("t2", &IRRTOptions::t2, "T2, rad: D_q < T2 gives eps = Delta")
+      .def_readwrite("multipliers", &IRRTOptions::multipliers, "greedy step multiples of eps, increasing")
+      .def_readwrite("step_prior", &IRRTOptions::stepPrior)
+      .def_readwrite("greedy_step", &IRRTOptions::greedyStep)
+      .def_readwrite("greedy_connect", &IRRTOptions::greedyConnect,
                      "greedy step in the connect step too (the paper); False: steps of the largest multiple")
-      .def_readwrite("largest_first", &IRRTSettings::largestFirst,
+      .def_readwrite("largest_first", &IRRTOptions::largestFirst,
                      "greedy candidates largest first, keep the first free (False: the paper's increasing order)")
-      .def_readwrite("try_direct", &IRRTSettings::tryDirect,
+      .def_readwrite("try_direct", &IRRTOptions::tryDirect,
                      "test the straight motion start -> goal first and return it when free (not in the paper)")
-      .def_readwrite("balance", &IRRTSettings::balance)
-      .def_readwrite("prune", &IRRTSettings::prune, "change 4: pruning (plan's and Planner's prune= write it)")
-      .def_static("paper", &IRRTSettings::paper,
+      .def_readwrite("balance", &IRRTOptions::balance)
+      .def_readwrite("prune", &IRRTOptions::prune, "change 4: pruning (plan's and Planner's prune= write it)")
+      .def_static("paper", &IRRTOptions::paper,
                   "The paper's IRRT-Connect, all four changes as its Table 1 states them (options.irrt = "
-                  "IRRTSettings.paper() reproduces Table 2; the defaults are tuned, docs/planning.md).");
+                  "IRRTOptions.paper() reproduces Table 2; the defaults are tuned, docs/planning.md).");
 
   py::class_<PlanOptions>(m, "PlanOptions", "How to plan (C++ PlanOptions).")
       .def(py::init<>())
@@ -125,7 +125,8 @@ void bindPlan(py::module_& m) {
       .def_readwrite("simplify", &PlanOptions::simplify, "OMPL's PathSimplifier afterwards")
       .def_readwrite("irrt", &PlanOptions::irrt)
       .def_readwrite("range", &PlanOptions::range,
-                     "rad, > 0: step of rrtconnect and the other planners with a range; None: irrt.delta")
+                     "rad, > 0: step of rrtconnect and the other planners with a range (not irrt: its step is "
+                     "irrt.delta); None: the planner's own default (OMPL's)")
       .def_readwrite("sphere_spacing", &PlanOptions::sphereSpacing,
                      "mm, or None (10 mm); only for a checker built from the scene")
       .def_readwrite("body_margin", &PlanOptions::bodyMargin, "mm, or None (0); only for a checker built from the scene")

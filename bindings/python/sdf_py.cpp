@@ -17,7 +17,7 @@ using namespace pybind11::literals;
 
 void bindSdf(py::module_& m) {
   using namespace ccplan;
-  py::class_<SdfOptions>(m, "SdfOptions", "Settings of the distance grid (C++ SdfOptions).")
+  py::class_<SdfOptions>(m, "SdfOptions", "Options of the distance grid (C++ SdfOptions).")
       .def(py::init<>())
       .def_readwrite("cell", &SdfOptions::cell, "grid spacing h, mm")
       .def_readwrite("band", &SdfOptions::band, "samples are min(distance, band), mm")

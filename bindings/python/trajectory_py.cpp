@@ -65,21 +65,21 @@ void bindTrajectory(py::module_& m) {
       .def_readwrite("joint_acceleration", &TrajectoryLimits::jointAcceleration,
                      "per-joint override (size dof or empty)");
 
-  py::class_<TrajectorySegmentInfo>(m, "TrajectorySegmentInfo", "One timed piece of a trajectory.")
-      .def_readonly("from_waypoint", &TrajectorySegmentInfo::fromWaypoint)
-      .def_readonly("to_waypoint", &TrajectorySegmentInfo::toWaypoint)
-      .def_readonly("start_time", &TrajectorySegmentInfo::startTime, "s")
-      .def_readonly("duration", &TrajectorySegmentInfo::duration, "s")
-      .def_readonly("blended", &TrajectorySegmentInfo::blended)
-      .def("__repr__", [](const TrajectorySegmentInfo& s) {
+  py::class_<TrajectoryPiece>(m, "TrajectoryPiece", "One timed piece of a trajectory.")
+      .def_readonly("from_waypoint", &TrajectoryPiece::fromWaypoint)
+      .def_readonly("to_waypoint", &TrajectoryPiece::toWaypoint)
+      .def_readonly("start_time", &TrajectoryPiece::startTime, "s")
+      .def_readonly("duration", &TrajectoryPiece::duration, "s")
+      .def_readonly("blended", &TrajectoryPiece::blended)
+      .def("__repr__", [](const TrajectoryPiece& s) {
         std::ostringstream os;
-        os << "TrajectorySegmentInfo(" << s.fromWaypoint << " -> " << s.toWaypoint << ", start_time=" << s.startTime
+        os << "TrajectoryPiece(" << s.fromWaypoint << " -> " << s.toWaypoint << ", start_time=" << s.startTime
            << ", duration=" << s.duration << (s.blended ? ", blended" : "") << ")";
         return os.str();
       });
 
   py::class_<Trajectory>(m, "Trajectory",
-                         "A timed path: quintic time scaling per straight C-space segment (the paper's Eq. "
+                         "A timed path: quintic time scaling per straight C-space leg (the paper's Eq. "
                          "7-8) and the cable-length trajectories through IK1 (C++ Trajectory). Build with "
                          "ccplan.trajectory(path) or PlanResult.trajectory().")
       .def(py::init(&trajectoryFromRows), "path"_a, "robot"_a = nullptr, "limits"_a = nullptr,
@@ -92,8 +92,8 @@ void bindTrajectory(py::module_& m) {
       .def_property_readonly("num_cables", &Trajectory::numCables)
       .def_property_readonly("robot", &Trajectory::robot)
       .def_property_readonly("limits", &Trajectory::limits)
-      .def_property_readonly("segments", &Trajectory::segments)
-      .def_property_readonly("num_blended_segments", &Trajectory::numBlendedSegments)
+      .def_property_readonly("pieces", &Trajectory::pieces)
+      .def_property_readonly("num_blended_pieces", &Trajectory::numBlendedPieces)
       .def_property_readonly("num_blend_fallbacks", &Trajectory::numBlendFallbacks)
       .def_property_readonly("column_names", &Trajectory::columnNames,
                              "t, theta1, phi1, ..., dl1_1, ...: the columns of sample()")
@@ -171,17 +171,17 @@ void bindTrajectory(py::module_& m) {
            },
            "path"_a, "period"_a = py::none(), "Writes to_csv() to a file; RuntimeError if it cannot (C++ writeCsv).")
       .def("to_json", [](const Trajectory& t, std::optional<double> p) { return t.toJson(p.value_or(t.options().period)); },
-           "period"_a = py::none(), "JSON text: duration, limits, segments, waypoints, columns, samples (C++ toJson).")
+           "period"_a = py::none(), "JSON text: duration, limits, pieces, waypoints, columns, samples (C++ toJson).")
       .def("__repr__", [](const Trajectory& t) {
         std::ostringstream os;
-        os << "Trajectory(duration=" << t.duration() << ", segments=" << t.segments().size() << ")";
+        os << "Trajectory(duration=" << t.duration() << ", pieces=" << t.pieces().size() << ")";
         return os.str();
       });
 
   m.def("trajectory", &trajectoryFromRows, "path"_a, "robot"_a = nullptr, "limits"_a = nullptr, "duration"_a = py::none(),
         "blend"_a = false, "period"_a = 0.05, "checker"_a = nullptr, "enforce_limits"_a = true,
         "Times an (N, dof) path (C++ Trajectory(robot, path, limits, options, checker)): rest-to-rest quintics "
-        "along the straight segments, each as short as the limits allow, or stretched to duration (s). blend "
+        "along the straight legs, each as short as the limits allow, or stretched to duration (s). blend "
         "passes waypoints without stopping and needs a checker to re-certify the curves. ValueError for bad "
         "input.");
 }

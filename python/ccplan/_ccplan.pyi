@@ -9,7 +9,7 @@ import os
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AnnulusChecker', 'BackboneGrid', 'BackbonePoint', 'BodyModel', 'CableCommands', 'CableCommandsError', 'CableSolution', 'Cavity', 'Checker', 'Contact', 'Emulator', 'IRRTSettings', 'IkOptions', 'IkResult', 'IkSolution', 'LinkError', 'MotionCheck', 'Obstacle', 'PI', 'PlanOptions', 'PlanProblem', 'PlanResult', 'Planner', 'Robot', 'RobotDescription', 'RobotFileError', 'Scene', 'SceneError', 'SdfChecker', 'SdfOptions', 'Segment', 'StreamReport', 'Trajectory', 'TrajectoryLimits', 'TrajectorySegmentInfo', 'angle_diff', 'backbone', 'backbone_point', 'cable_changes', 'cable_commands', 'cable_jacobian', 'config_distance', 'config_from_cables', 'default_scene', 'euler_zyx', 'interpolate_motion', 'load_cable_commands', 'load_robot', 'load_scene', 'make_checker', 'parse_robot', 'parse_scene', 'plan', 'plan_problem', 'pose_vector', 'problem_checker', 'rotation_zyx', 'segment_frames', 'solve_ik', 'stream', 'to_scene', 'tool_jacobian', 'tool_pose', 'trajectory', 'validate_cable_commands', 'wrap_angle']
+__all__: list[str] = ['AnnulusChecker', 'BackboneGrid', 'BackbonePoint', 'BodyModel', 'CableCommands', 'CableCommandsError', 'CableSolution', 'Cavity', 'Checker', 'Contact', 'Emulator', 'IRRTOptions', 'IkOptions', 'IkResult', 'IkSolution', 'LinkError', 'MotionCheck', 'Obstacle', 'PI', 'PlanOptions', 'PlanProblem', 'PlanResult', 'Planner', 'Robot', 'RobotDescription', 'RobotFileError', 'Scene', 'SceneError', 'SdfChecker', 'SdfOptions', 'Segment', 'StreamReport', 'Trajectory', 'TrajectoryLimits', 'TrajectoryPiece', 'angle_diff', 'backbone', 'backbone_point', 'cable_changes', 'cable_commands', 'cable_jacobian', 'config_distance', 'config_from_cables', 'default_scene', 'euler_zyx', 'interpolate_motion', 'load_cable_commands', 'load_robot', 'load_scene', 'make_checker', 'parse_robot', 'parse_scene', 'plan', 'plan_problem', 'pose_vector', 'problem_checker', 'rotation_zyx', 'segment_frames', 'solve_ik', 'stream', 'to_scene', 'tool_jacobian', 'tool_pose', 'trajectory', 'validate_cable_commands', 'wrap_angle']
 class Segment:
     """
     One bending (constant-curvature) section and the rigid section after it (C++ ccplan::Segment). Lengths in mm, angles in rad. Read-only: a Robot validates its segments when it is built, so they cannot change afterwards.
@@ -643,7 +643,7 @@ class TrajectoryLimits:
     @theta_velocity.setter
     def theta_velocity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
-class TrajectorySegmentInfo:
+class TrajectoryPiece:
     """
     One timed piece of a trajectory.
     """
@@ -670,7 +670,7 @@ class TrajectorySegmentInfo:
         ...
 class Trajectory:
     """
-    A timed path: quintic time scaling per straight C-space segment (the paper's Eq. 7-8) and the cable-length trajectories through IK1 (C++ Trajectory). Build with ccplan.trajectory(path) or PlanResult.trajectory().
+    A timed path: quintic time scaling per straight C-space leg (the paper's Eq. 7-8) and the cable-length trajectories through IK1 (C++ Trajectory). Build with ccplan.trajectory(path) or PlanResult.trajectory().
     """
     def __init__(self, path: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], robot: Robot | None = None, limits: TrajectoryLimits | None = None, duration: typing.SupportsFloat | typing.SupportsIndex | None = None, blend: bool = False, period: typing.SupportsFloat | typing.SupportsIndex = 0.05, checker: Checker | None = None, enforce_limits: bool = True) -> None:
         ...
@@ -698,7 +698,7 @@ class Trajectory:
         """
     def to_json(self, period: typing.SupportsFloat | typing.SupportsIndex | None = None) -> str:
         """
-        JSON text: duration, limits, segments, waypoints, columns, samples (C++ toJson).
+        JSON text: duration, limits, pieces, waypoints, columns, samples (C++ toJson).
         """
     def write_csv(self, path: str | os.PathLike[str], period: typing.SupportsFloat | typing.SupportsIndex | None = None) -> None:
         """
@@ -732,7 +732,7 @@ class Trajectory:
     def num_blend_fallbacks(self) -> int:
         ...
     @property
-    def num_blended_segments(self) -> int:
+    def num_blended_pieces(self) -> int:
         ...
     @property
     def num_cables(self) -> int:
@@ -743,22 +743,22 @@ class Trajectory:
         default sampling period, s
         """
     @property
-    def robot(self) -> Robot:
+    def pieces(self) -> list[TrajectoryPiece]:
         ...
     @property
-    def segments(self) -> list[TrajectorySegmentInfo]:
+    def robot(self) -> Robot:
         ...
-class IRRTSettings:
+class IRRTOptions:
     """
-    IRRT-Connect's settings, field by field (C++ IRRTSettings).
+    IRRT-Connect's options, field by field (C++ IRRTOptions).
     """
     balance: bool
     greedy_step: bool
     step_prior: bool
     @staticmethod
-    def paper() -> IRRTSettings:
+    def paper() -> IRRTOptions:
         """
-        The paper's IRRT-Connect, all four changes as its Table 1 states them (options.irrt = IRRTSettings.paper() reproduces Table 2; the defaults are tuned, docs/planning.md).
+        The paper's IRRT-Connect, all four changes as its Table 1 states them (options.irrt = IRRTOptions.paper() reproduces Table 2; the defaults are tuned, docs/planning.md).
         """
     def __init__(self) -> None:
         ...
@@ -830,7 +830,7 @@ class PlanOptions:
     """
     How to plan (C++ PlanOptions).
     """
-    irrt: IRRTSettings
+    irrt: IRRTOptions
     def __init__(self) -> None:
         ...
     @property
@@ -860,7 +860,7 @@ class PlanOptions:
     @property
     def range(self) -> float | None:
         """
-        rad, > 0: step of rrtconnect and the other planners with a range; None: irrt.delta
+        rad, > 0: step of rrtconnect and the other planners with a range (not irrt: its step is irrt.delta); None: the planner's own default (OMPL's)
         """
     @range.setter
     def range(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
@@ -1047,7 +1047,7 @@ class PlanResult:
         """
 class SdfOptions:
     """
-    Settings of the distance grid (C++ SdfOptions).
+    Options of the distance grid (C++ SdfOptions).
     """
     disk_cache: bool
     def __init__(self) -> None:
@@ -1473,7 +1473,7 @@ def tool_pose(q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]
     """
 def trajectory(path: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], robot: Robot | None = None, limits: TrajectoryLimits | None = None, duration: typing.SupportsFloat | typing.SupportsIndex | None = None, blend: bool = False, period: typing.SupportsFloat | typing.SupportsIndex = 0.05, checker: Checker | None = None, enforce_limits: bool = True) -> Trajectory:
     """
-    Times an (N, dof) path (C++ Trajectory(robot, path, limits, options, checker)): rest-to-rest quintics along the straight segments, each as short as the limits allow, or stretched to duration (s). blend passes waypoints without stopping and needs a checker to re-certify the curves. ValueError for bad input.
+    Times an (N, dof) path (C++ Trajectory(robot, path, limits, options, checker)): rest-to-rest quintics along the straight legs, each as short as the limits allow, or stretched to duration (s). blend passes waypoints without stopping and needs a checker to re-certify the curves. ValueError for bad input.
     """
 def validate_cable_commands(commands: CableCommands, robot: Robot, limits: TrajectoryLimits | None = None) -> str | None:
     """

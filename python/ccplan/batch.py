@@ -4,7 +4,7 @@ any ``concurrent.futures``-style executor (``ThreadPoolExecutor``, ``ProcessPool
 unchanged. Results come back in input order, each the same, seed for seed, as ``ccplan.plan``
 of the same problem.
 
-Pickling: the plain settings structs (``PlanProblem``, ``PlanOptions``, ``IRRTSettings``)
+Pickling: the plain settings structs (``PlanProblem``, ``PlanOptions``, ``IRRTOptions``)
 pickle here, from their bound read-write attributes (a field bound later is carried without
 editing this file); robots, scenes and results pickle in C++ (bindings/python/batch_py.cpp).
 """
@@ -39,7 +39,7 @@ def _reduce_fields(obj):
     return _rebuild, (type(obj), {name: getattr(obj, name) for name in _fields(type(obj))})
 
 
-for _cls in (PlanProblem, PlanOptions, _ccplan.IRRTSettings, _ccplan.TrajectoryLimits):
+for _cls in (PlanProblem, PlanOptions, _ccplan.IRRTOptions, _ccplan.TrajectoryLimits):
     copyreg.pickle(_cls, _reduce_fields)
 
 

@@ -495,7 +495,7 @@ def joint_trajectories(trajectory, title=None):
             ax.axhline(lim, color=c, ls="--", lw=0.7)
             ax.axhline(-lim, color=c, ls="--", lw=0.7)
     for ax in axes:
-        for s in trajectory.segments:
+        for s in trajectory.pieces:
             ax.axvline(s.start_time, color="0.8", lw=0.6, zorder=0)
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("q (rad)")
@@ -503,7 +503,7 @@ def joint_trajectories(trajectory, title=None):
     axes[2].set_ylabel(r"d$^2$q/dt$^2$ (rad/s$^2$)")
     axes[2].set_xlabel("t (s)")
     axes[0].legend(fontsize=8, ncol=robot.dof)
-    axes[0].set_title(title or f"joint trajectories (quintic segments, {trajectory.duration:.2f} s); dashed: limits",
+    axes[0].set_title(title or f"joint trajectories (quintic pieces, {trajectory.duration:.2f} s); dashed: limits",
                       fontsize=10)
     return fig
 

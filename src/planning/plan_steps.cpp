@@ -76,7 +76,7 @@ bool checkEndpoint(const Checker& checker, double floor, const Eigen::VectorXd& 
 
 }  // namespace
 
-std::string optionsError(const PlanOptions& options) {
+std::string optionsError(const PlanOptions& options, const std::string& plannerName) {
   if (!(options.timeLimit > 0.0))  // also NaN; infinity is allowed: until solved or interrupted
     return "time limit must be > 0 s (or infinity), got " + formatFixed(options.timeLimit, 6);
   try {
@@ -85,7 +85,9 @@ std::string optionsError(const PlanOptions& options) {
     return e.what();
   }
   if (options.range && (!(*options.range > 0.0) || !std::isfinite(*options.range)))
-    return "range must be > 0 (or unset: irrt.delta), got " + formatFixed(*options.range, 6);
+    return "range must be > 0 (or unset: the planner's default), got " + formatFixed(*options.range, 6);
+  if (options.range && plannerName == "irrt")
+    return "range is not IRRT-Connect's step: set irrt.delta instead (range is for the other planners)";
   return "";
 }
 

@@ -11,9 +11,10 @@
 
 namespace ccplan::detail {
 
-/** \brief "" when the options are usable (apart from the planner name and the IRRT-Connect
- *  settings, which the planner's construction checks), else what is wrong. */
-std::string optionsError(const PlanOptions& options);
+/** \brief "" when the options are usable for the planner of canonical name plannerName (the
+ *  name itself and the IRRT-Connect options are checked where the planner is built), else
+ *  what is wrong. */
+std::string optionsError(const PlanOptions& options, const std::string& plannerName);
 
 /** \brief The start and the goal configuration(s) of one solve. */
 struct Endpoints {

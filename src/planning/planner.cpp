@@ -242,7 +242,7 @@ std::string checkedPlannerName(const PlanOptions& options) {
   if (name.empty())
     throw std::invalid_argument("unknown planner '" + options.planner + "' (known: " + ompl_setup::plannerNames() +
                                 ")");
-  const std::string error = detail::optionsError(options);
+  const std::string error = detail::optionsError(options, name);
   if (!error.empty()) throw std::invalid_argument(error);
   return name;
 }

@@ -20,13 +20,13 @@ namespace {
 /** Relative margin added to every duration the limits dictate, so peaks found numerically
  *  (to ~1e-15) land strictly inside the limits. */
 constexpr double kLimitSlack = 1e-9;
-/** Samples per segment when searching peak rates; each local maximum is then refined by
+/** Samples per leg when searching peak rates; each local maximum is then refined by
  *  golden-section search. The rates are low-order trigonometric polynomials in time, so 128
  *  samples resolve every peak. */
 constexpr int kPeakSamples = 128;
 constexpr int kGoldenIterations = 40;
 /** Blend certification gives up (and falls back) after this many clearance evaluations per
- *  segment, i.e. when the curve grazes an obstacle. */
+ *  piece, i.e. when the curve grazes an obstacle. */
 constexpr std::size_t kMaxCertifySteps = 200000;
 
 /** IK1 and its first two time derivatives, allocation-free. With u = psi - phi_i,
@@ -58,14 +58,14 @@ void cableRates(const detail::CableTable& table, const Eigen::Ref<const Eigen::V
   }
 }
 
-/** Joint and cable state of one segment, evaluated into owned buffers (construction only). */
-struct Probe {
+/** Joint and cable state along one leg, evaluated into owned buffers (construction only). */
+struct LegState {
   detail::CableTable table;
   Eigen::VectorXd vLim, aLim;
   double cableV, cableA;
   Eigen::VectorXd q, qd, qdd, dl, dld, dldd;
 
-  Probe(const Robot& r, const TrajectoryLimits& limits)
+  LegState(const Robot& r, const TrajectoryLimits& limits)
       : table(r),
         vLim(limits.jointVelocityLimits(r.dof())),
         aLim(limits.jointAccelerationLimits(r.dof())),
@@ -131,9 +131,9 @@ double goldenMax(F&& f, double a, double b) {
 }
 
 /** Peak velocity and acceleration ratios (rate / limit, maximised over joints, cables and
- *  time) of the segment qs[0..dof). Dense samples, then each sampled local maximum near the
+ *  time) of the piece qs[0..dof). Dense samples, then each sampled local maximum near the
  *  largest is refined by golden-section search. */
-std::pair<double, double> peakRatios(Probe& probe, const Quintic* qs) {
+std::pair<double, double> peakRatios(LegState& probe, const Quintic* qs) {
   const double t0 = qs[0].startTime(), T = qs[0].duration();
   std::vector<double> fv(kPeakSamples + 1), fa(kPeakSamples + 1);
   for (int i = 0; i <= kPeakSamples; ++i) {
@@ -192,7 +192,7 @@ bool bernsteinWithin(const std::array<double, 6>& b, double lo, double hi, int d
   return bernsteinWithin(left, lo, hi, depth - 1) && bernsteinWithin(right, lo, hi, depth - 1);
 }
 
-/** Certifies a blended segment against checker: every theta stays within its limits (Bernstein
+/** Certifies a blended piece against checker: every theta stays within its limits (Bernstein
  *  range test) and the clearance stays >= 0. Clearance is 1-Lipschitz in sphere-centre motion
  *  (collision/checker.hpp), and every centre moves at most M = sum_j K_j V_j mm per second (K_j:
  *  pointSpeedGains of motion/certified_motion.hpp, the motion check's bound, V_j >= |qdot_j| from the Bernstein hull of the derivative). From a
@@ -236,7 +236,7 @@ bool certifySegment(const Checker& checker, const Robot& robot, const Quintic* q
   return false;
 }
 
-/** Blend velocity of one joint at a waypoint from the average velocities of the segments before
+/** Blend velocity of one joint at a waypoint from the average velocities of the legs before
  *  and after it: the smaller one when both move the same way, else 0 (stop there). Like the
  *  Fritsch-Carlson rule for monotone splines, it avoids overshoot, and a joint at a limit
  *  (which must reverse there) stops. */
@@ -246,7 +246,7 @@ double blendVelocity(double before, double after) {
   return 0.0;
 }
 
-/** One straight segment of the path. */
+/** One leg: the straight C-space line between two waypoints that differ. */
 struct Leg {
   std::size_t from = 0, to = 0;  // path indices
   Eigen::VectorXd qa, dq;        // start (as given) and shorter-arc difference
@@ -338,7 +338,7 @@ Trajectory::Trajectory(const Robot& robot, const std::vector<Eigen::VectorXd>& p
     if (!checker)
       throw std::invalid_argument(
           "TrajectoryOptions.blend needs a collision checker: blended curves leave the "
-          "certified straight segments and must be re-certified");
+          "certified straight legs and must be re-certified");
   }
   // A checker of another robot would certify blends of a body that is not the one moving.
   if (checker && checker->robot() != robot_)
@@ -349,8 +349,8 @@ Trajectory::Trajectory(const Robot& robot, const std::vector<Eigen::VectorXd>& p
   for (std::size_t i = 0; i < robot_.numSegments(); ++i)
     hold_[static_cast<Eigen::Index>(2 * i + 1)] = wrapAngle(hold_[static_cast<Eigen::Index>(2 * i + 1)]);
 
-  // ---- legs: straight segments between waypoints that differ, each with its rest-to-rest time
-  Probe probe(robot_, limits_);
+  // ---- legs: straight lines between waypoints that differ, each with its rest-to-rest time
+  LegState probe(robot_, limits_);
   std::vector<Leg> legs;
   std::size_t from = 0;
   for (std::size_t i = 1; i < path.size(); ++i) {
@@ -368,7 +368,7 @@ Trajectory::Trajectory(const Robot& robot, const std::vector<Eigen::VectorXd>& p
     // Unit-time rest-to-rest quintic; its rates scale as 1/T and 1/T^2, so the shortest T is
     // max(peak velocity ratio, sqrt(peak acceleration ratio)). For the joints this is
     // T >= 15/8 |dq| / v and T >= sqrt(10/sqrt(3) |dq| / a); the cables' rates are IK1's
-    // Jacobian times qdot along the segment, found by peak search.
+    // Jacobian times qdot along the leg, found by peak search.
     std::vector<Quintic> unit(dof);
     const Eigen::VectorXd zero = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(dof));
     buildQuintics(dof, leg, 0.0, 1.0, zero, zero, unit.data());
@@ -499,7 +499,7 @@ Trajectory::Trajectory(const Robot& robot, const std::vector<Eigen::VectorXd>& p
     quintics_.resize(dof);
     buildQuintics(dof, hold, 0.0, *options_.duration, zero, zero, quintics_.data());
     breaks_.push_back(*options_.duration);
-    segments_.push_back({0, 0, 0.0, *options_.duration, false});
+    pieces_.push_back({0, 0, 0.0, *options_.duration, false});
   } else {
     quintics_.resize(nLegs * dof);
     double t0 = 0.0;
@@ -507,7 +507,7 @@ Trajectory::Trajectory(const Robot& robot, const std::vector<Eigen::VectorXd>& p
       const double T = durations[k] * scale;
       buildQuintics(dof, legs[k], t0, T, nodeVel[k] / scale, nodeVel[k + 1] / scale,
                     quintics_.data() + k * dof);
-      segments_.push_back({legs[k].from, legs[k].to, t0, T, blendedLeg[k] != 0});
+      pieces_.push_back({legs[k].from, legs[k].to, t0, T, blendedLeg[k] != 0});
       t0 += T;
       breaks_.push_back(t0);
     }
@@ -516,13 +516,13 @@ Trajectory::Trajectory(const Robot& robot, const std::vector<Eigen::VectorXd>& p
   duration_ = breaks_.back();
 }
 
-std::size_t Trajectory::numBlendedSegments() const {
+std::size_t Trajectory::numBlendedPieces() const {
   return static_cast<std::size_t>(
-      std::count_if(segments_.begin(), segments_.end(), [](const TrajectorySegmentInfo& s) { return s.blended; }));
+      std::count_if(pieces_.begin(), pieces_.end(), [](const TrajectoryPiece& s) { return s.blended; }));
 }
 
-std::size_t Trajectory::segmentAt(double t) const {
-  // breaks_ = [0, t1, ..., duration]; segment k covers [t_k, t_{k+1}), the last one up to the end.
+std::size_t Trajectory::pieceAt(double t) const {
+  // breaks_ = [0, t1, ..., duration]; piece k covers [t_k, t_{k+1}), the last one up to the end.
   const auto first = breaks_.begin() + 1, last = breaks_.end() - 1;
   return static_cast<std::size_t>(std::upper_bound(first, last, t) - first);
 }
@@ -536,13 +536,13 @@ void Trajectory::evaluateJoints(double t, Eigen::Ref<Eigen::VectorXd> q,
                                 std::to_string(n) + " entries");
   if (std::isnan(t)) throw std::invalid_argument("Trajectory::evaluate: t is NaN");
   t = std::min(std::max(t, 0.0), duration_);
-  if (segments_.empty()) {
+  if (pieces_.empty()) {
     q = hold_;
     qd.setZero();
     qdd.setZero();
     return;
   }
-  const Quintic* qs = quintics_.data() + segmentAt(t) * dof();
+  const Quintic* qs = quintics_.data() + pieceAt(t) * dof();
   for (Eigen::Index j = 0; j < n; ++j) qs[j].evaluate(t, q[j], qd[j], qdd[j]);
   for (Eigen::Index j = 1; j < n; j += 2) q[j] = wrapAngle(q[j]);
 }

@@ -151,10 +151,10 @@ std::string Trajectory::toJson(double period) const {
                  {"cable_velocity_mm_s", limits_.cableVelocity},
                  {"cable_acceleration_mm_s2", limits_.cableAcceleration}};
   Json segs = Json::array();
-  for (const TrajectorySegmentInfo& s : segments_)
+  for (const TrajectoryPiece& s : pieces_)
     segs.push_back({{"from_waypoint", s.fromWaypoint}, {"to_waypoint", s.toWaypoint},
                     {"start_s", s.startTime}, {"duration_s", s.duration}, {"blended", s.blended}});
-  j["segments"] = segs;
+  j["pieces"] = segs;
   Json wps = Json::array();
   for (const Eigen::VectorXd& w : waypoints_) wps.push_back(std::vector<double>(w.data(), w.data() + w.size()));
   j["waypoints"] = wps;

@@ -64,9 +64,13 @@ def test_bad_arguments_raise_value_error_and_bad_endpoints_are_statuses(checker)
     with pytest.raises(ValueError, match="delta"):
         ccplan.Planner(options=o)
     o = ccplan.PlanOptions()
-    assert o.range is None  # unset: irrt.delta
+    assert o.range is None  # unset: the planner's default
     o.range = 0.0
     with pytest.raises(ValueError, match="range"):
+        ccplan.Planner(options=o)
+    o = ccplan.PlanOptions()
+    o.range = 1.0  # irrt's step is irrt.delta
+    with pytest.raises(ValueError, match="irrt.delta"):
         ccplan.Planner(options=o)
     with pytest.raises(TypeError):
         ccplan.Planner(checker=3)

@@ -110,7 +110,7 @@ def test_result_trajectory_uses_the_planned_robot_and_checker():
     np.testing.assert_allclose(t.state(0.0)["cables"], ccplan.cable_changes(r.path[0], robot=rob), atol=1e-9)
     assert abs(t.state(0.0)["cables"] - ccplan.cable_changes(r.path[0])).max() > 1.0  # not the prototype's
     blended = r.trajectory(blend=True)  # certified by the plan's own checker
-    assert blended.num_blended_segments + blended.num_blend_fallbacks == len(blended.segments)
+    assert blended.num_blended_pieces + blended.num_blend_fallbacks == len(blended.pieces)
 
 
 def test_robots_and_scenes_are_immutable():

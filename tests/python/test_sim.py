@@ -42,7 +42,7 @@ def example1_trajectory():
     # The paper's planner: its Example 1 path passes close to the conductor, where the simulated
     # sag reaches into the danger zone (what the contact test below needs).
     options = ccplan.PlanOptions()
-    options.irrt = ccplan.IRRTSettings.paper()
+    options.irrt = ccplan.IRRTOptions.paper()
     r = ccplan.plan(EXAMPLE1_START, EXAMPLE1_GOAL, seed=0, options=options)
     assert r.status == "solved"
     return r.trajectory()

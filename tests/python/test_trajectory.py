@@ -34,7 +34,7 @@ def test_sample_table_starts_and_ends_on_the_path(planned):
     assert table[-1, 0] == pytest.approx(t.duration)
     assert wrapped_close(table[0, 1:5], EXAMPLE1_START, 1e-12)
     assert wrapped_close(table[-1, 1:5], EXAMPLE1_GOAL, 1e-9)
-    assert len(t.segments) == len(planned.path) - 1
+    assert len(t.pieces) == len(planned.path) - 1
     np.testing.assert_allclose(t.sample_times(), table[:, 0])
     assert t.sample(0.01).shape[0] > table.shape[0]
 
@@ -65,7 +65,7 @@ def test_limits_hold_and_every_sample_is_free(planned, checker):
 def test_single_rest_to_rest_quintic_peaks():
     path = np.array([EXAMPLE1_START, EXAMPLE2_GOAL])
     t = ccplan.trajectory(path, duration=10.0)
-    assert t.duration == 10.0 and len(t.segments) == 1
+    assert t.duration == 10.0 and len(t.pieces) == 1
     s = t.evaluate(np.linspace(0.0, 10.0, 20001))
     delta = np.abs(motion_delta(EXAMPLE1_START, EXAMPLE2_GOAL))
     np.testing.assert_allclose(np.abs(s["qd"]).max(axis=0), 15 / 8 * delta / 10.0, rtol=1e-6)

@@ -55,7 +55,7 @@ class ObstacleDistance {
   Eigen::AlignedBox3d bounds_;
 };
 
-/** \brief Settings of the distance grid (and of SdfChecker). */
+/** \brief Options of the distance grid (and of SdfChecker). */
 struct SdfOptions {
   /** \brief Grid spacing h, mm. The interpolation error bound is h sqrt(3) / 2 (docs/sdf.md). */
   double cell = 3.0;

@@ -12,7 +12,7 @@
 
 namespace ccplan {
 
-/** \brief Settings of FclChecker. */
+/** \brief Options of FclChecker. */
 struct FclOptions {
   /** \brief M, the number of boxes in the shell ring. Their inner faces form a regular M-gon
    *  inscribed in the shell circle, so representationError() = R (1 - cos(pi / M)):

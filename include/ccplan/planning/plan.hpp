@@ -13,7 +13,7 @@
 #include <Eigen/Core>
 
 #include "ccplan/collision/checker.hpp"
-#include "ccplan/planning/irrt_settings.hpp"
+#include "ccplan/planning/irrt_options.hpp"
 #include "ccplan/collision/scene.hpp"
 #include "ccplan/trajectory/trajectory.hpp"
 
@@ -62,10 +62,12 @@ struct PlanOptions {
   std::uint32_t seed = 0;         ///< same seed, same path (also across threads), except reproducible() == false
   double timeLimit = 1.0;         ///< s, > 0; infinity: until solved or interrupted
   bool simplify = false;          ///< OMPL's PathSimplifier afterwards (any planner)
-  IRRTSettings irrt;              ///< IRRT-Connect's settings (irrt.prune: change 4), for planner "irrt"
-  /** rad, > 0: the "range" (step) of the other planners that have one; unset: irrt.delta, so
-   *  stock RRT-Connect steps as far as IRRT-Connect's base step (the paper's comparison).
-   *  IRRT-Connect's own step is irrt.delta. */
+  IRRTOptions irrt;              ///< IRRT-Connect's settings (irrt.prune: change 4), for planner "irrt"
+  /** rad, > 0: the "range" (step) of the planners other than "irrt" that have one; unset:
+   *  the planner's own default, as in OMPL (RRTConnect: 0.2 of the space's extent, 1.87 rad
+   *  for the prototype). IRRT-Connect's step is irrt.delta, so range must stay unset for
+   *  "irrt". The paper's comparison (stock RRT-Connect stepping as far as IRRT-Connect's base
+   *  step) sets range = irrt.delta. */
   std::optional<double> range;
   /** mm, body model of a checker built from the scene (unset: BodyModel's default, 10 mm).
    *  Must stay unset when PlanProblem::checker is given. */

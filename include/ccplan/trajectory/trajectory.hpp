@@ -3,13 +3,13 @@
  *  \brief Time scaling of planned C-space paths and the cable-length commands for the motor
  *  controller (docs/method.md, "Trajectory"; the paper's Section 4.5, Eq. 7-8).
  *
- *  A path is a list of configurations joined by straight C-space segments (linear in theta,
+ *  A path is a list of configurations joined by straight C-space legs (linear in theta,
  *  along the shorter arc in phi), which the planner certified collision-free. By default each
- *  segment is traversed rest-to-rest with a quintic time scaling, q(t) = q_a + s(t) dq, so the
- *  swept configurations are exactly the certified ones; each segment's duration is the
+ *  leg is traversed rest-to-rest with a quintic time scaling, q(t) = q_a + s(t) dq, so the
+ *  swept configurations are exactly the certified ones; each leg's duration is the
  *  smallest that respects the joint and cable velocity and acceleration limits. Optionally the
  *  interior waypoints are passed without stopping (blending); blended curves leave the
- *  certified segments, so they are re-certified against a Checker and fall back to
+ *  certified legs, so they are re-certified against a Checker and fall back to
  *  rest-to-rest wherever that fails, and wherever a blended piece would take longer than
  *  stopping at its waypoints (a blended trajectory is never slower than the rest-to-rest one). */
 
@@ -173,18 +173,18 @@ struct TrajectoryLimits {
 
 /** \brief How to time a path. */
 struct TrajectoryOptions {
-  /** \brief Total duration, s. Unset: the shortest the limits allow. Set: every segment is
+  /** \brief Total duration, s. Unset: the shortest the limits allow. Set: every piece is
    *  stretched by the same factor (the path and the relative timing are kept). Must be > 0
    *  and finite; shorter than the limits allow is an error unless enforceLimits is false. */
   std::optional<double> duration;
   /** \brief Pass interior waypoints without stopping. Per joint, a quintic (Eq. 7-8) per
-   *  segment with zero acceleration and, at an interior waypoint, the smaller of the two
-   *  adjacent segments' mean velocities when the joint keeps its direction there (else 0);
+   *  leg with zero acceleration and, at an interior waypoint, the smaller of the two
+   *  adjacent legs' mean velocities when the joint keeps its direction there (else 0);
    *  each run between stops gets one time scale, the smallest within the limits. Every
-   *  blended segment is certified against the Checker (theta limits by a Bernstein range
+   *  blended piece is certified against the Checker (theta limits by a Bernstein range
    *  bound, clearance by a Lipschitz walk: pointSpeedGains (motion/certified_motion.hpp)); one that fails falls
    *  back to rest-to-rest and its neighbours are re-timed and re-certified. Needs a Checker
-   *  (blended curves leave the planner's certified segments); refused without one. */
+   *  (blended curves leave the planner's certified legs); refused without one. */
   bool blend = false;
   /** \brief Sampling period of sample(), toCsv(), toJson(), s: the prototype's motor command
    *  period. Must be > 0 and finite. */
@@ -197,12 +197,12 @@ struct TrajectoryOptions {
 /** \brief One timed piece of a trajectory: the motion from path[fromWaypoint] to
  *  path[toWaypoint], the next waypoint that differs from it (repeats are merged into the
  *  piece, fromWaypoint being the first of them). */
-struct TrajectorySegmentInfo {
+struct TrajectoryPiece {
   std::size_t fromWaypoint = 0;  ///< index into the path given to the constructor
   std::size_t toWaypoint = 0;    ///< index into the path (== fromWaypoint for a pure hold)
   double startTime = 0.0;        ///< s
   double duration = 0.0;         ///< s
-  bool blended = false;          ///< false: rest-to-rest along the certified straight segment
+  bool blended = false;          ///< false: rest-to-rest along the certified straight leg
 };
 
 /** \brief The full state at one instant (allocating convenience; see Trajectory::evaluate). */
@@ -233,7 +233,7 @@ struct CableTable {
 /** \brief A timed path: joint and cable trajectories, evaluable at any t without heap
  *  allocation, sampled at the motor period and exported as CSV / JSON.
  *
- *  Path semantics: consecutive waypoints are joined by the straight C-space segment (linear in
+ *  Path semantics: consecutive waypoints are joined by the straight C-space leg (linear in
  *  theta, shorter arc in phi, as the planner's motion validator checks it); waypoints that do
  *  not differ (also modulo 2 pi in phi) are merged. A single waypoint is a valid trajectory of
  *  duration 0 (or a hold of TrajectoryOptions::duration if that is set). */
@@ -268,10 +268,10 @@ class Trajectory {
   double duration() const { return duration_; }
   /** \brief The shortest total duration the limits allow for this path (and blend), s. */
   double minimumDuration() const { return minimumDuration_; }
-  const std::vector<TrajectorySegmentInfo>& segments() const { return segments_; }
-  /** \brief Number of segments that pass a waypoint without stopping. */
-  std::size_t numBlendedSegments() const;
-  /** \brief Number of segments whose blend failed certification and that fell back to
+  const std::vector<TrajectoryPiece>& pieces() const { return pieces_; }
+  /** \brief Number of pieces that pass a waypoint without stopping. */
+  std::size_t numBlendedPieces() const;
+  /** \brief Number of pieces whose blend failed certification and that fell back to
    *  rest-to-rest (0 without blending). */
   std::size_t numBlendFallbacks() const { return blendFallbacks_; }
   /** \brief Clearance evaluations spent certifying blends. */
@@ -316,12 +316,12 @@ class Trajectory {
    *  std::runtime_error if any write, the flush or the close fails. */
   void writeCsv(const std::string& path, double period) const;
   void writeCsv(const std::string& path) const { writeCsv(path, options_.period); }
-  /** \brief JSON: duration, limits, segments, waypoints, columns and the samples (rows). */
+  /** \brief JSON: duration, limits, pieces, waypoints, columns and the samples (rows). */
   std::string toJson(double period) const;
   std::string toJson() const { return toJson(options_.period); }
 
  private:
-  std::size_t segmentAt(double t) const;
+  std::size_t pieceAt(double t) const;
   void cableState(const Eigen::Ref<const Eigen::VectorXd>& q,
                   const Eigen::Ref<const Eigen::VectorXd>& qd,
                   const Eigen::Ref<const Eigen::VectorXd>& qdd, Eigen::Ref<Eigen::VectorXd> dl,
@@ -332,10 +332,10 @@ class Trajectory {
   TrajectoryLimits limits_;
   TrajectoryOptions options_;
   std::vector<Eigen::VectorXd> waypoints_;
-  Eigen::VectorXd hold_;                     ///< q when there is no segment (phi wrapped)
-  std::vector<double> breaks_;               ///< segment start times and, last, duration()
-  std::vector<Quintic> quintics_;            ///< segment k, joint j at k * dof + j
-  std::vector<TrajectorySegmentInfo> segments_;
+  Eigen::VectorXd hold_;                     ///< q when there is no piece (phi wrapped)
+  std::vector<double> breaks_;               ///< piece start times and, last, duration()
+  std::vector<Quintic> quintics_;            ///< piece k, joint j at k * dof + j
+  std::vector<TrajectoryPiece> pieces_;
   double duration_ = 0.0;
   double minimumDuration_ = 0.0;
   std::size_t blendFallbacks_ = 0;

@@ -28,7 +28,7 @@ double stepPriorDistance(const ob::State* a, const ob::State* b, unsigned dim) {
   return s;
 }
 
-void checkSettings(const IRRTSettings& s) {
+void checkOptions(const IRRTOptions& s) {
   if (!(s.delta > 0.0) || !std::isfinite(s.delta)) throw std::invalid_argument("IRRT-Connect: delta must be > 0");
   if (!std::isfinite(s.t1) || !std::isfinite(s.t2) || s.t2 < 0.0 || s.t1 < s.t2)
     throw std::invalid_argument("IRRT-Connect: thresholds must satisfy 0 <= t2 <= t1");
@@ -43,9 +43,9 @@ void checkSettings(const IRRTSettings& s) {
 
 }  // namespace
 
-IRRTConnect::IRRTConnect(const ob::SpaceInformationPtr& si, const IRRTSettings& settings)
-    : og::RRTConnect(si, false), settings_(settings) {
-  checkSettings(settings_);
+IRRTConnect::IRRTConnect(const ob::SpaceInformationPtr& si, const IRRTOptions& options)
+    : og::RRTConnect(si, false), options_(options) {
+  checkOptions(options_);
   setName("IRRTConnect");
   // Every tunable is an OMPL parameter, so OMPL's benchmark tools and parameter files see it.
   Planner::declareParam<double>("delta", this, &IRRTConnect::setDelta, &IRRTConnect::getDelta, "0.01:0.01:3.");
@@ -65,9 +65,9 @@ IRRTConnect::IRRTConnect(const ob::SpaceInformationPtr& si, const IRRTSettings& 
 
 IRRTConnect::~IRRTConnect() = default;
 
-void IRRTConnect::setSettings(const IRRTSettings& s) {
-  checkSettings(s);
-  settings_ = s;
+void IRRTConnect::setOptions(const IRRTOptions& s) {
+  checkOptions(s);
+  options_ = s;
 }
 
 void IRRTConnect::setMultipliers(std::string text) {
@@ -83,26 +83,26 @@ void IRRTConnect::setMultipliers(std::string text) {
       throw ompl::Exception("IRRTConnect: multipliers: '" + item + "' is not a number");
     }
   }
-  IRRTSettings s = settings_;
+  IRRTOptions s = options_;
   s.multipliers = m;
   try {
-    checkSettings(s);
+    checkOptions(s);
   } catch (const std::invalid_argument& e) {
     throw ompl::Exception(e.what());
   }
-  settings_ = s;
+  options_ = s;
 }
 
 std::string IRRTConnect::getMultipliers() const {
   std::ostringstream os;
-  for (std::size_t i = 0; i < settings_.multipliers.size(); ++i) os << (i ? "," : "") << settings_.multipliers[i];
+  for (std::size_t i = 0; i < options_.multipliers.size(); ++i) os << (i ? "," : "") << options_.multipliers[i];
   return os.str();
 }
 
 void IRRTConnect::setup() {
   og::RRTConnect::setup();
-  checkSettings(settings_);
-  setRange(settings_.delta);
+  checkOptions(options_);
+  setRange(options_.delta);
 }
 
 void IRRTConnect::clear() {
@@ -122,7 +122,7 @@ og::RRTConnect::GrowState IRRTConnect::growGreedy(TreeData& tree, TreeGrowingInf
   Motion* nmotion = tree->nearest(rmotion);
   const double d = si_->distance(nmotion->state, rmotion->state);
   bool any = false, reached = false;
-  if (settings_.largestFirst) {
+  if (options_.largestFirst) {
     // Largest multiple first; the first whose whole motion from the tree is free wins. All
     // multiples at or beyond the sample are one candidate: the sample itself.
     for (std::size_t k = mult.size(); k-- > 0;) {
@@ -241,22 +241,22 @@ ob::PlannerStatus IRRTConnect::solve(const ob::PlannerTerminationCondition& ptc)
   tGoal_->list(goals);
   stats_ = IRRTStats{};
   stats_.dq = stepPriorDistance(roots.front()->state, goals.front()->state, si_->getStateDimension());
-  double eps = settings_.delta;
-  if (settings_.stepPrior) {
-    if (stats_.dq >= settings_.t1)
-      eps = 2.0 * settings_.delta;
-    else if (stats_.dq >= settings_.t2)
-      eps = 1.6 * settings_.delta;
+  double eps = options_.delta;
+  if (options_.stepPrior) {
+    if (stats_.dq >= options_.t1)
+      eps = 2.0 * options_.delta;
+    else if (stats_.dq >= options_.t2)
+      eps = 1.6 * options_.delta;
   }
   stats_.eps = eps;
 
   // The candidates of change 2 in the extend and in the connect step (ablations: one step of
   // eps; connect without greediness: the largest multiple, as RRTConnect steps by its range).
-  const std::vector<double> extendMult = settings_.greedyStep ? settings_.multipliers : std::vector<double>{1.0};
+  const std::vector<double> extendMult = options_.greedyStep ? options_.multipliers : std::vector<double>{1.0};
   const std::vector<double> connectMult =
-      !settings_.greedyStep ? extendMult
-      : settings_.greedyConnect ? settings_.multipliers
-                                : std::vector<double>{settings_.multipliers.back()};
+      !options_.greedyStep ? extendMult
+      : options_.greedyConnect ? options_.multipliers
+                                : std::vector<double>{options_.multipliers.back()};
 
   const unsigned dim = si_->getStateDimension();
   auto finish = [&](std::vector<const ob::State*> states) {
@@ -264,7 +264,7 @@ ob::PlannerStatus IRRTConnect::solve(const ob::PlannerTerminationCondition& ptc)
     rawPath_.clear();
     for (const ob::State* s : states)
       rawPath_.emplace_back(Eigen::Map<const Eigen::VectorXd>(s->as<ob::RealVectorStateSpace::StateType>()->values, dim));
-    if (settings_.prune) states = prunePath(si_, states);  // change 4
+    if (options_.prune) states = prunePath(si_, states);  // change 4
     stats_.prunedPathNodes = states.size();
     auto path = std::make_shared<og::PathGeometric>(si_);
     for (const ob::State* s : states) path->append(s);
@@ -272,7 +272,7 @@ ob::PlannerStatus IRRTConnect::solve(const ob::PlannerTerminationCondition& ptc)
   };
 
   // The straight motion first: when it is free, no path is shorter and pruning would end there.
-  if (settings_.tryDirect && roots.size() == 1 && goals.size() == 1 &&
+  if (options_.tryDirect && roots.size() == 1 && goals.size() == 1 &&
       goal->isStartGoalPairValid(roots.front()->state, goals.front()->state) &&
       si_->checkMotion(roots.front()->state, goals.front()->state)) {
     finish({roots.front()->state, goals.front()->state});
@@ -336,7 +336,7 @@ ob::PlannerStatus IRRTConnect::solve(const ob::PlannerTerminationCondition& ptc)
       }
     }
     // Change 3: balance, grow the smaller tree next.
-    if (settings_.balance) startTree = tStart_->size() <= tGoal_->size();
+    if (options_.balance) startTree = tStart_->size() <= tGoal_->size();
   }
 
   si_->freeState(tgi.xstate);

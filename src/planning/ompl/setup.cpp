@@ -195,8 +195,9 @@ ob::PlannerPtr makePlanner(const std::string& name, const ob::SpaceInformationPt
       throw std::invalid_argument("unknown planner '" + name + "' (known: " + plannerNames() + ")");
     planner = it->second(si, seed);
   }
-  const double range = options.range.value_or(options.irrt.delta);
-  if (planner->params().hasParam("range")) planner->params().setParam("range", detail::formatNumber(range, 17));
+  // Unset: the planner keeps its own default (OMPL's SelfConfig picks it in setup()).
+  if (options.range && planner->params().hasParam("range"))
+    planner->params().setParam("range", detail::formatNumber(*options.range, 17));
   return planner;
 }
 
@@ -206,7 +207,7 @@ og::SimpleSetupPtr makeSimpleSetup(const PlanProblem& problem, const PlanOptions
   const std::string name = canonicalPlannerName(options.planner);
   if (name.empty())
     throw std::invalid_argument("unknown planner '" + options.planner + "' (known: " + plannerNames() + ")");
-  const std::string optionsError = detail::optionsError(options);
+  const std::string optionsError = detail::optionsError(options, name);
   if (!optionsError.empty()) throw std::invalid_argument(optionsError);
   const CheckerPtr checker = problemChecker(problem, options);
   detail::Endpoints ends;

@@ -16,7 +16,7 @@
 #include <Eigen/Core>
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 
-#include "ccplan/planning/irrt_settings.hpp"
+#include "ccplan/planning/irrt_options.hpp"
 
 namespace ccplan {
 
@@ -31,41 +31,41 @@ struct IRRTStats {
 
 class IRRTConnect : public ompl::geometric::RRTConnect {
  public:
-  explicit IRRTConnect(const ompl::base::SpaceInformationPtr& si, const IRRTSettings& settings = {});
+  explicit IRRTConnect(const ompl::base::SpaceInformationPtr& si, const IRRTOptions& options = {});
   ~IRRTConnect() override;
 
   ompl::base::PlannerStatus solve(const ompl::base::PlannerTerminationCondition& ptc) override;
   void setup() override;
   void clear() override;
 
-  const IRRTSettings& settings() const { return settings_; }
-  void setSettings(const IRRTSettings& s);
+  const IRRTOptions& options() const { return options_; }
+  void setOptions(const IRRTOptions& s);
   const IRRTStats& stats() const { return stats_; }
   /** \brief The path the trees gave in the last solve(), before pruning. */
   const std::vector<Eigen::VectorXd>& rawPath() const { return rawPath_; }
   /** \brief Seeds the planner's own RNG (the sampler is seeded through the state space). */
   void setSeed(std::uint32_t seed) { rng_.setLocalSeed(seed); }
 
-  void setDelta(double v) { settings_.delta = v; }
-  double getDelta() const { return settings_.delta; }
-  void setT1(double v) { settings_.t1 = v; }
-  double getT1() const { return settings_.t1; }
-  void setT2(double v) { settings_.t2 = v; }
-  double getT2() const { return settings_.t2; }
-  void setStepPrior(bool v) { settings_.stepPrior = v; }
-  bool getStepPrior() const { return settings_.stepPrior; }
-  void setGreedyStep(bool v) { settings_.greedyStep = v; }
-  bool getGreedyStep() const { return settings_.greedyStep; }
-  void setBalance(bool v) { settings_.balance = v; }
-  bool getBalance() const { return settings_.balance; }
-  void setPrune(bool v) { settings_.prune = v; }
-  bool getPrune() const { return settings_.prune; }
-  void setGreedyConnect(bool v) { settings_.greedyConnect = v; }
-  bool getGreedyConnect() const { return settings_.greedyConnect; }
-  void setLargestFirst(bool v) { settings_.largestFirst = v; }
-  bool getLargestFirst() const { return settings_.largestFirst; }
-  void setTryDirect(bool v) { settings_.tryDirect = v; }
-  bool getTryDirect() const { return settings_.tryDirect; }
+  void setDelta(double v) { options_.delta = v; }
+  double getDelta() const { return options_.delta; }
+  void setT1(double v) { options_.t1 = v; }
+  double getT1() const { return options_.t1; }
+  void setT2(double v) { options_.t2 = v; }
+  double getT2() const { return options_.t2; }
+  void setStepPrior(bool v) { options_.stepPrior = v; }
+  bool getStepPrior() const { return options_.stepPrior; }
+  void setGreedyStep(bool v) { options_.greedyStep = v; }
+  bool getGreedyStep() const { return options_.greedyStep; }
+  void setBalance(bool v) { options_.balance = v; }
+  bool getBalance() const { return options_.balance; }
+  void setPrune(bool v) { options_.prune = v; }
+  bool getPrune() const { return options_.prune; }
+  void setGreedyConnect(bool v) { options_.greedyConnect = v; }
+  bool getGreedyConnect() const { return options_.greedyConnect; }
+  void setLargestFirst(bool v) { options_.largestFirst = v; }
+  bool getLargestFirst() const { return options_.largestFirst; }
+  void setTryDirect(bool v) { options_.tryDirect = v; }
+  bool getTryDirect() const { return options_.tryDirect; }
   /** \brief Multipliers as text "0.5,1,1.5,2" (for OMPL parameter files). */
   void setMultipliers(std::string text);
   std::string getMultipliers() const;
@@ -80,7 +80,7 @@ class IRRTConnect : public ompl::geometric::RRTConnect {
                        const std::vector<double>& multiples);
   bool validEdge(bool startTree, const ompl::base::State* from, const ompl::base::State* to) const;
 
-  IRRTSettings settings_;
+  IRRTOptions options_;
   IRRTStats stats_;
   std::vector<Eigen::VectorXd> rawPath_;
   ompl::base::State* candidate_{nullptr};  ///< scratch for the greedy step, allocated in solve
