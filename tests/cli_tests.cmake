@@ -155,6 +155,11 @@ ccplan_cli_out_test(plan.unsolved_writes_no_trajectory 1 "status invalid_start"
                     ARGS plan --start 1.57,3.145,1.10,3.145)
 ccplan_cli_test(plan.zero_duration 2 "--duration must be > 0 and finite \\(got 0\\)" plan --duration 0)
 ccplan_cli_test(plan.negative_duration 2 "--duration must be > 0" plan --duration -1)
+ccplan_cli_test(plan.param_unknown 2 "planner parameter 'goal_bia' = '1': RRT has no such parameter \\(it has: goal_bias" plan --planner RRT --param goal_bia=1)
+ccplan_cli_test(plan.param_malformed 2 "--param 'goal_bias': expected NAME=VALUE" plan --planner RRT --param goal_bias)
+ccplan_cli_test(plan.param_for_irrt 2 "irrt takes its parameters from PlanOptions::irrt" plan --param delta=1)
+ccplan_cli_test(plan.range_for_irrt 2 "range is not IRRT-Connect's step: set irrt.delta" plan --range 1)
+ccplan_cli_test(plan.param_goal_bias 0 "solved" plan --planner RRT --param goal_bias=0.2 --range 0.8)
 ccplan_cli_test(plan.zero_period 2 "--period must be > 0 and finite \\(got 0\\)" plan --period 0)
 ccplan_cli_test(plan.nan_period 2 "--period must be > 0 and finite \\(got nan\\)" plan --period nan)
 # With --json every outcome is one JSON object on stdout (keys sorted), bad input included.

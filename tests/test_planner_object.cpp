@@ -186,6 +186,37 @@ TEST(PlannerObject, UnsetRangeIsThePlannersOwnDefault) {
   EXPECT_NE(a.metrics.iterations + a.metrics.motionChecks, c.metrics.iterations + c.metrics.motionChecks);
 }
 
+TEST(PlannerObject, PlannerParamsReachOmplsParameterSet) {
+  // A parameter set to the value OMPL's planner already has repeats the default run; another
+  // value changes the search. Names and values the planner does not take are named.
+  const auto checker = test::defaultAnnulus();
+  const PlanProblem p = withChecker(checker, test::example1Start(), test::example1Goal());
+  PlanOptions base;
+  base.planner = "RRT";
+  const std::string ownBias =
+      ompl_setup::makeSimpleSetup(p, base)->getPlanner()->params().getParam("goal_bias")->getValue();
+  PlanOptions same = base, other = base;
+  same.plannerParams["goal_bias"] = ownBias;
+  other.plannerParams["goal_bias"] = "0.5";
+  const PlanResult a = plan(p, base), b = plan(p, same), c = plan(p, other);
+  ASSERT_TRUE(a.solved() && b.solved() && c.solved()) << a.message << " / " << c.message;
+  expectSameRun(a, b, "goal_bias at OMPL's own value");
+  EXPECT_NE(a.metrics.iterations + a.metrics.motionChecks, c.metrics.iterations + c.metrics.motionChecks);
+
+  auto refused = [&](PlanOptions o, const std::string& key, const std::string& value, const std::string& word) {
+    o.plannerParams[key] = value;
+    const PlanResult r = plan(p, o);
+    EXPECT_EQ(r.status, PlanStatus::InvalidInput) << key;
+    EXPECT_NE(r.message.find("'" + key + "'"), std::string::npos) << r.message;
+    EXPECT_NE(r.message.find(word), std::string::npos) << r.message;
+    EXPECT_THROW(Planner(checker, o), std::invalid_argument) << key;
+  };
+  refused(base, "goal_bia", "0.1", "goal_bias");  // the message lists what RRT has
+  refused(base, "goal_bias", "abc", "refused");
+  refused(base, "range", "1", "PlanOptions::range");
+  refused(PlanOptions{}, "delta", "1", "PlanOptions::irrt");
+}
+
 TEST(PlannerObject, TwoPlannersInTwoThreadsRepeatTheSerialResults) {
   const auto checker = test::defaultAnnulus();
   auto runAll = [&](const std::string& name, std::vector<PlanResult>& out) {

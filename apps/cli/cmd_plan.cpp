@@ -34,6 +34,8 @@ struct PlanArgs {
   bool blend = false;
   bool noPrune = false, simplify = false, json = false, ignoreObstacles = false, noView = false;
   bool paper = false;  ///< --paper: IRRTOptions::paper() instead of the defaults
+  std::optional<double> range;     ///< --range
+  std::vector<std::string> params; ///< --param NAME=VALUE, as given
   std::string robot;               ///< --robot FILE
   TrajectoryLimits limits;         ///< the robot file's, then the limit options'
   std::map<std::string, double> limitOptions;  ///< --cable-velocity ... as given
@@ -147,6 +149,14 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
     c->add_flag("--paper", a->paper,
                 "IRRT-Connect exactly as the paper states it (its Table 2 settings) instead of the tuned defaults");
     c->add_flag("--simplify", a->simplify, "also run OMPL's path simplifier");
+    auto* range = c->add_option("--range",
+                  "rad, > 0: the step of rrtconnect and the other planners with a range (default: the planner's "
+                  "own, as in OMPL; irrt's step is its Delta)")
+                      ->type_name("FLOAT");
+    c->add_option("--param", a->params,
+                  "NAME=VALUE: any other parameter of the planner by its OMPL name, e.g. --planner RRT --param "
+                  "goal_bias=0.1 (repeatable)")
+        ->type_name("NAME=VALUE");
     c->add_option("--out", a->out, "write path.csv, trajectory.csv and summary.json into this directory");
     auto* period = c->add_option("--period", a->period, "trajectory.csv sampling period, s (the prototype's motor command period)")
         ->capture_default_str();
@@ -163,8 +173,9 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
     c->add_option("--baud", a->streamArgs.baud, "--stream: serial baud rate")->capture_default_str();
     c->add_flag("--check-start", a->streamArgs.checkStart, "--stream: first check the cables are at the start");
     c->add_flag("--no-view", a->noView, "with --out: do not write view.html (the interactive 3-D view)");
-    c->callback([a, duration, period, blend, &exitCode] {
+    c->callback([a, duration, range, period, blend, &exitCode] {
       if (duration->count() > 0) a->duration = duration->as<double>();
+      if (range->count() > 0) a->range = range->as<double>();
       if (!(a->period > 0.0) || !std::isfinite(a->period))
         throw InputError("--period must be > 0 and finite (got " + formatNumber(a->period, 6) + ")");
       if (a->duration && (!(*a->duration > 0.0) || !std::isfinite(*a->duration)))
@@ -195,6 +206,13 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
       if (a->paper) o.irrt = IRRTOptions::paper();
       o.irrt.prune = !a->noPrune;
       o.simplify = a->simplify;
+      o.range = a->range;
+      for (const std::string& kv : a->params) {
+        const std::size_t eq = kv.find('=');
+        if (eq == std::string::npos || eq == 0)
+          throw InputError("--param '" + kv + "': expected NAME=VALUE", "invalid_input");
+        o.plannerParams[kv.substr(0, eq)] = kv.substr(eq + 1);
+      }
       const PlanResult r = plan(p, o);
       // Malformed input and a start or goal beyond the joint limits are bad input (exit 2, one
       // line on stderr; with --json the status object on stdout), as for fk and check.

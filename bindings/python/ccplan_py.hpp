@@ -133,8 +133,9 @@ PlanProblem problemFor(const pybind11::object& scene, const pybind11::object& ch
                        bool ignoreObstacles);
 /** \brief goal as a configuration (dof values) or a tool position (3 values). */
 void setGoal(PlanProblem& problem, const Eigen::VectorXd& goal);
-/** \brief options (or the defaults) with the named arguments written over their fields. */
-PlanOptions optionsFor(const PlanOptions* options, const std::string& planner, std::uint32_t seed, double timeLimit,
-                       bool prune);
+/** \brief options (or the defaults) with each named argument that was given (not None) written
+ *  over its field: one value per setting, whichever way it came. */
+PlanOptions optionsFor(const PlanOptions* options, const std::optional<std::string>& planner, std::optional<std::uint32_t> seed, std::optional<double> timeLimit,
+                       std::optional<bool> prune);
 
 }  // namespace ccplan

@@ -49,13 +49,13 @@ void setGoal(PlanProblem& problem, const Eigen::VectorXd& goal) {
     problem.goal = goal;
 }
 
-PlanOptions optionsFor(const PlanOptions* options, const std::string& planner, std::uint32_t seed, double timeLimit,
-                       bool prune) {
+PlanOptions optionsFor(const PlanOptions* options, const std::optional<std::string>& planner, std::optional<std::uint32_t> seed, std::optional<double> timeLimit,
+                       std::optional<bool> prune) {
   PlanOptions o = options ? *options : PlanOptions{};
-  o.planner = planner;
-  o.seed = seed;
-  o.timeLimit = timeLimit;
-  o.irrt.prune = prune;
+  if (planner) o.planner = *planner;
+  if (seed) o.seed = *seed;
+  if (timeLimit) o.timeLimit = *timeLimit;
+  if (prune) o.irrt.prune = *prune;
   return o;
 }
 
@@ -70,9 +70,10 @@ py::dict metricsDict(const PlanResult& r) {
 /** ccplan.plan's arguments as a problem and options: the goal as q (dof values) or as a tool
  *  position (3 values). */
 std::pair<PlanProblem, PlanOptions> planArgs(const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
-                                             const py::object& scene, const std::string& planner,
-                                             const py::object& checker, std::uint32_t seed, double timeLimit,
-                                             bool prune, const Robot* robot, const PlanOptions* options,
+                                             const py::object& scene, const std::optional<std::string>& planner,
+                                             const py::object& checker, std::optional<std::uint32_t> seed,
+                                             std::optional<double> timeLimit, std::optional<bool> prune,
+                                             const Robot* robot, const PlanOptions* options,
                                              bool ignoreObstacles) {
   PlanProblem problem = problemFor(scene, checker, robot, ignoreObstacles);
   problem.start = start;
@@ -82,8 +83,9 @@ std::pair<PlanProblem, PlanOptions> planArgs(const Eigen::VectorXd& start, const
 
 /** ccplan.plan's core. */
 PlanResult planFor(const Eigen::VectorXd& start, const Eigen::VectorXd& goal, const py::object& scene,
-                   const std::string& planner, const py::object& checker, std::uint32_t seed, double timeLimit,
-                   bool prune, const Robot* robot, const PlanOptions* options, bool ignoreObstacles) {
+                   const std::optional<std::string>& planner, const py::object& checker,
+                   std::optional<std::uint32_t> seed, std::optional<double> timeLimit, std::optional<bool> prune,
+                   const Robot* robot, const PlanOptions* options, bool ignoreObstacles) {
   auto [problem, o] = planArgs(start, goal, scene, planner, checker, seed, timeLimit, prune, robot, options,
                                ignoreObstacles);
   if (!o.interrupt) o.interrupt = pythonInterrupt();
@@ -127,6 +129,9 @@ void bindPlan(py::module_& m) {
       .def_readwrite("range", &PlanOptions::range,
                      "rad, > 0: step of rrtconnect and the other planners with a range (not irrt: its step is "
                      "irrt.delta); None: the planner's own default (OMPL's)")
+      .def_readwrite("planner_params", &PlanOptions::plannerParams,
+                     "dict of str to str: any other parameter of the planner by its OMPL name, in OMPL's text "
+                     "form ({'goal_bias': '0.1'} for 'RRT'); not 'range' (the field) nor irrt's (options.irrt)")
       .def_readwrite("sphere_spacing", &PlanOptions::sphereSpacing,
                      "mm, or None (10 mm); only for a checker built from the scene")
       .def_readwrite("body_margin", &PlanOptions::bodyMargin, "mm, or None (0); only for a checker built from the scene")
@@ -212,8 +217,9 @@ void bindPlan(py::module_& m) {
 
   // ccplan.plan's arguments, named once for plan and for the batches' problem dicts.
   auto planArg = [&m](const char* name, auto function, const char* doc) {
-    m.def(name, function, "start"_a, "goal"_a, "scene"_a = py::none(), "planner"_a = "irrt",
-          "checker"_a = py::none(), "seed"_a = 0u, "time_limit"_a = 1.0, "prune"_a = true, py::kw_only(),
+    m.def(name, function, "start"_a, "goal"_a, "scene"_a = py::none(), "planner"_a = py::none(),
+          "checker"_a = py::none(), "seed"_a = py::none(), "time_limit"_a = py::none(), "prune"_a = py::none(),
+          py::kw_only(),
           "robot"_a = nullptr, "options"_a = nullptr, "ignore_obstacles"_a = false, doc);
   };
   planArg("_plan_args", &planArgs,
@@ -223,13 +229,15 @@ void bindPlan(py::module_& m) {
 
 start: q_init (dof values). goal: q_goal (dof values) or a tool position (3 values, mm; every
 IK branch is tried). scene: None (the default scene), a Scene, a dict (the JSON schema) or a
-path to a JSON file. planner: 'irrt' (IRRT-Connect), 'rrtconnect', or an OMPL planner name.
+path to a JSON file. planner: 'irrt' (IRRT-Connect, the default), 'rrtconnect', or an OMPL
+planner name.
 checker: None (the one that sees the whole scene: 'annulus' for a cavity alone, 'sdf' with
 3-D obstacles), 'annulus', 'fcl', 'sdf', 'sdf:CELL_MM', or a ready Checker (then scene must be
 None: the checker carries its scene). 'annulus' on a scene with 3-D obstacles is refused
-('invalid_input') unless ignore_obstacles=True. seed: same seed, same path. time_limit: s.
-prune: IRRT-Connect's pruning. robot: None = the checker's robot, else the prototype. options:
-a PlanOptions for the other settings (the named arguments above override its fields). The
+('invalid_input') unless ignore_obstacles=True. seed: same seed, same path (default 0).
+time_limit: s (default 1). prune: IRRT-Connect's pruning (default on). robot: None = the
+checker's robot, else the prototype. options: a PlanOptions for the other settings; planner,
+seed, time_limit and prune, when given (not None), override its fields. The
 result carries its robot and checker: result.trajectory() uses them.
 
 Bad input is a status, not an exception ('invalid_input', 'out_of_bounds', 'invalid_start',

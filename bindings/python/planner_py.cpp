@@ -26,8 +26,9 @@ namespace {
  *  a guard against two Python threads solving on it at once (solve() is not reentrant). */
 class PyPlanner {
  public:
-  PyPlanner(const py::object& scene, const py::object& checker, const Robot* robot, const std::string& planner,
-            double timeLimit, bool prune, std::uint32_t seed, const PlanOptions* options, bool ignoreObstacles)
+  PyPlanner(const py::object& scene, const py::object& checker, const Robot* robot,
+            const std::optional<std::string>& planner, std::optional<double> timeLimit, std::optional<bool> prune,
+            std::optional<std::uint32_t> seed, const PlanOptions* options, bool ignoreObstacles)
       : interrupt_(std::make_shared<std::function<bool()>>()),
         planner_(makePlanner(scene, checker, robot, planner, timeLimit, prune, seed, options, ignoreObstacles)) {}
 
@@ -54,8 +55,9 @@ class PyPlanner {
 
  private:
   Planner makePlanner(const py::object& scene, const py::object& checker, const Robot* robot,
-                      const std::string& planner, double timeLimit, bool prune, std::uint32_t seed,
-                      const PlanOptions* options, bool ignoreObstacles) {
+                      const std::optional<std::string>& planner, std::optional<double> timeLimit,
+                      std::optional<bool> prune, std::optional<std::uint32_t> seed, const PlanOptions* options,
+                      bool ignoreObstacles) {
     const PlanProblem problem = problemFor(scene, checker, robot, ignoreObstacles);
     PlanOptions o = optionsFor(options, planner, seed, timeLimit, prune);
     userInterrupt_ = o.interrupt;
@@ -82,15 +84,17 @@ seed=s) returns for the same arguments.
 The arguments are ccplan.plan's: scene (None, Scene, dict or path), checker (None, a name or a
 ready Checker: then scene must be None), planner ('irrt', 'rrtconnect' or an OMPL planner
 name), time_limit (s), prune, seed (the default seed of solve), robot, options (a PlanOptions;
-the named arguments override its fields), ignore_obstacles. Bad arguments raise ValueError
+planner, time_limit, prune and seed, when given, override its fields), ignore_obstacles. Bad arguments raise ValueError
 (unknown planner or checker, bad option, a checker given with a scene).
 
 One Planner per thread: solve() releases the GIL, and calling it from a second thread while
 one runs raises RuntimeError.)doc")
-      .def(py::init<const py::object&, const py::object&, const Robot*, const std::string&, double, bool,
-                    std::uint32_t, const PlanOptions*, bool>(),
+      .def(py::init<const py::object&, const py::object&, const Robot*, const std::optional<std::string>&,
+                    std::optional<double>, std::optional<bool>, std::optional<std::uint32_t>, const PlanOptions*,
+                    bool>(),
            "scene"_a = py::none(), "checker"_a = py::none(), py::kw_only(), "robot"_a = nullptr,
-           "planner"_a = "irrt", "time_limit"_a = 1.0, "prune"_a = true, "seed"_a = 0u, "options"_a = nullptr,
+           "planner"_a = py::none(), "time_limit"_a = py::none(), "prune"_a = py::none(), "seed"_a = py::none(),
+           "options"_a = nullptr,
            "ignore_obstacles"_a = false)
       .def("solve", &PyPlanner::solve, "start"_a, "goal"_a, "seed"_a = py::none(),
            "Plans from start to goal: q_goal (dof values) or a tool position (3 values, mm; every IK branch is "

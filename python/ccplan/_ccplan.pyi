@@ -858,6 +858,14 @@ class PlanOptions:
     def planner(self, arg0: str) -> None:
         ...
     @property
+    def planner_params(self) -> dict[str, str]:
+        """
+        dict of str to str: any other parameter of the planner by its OMPL name, in OMPL's text form ({'goal_bias': '0.1'} for 'RRT'); not 'range' (the field) nor irrt's (options.irrt)
+        """
+    @planner_params.setter
+    def planner_params(self, arg0: collections.abc.Mapping[str, str]) -> None:
+        ...
+    @property
     def range(self) -> float | None:
         """
         rad, > 0: step of rrtconnect and the other planners with a range (not irrt: its step is irrt.delta); None: the planner's own default (OMPL's)
@@ -1287,13 +1295,13 @@ class Planner:
     The arguments are ccplan.plan's: scene (None, Scene, dict or path), checker (None, a name or a
     ready Checker: then scene must be None), planner ('irrt', 'rrtconnect' or an OMPL planner
     name), time_limit (s), prune, seed (the default seed of solve), robot, options (a PlanOptions;
-    the named arguments override its fields), ignore_obstacles. Bad arguments raise ValueError
+    planner, time_limit, prune and seed, when given, override its fields), ignore_obstacles. Bad arguments raise ValueError
     (unknown planner or checker, bad option, a checker given with a scene).
     
     One Planner per thread: solve() releases the GIL, and calling it from a second thread while
     one runs raises RuntimeError.
     """
-    def __init__(self, scene: Scene | dict[str, typing.Any] | str | os.PathLike[str] | None = None, checker: str | Checker | None = None, *, robot: Robot | None = None, planner: str = 'irrt', time_limit: typing.SupportsFloat | typing.SupportsIndex = 1.0, prune: bool = True, seed: typing.SupportsInt | typing.SupportsIndex = 0, options: PlanOptions | None = None, ignore_obstacles: bool = False) -> None:
+    def __init__(self, scene: Scene | dict[str, typing.Any] | str | os.PathLike[str] | None = None, checker: str | Checker | None = None, *, robot: Robot | None = None, planner: str | None = None, time_limit: typing.SupportsFloat | typing.SupportsIndex | None = None, prune: bool | None = None, seed: typing.SupportsInt | typing.SupportsIndex | None = None, options: PlanOptions | None = None, ignore_obstacles: bool = False) -> None:
         ...
     def solve(self, start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], goal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], seed: typing.SupportsInt | typing.SupportsIndex | None = None) -> PlanResult:
         """
@@ -1317,7 +1325,7 @@ def _obstacle_surface(obstacle: Obstacle, sides: typing.SupportsInt | typing.Sup
     """
     (vertices (V, 3) mm in the base frame, triangles (F, 3) int) of an obstacle's surface (C++ obstacleSurface).
     """
-def _plan_args(start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], goal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], scene: Scene | dict[str, typing.Any] | str | os.PathLike[str] | None = None, planner: str = 'irrt', checker: str | Checker | None = None, seed: typing.SupportsInt | typing.SupportsIndex = 0, time_limit: typing.SupportsFloat | typing.SupportsIndex = 1.0, prune: bool = True, *, robot: Robot | None = None, options: PlanOptions | None = None, ignore_obstacles: bool = False) -> tuple[PlanProblem, PlanOptions]:
+def _plan_args(start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], goal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], scene: Scene | dict[str, typing.Any] | str | os.PathLike[str] | None = None, planner: str | None = None, checker: str | Checker | None = None, seed: typing.SupportsInt | typing.SupportsIndex | None = None, time_limit: typing.SupportsFloat | typing.SupportsIndex | None = None, prune: bool | None = None, *, robot: Robot | None = None, options: PlanOptions | None = None, ignore_obstacles: bool = False) -> tuple[PlanProblem, PlanOptions]:
     """
     ccplan.plan's arguments as (PlanProblem, PlanOptions), without planning (ccplan.plan_many's dicts).
     """
@@ -1397,19 +1405,21 @@ def parse_scene(text: str, base_dir: str = '.', source_name: str = 'scene') -> S
     """
     Same as Scene.from_json (C++ parseScene).
     """
-def plan(start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], goal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], scene: Scene | dict[str, typing.Any] | str | os.PathLike[str] | None = None, planner: str = 'irrt', checker: str | Checker | None = None, seed: typing.SupportsInt | typing.SupportsIndex = 0, time_limit: typing.SupportsFloat | typing.SupportsIndex = 1.0, prune: bool = True, *, robot: Robot | None = None, options: PlanOptions | None = None, ignore_obstacles: bool = False) -> PlanResult:
+def plan(start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], goal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], scene: Scene | dict[str, typing.Any] | str | os.PathLike[str] | None = None, planner: str | None = None, checker: str | Checker | None = None, seed: typing.SupportsInt | typing.SupportsIndex | None = None, time_limit: typing.SupportsFloat | typing.SupportsIndex | None = None, prune: bool | None = None, *, robot: Robot | None = None, options: PlanOptions | None = None, ignore_obstacles: bool = False) -> PlanResult:
     """
     Plans a collision-free C-space path from start to goal (C++ ccplan::plan).
     
     start: q_init (dof values). goal: q_goal (dof values) or a tool position (3 values, mm; every
     IK branch is tried). scene: None (the default scene), a Scene, a dict (the JSON schema) or a
-    path to a JSON file. planner: 'irrt' (IRRT-Connect), 'rrtconnect', or an OMPL planner name.
+    path to a JSON file. planner: 'irrt' (IRRT-Connect, the default), 'rrtconnect', or an OMPL
+    planner name.
     checker: None (the one that sees the whole scene: 'annulus' for a cavity alone, 'sdf' with
     3-D obstacles), 'annulus', 'fcl', 'sdf', 'sdf:CELL_MM', or a ready Checker (then scene must be
     None: the checker carries its scene). 'annulus' on a scene with 3-D obstacles is refused
-    ('invalid_input') unless ignore_obstacles=True. seed: same seed, same path. time_limit: s.
-    prune: IRRT-Connect's pruning. robot: None = the checker's robot, else the prototype. options:
-    a PlanOptions for the other settings (the named arguments above override its fields). The
+    ('invalid_input') unless ignore_obstacles=True. seed: same seed, same path (default 0).
+    time_limit: s (default 1). prune: IRRT-Connect's pruning (default on). robot: None = the
+    checker's robot, else the prototype. options: a PlanOptions for the other settings; planner,
+    seed, time_limit and prune, when given (not None), override its fields. The
     result carries its robot and checker: result.trajectory() uses them.
     
     Bad input is a status, not an exception ('invalid_input', 'out_of_bounds', 'invalid_start',

@@ -92,3 +92,36 @@ def test_two_planners_in_two_threads_repeat_the_serial_results(checker):
     for a, b in zip(serial, threaded):
         for x, y in zip(a, b):
             assert_same_run(x, y)
+
+
+def test_planner_params_reach_ompl_and_pickle(checker):
+    import pickle
+    base = ccplan.PlanOptions()
+    base.planner = "RRT"
+    other = ccplan.PlanOptions()
+    other.planner = "RRT"
+    other.planner_params = {"goal_bias": "0.5"}
+    again = pickle.loads(pickle.dumps(other))
+    assert again.planner_params == {"goal_bias": "0.5"}
+    a = ccplan.Planner(checker=checker, options=base).solve(EXAMPLE1_START, EXAMPLE1_GOAL)
+    b = ccplan.Planner(checker=checker, options=again).solve(EXAMPLE1_START, EXAMPLE1_GOAL)
+    assert a.solved and b.solved and dense_path_free(checker, b.path)
+    assert (a.metrics["iterations"], a.metrics["motion_checks"]) != (b.metrics["iterations"], b.metrics["motion_checks"])
+    bad = ccplan.PlanOptions()
+    bad.planner = "RRT"
+    bad.planner_params = {"goal_bia": "0.1"}
+    with pytest.raises(ValueError, match="goal_bias"):
+        ccplan.Planner(checker=checker, options=bad)
+
+
+def test_named_arguments_override_options_only_when_given(checker):
+    # options.planner is not replaced by a default of the named argument: one value per setting.
+    o = ccplan.PlanOptions()
+    o.planner, o.seed = "rrtconnect", 3
+    assert ccplan.Planner(checker=checker, options=o).planner == "rrtconnect"
+    r = ccplan.plan(EXAMPLE1_START, EXAMPLE1_GOAL, checker=checker, options=o)
+    assert (r.planner, r.seed) == ("rrtconnect", 3)
+    r = ccplan.plan(EXAMPLE1_START, EXAMPLE1_GOAL, checker=checker, options=o, planner="irrt", seed=4)
+    assert (r.planner, r.seed) == ("irrt", 4)
+    p, opts = ccplan._ccplan._plan_args(EXAMPLE1_START, EXAMPLE1_GOAL, checker=checker, options=o, time_limit=2.5)
+    assert (opts.planner, opts.seed, opts.time_limit) == ("rrtconnect", 3, 2.5)

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -69,6 +70,13 @@ struct PlanOptions {
    *  "irrt". The paper's comparison (stock RRT-Connect stepping as far as IRRT-Connect's base
    *  step) sets range = irrt.delta. */
   std::optional<double> range;
+  /** Any other parameter of the planner, by its OMPL name and in OMPL's text form, as
+   *  ompl::base::Planner::params().setParam(name, value) takes it: {"goal_bias", "0.1"} for
+   *  "RRT", {"rewire_factor", "1.2"} for "RRTstar". Set after the planner is built (before its
+   *  setup()). A name the planner does not declare, a value it refuses, "range" (the field
+   *  above) and any parameter of "irrt" (its fields are irrt's) are InvalidInput naming the
+   *  parameter. */
+  std::map<std::string, std::string> plannerParams;
   /** mm, body model of a checker built from the scene (unset: BodyModel's default, 10 mm).
    *  Must stay unset when PlanProblem::checker is given. */
   std::optional<double> sphereSpacing;

@@ -184,6 +184,35 @@ SpaceParts makeSpaceInformation(const CheckerPtr& checker, double clearanceFloor
   return p;
 }
 
+namespace {
+
+/** PlanOptions::plannerParams into the planner's OMPL ParamSet, refusing what has a field of its
+ *  own (one place per setting) and what the planner does not take. */
+void setPlannerParams(const std::string& name, ob::Planner& planner, const std::map<std::string, std::string>& params) {
+  for (const auto& [key, value] : params) {
+    const std::string what = "planner parameter '" + key + "' = '" + value + "'";
+    if (name == "irrt") throw std::invalid_argument(what + ": irrt takes its parameters from PlanOptions::irrt");
+    if (key == "range") throw std::invalid_argument(what + ": set PlanOptions::range instead");
+    if (!planner.params().hasParam(key)) {
+      std::vector<std::string> known;
+      planner.params().getParamNames(known);
+      std::string list;
+      for (const std::string& k : known)
+        if (k != "range") list += (list.empty() ? "" : ", ") + k;
+      throw std::invalid_argument(what + ": " + name + " has no such parameter (it has: " +
+                                  (list.empty() ? "none besides range" : list) + ")");
+    }
+    bool accepted = false;
+    try {  // OMPL converts the text with std::stod and friends, which throw on junk
+      accepted = planner.params().setParam(key, value);
+    } catch (const std::exception&) {
+    }
+    if (!accepted) throw std::invalid_argument(what + ": " + name + " refused the value");
+  }
+}
+
+}  // namespace
+
 ob::PlannerPtr makePlanner(const std::string& name, const ob::SpaceInformationPtr& si, const PlanOptions& options,
                            std::uint32_t seed) {
   ob::PlannerPtr planner;
@@ -198,6 +227,7 @@ ob::PlannerPtr makePlanner(const std::string& name, const ob::SpaceInformationPt
   // Unset: the planner keeps its own default (OMPL's SelfConfig picks it in setup()).
   if (options.range && planner->params().hasParam("range"))
     planner->params().setParam("range", detail::formatNumber(*options.range, 17));
+  setPlannerParams(name, *planner, options.plannerParams);
   return planner;
 }
 
