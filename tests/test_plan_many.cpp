@@ -116,12 +116,13 @@ TEST(PlanMany, BadInputIsThatProblemsStatus) {
   problems[1].start[2] = std::numeric_limits<double>::quiet_NaN();
   problems[3].goal = Eigen::VectorXd::Zero(5);
   problems[5].checker = test::defaultAnnulus();  // beside a scene: a conflict
-  problems[6].checkerName = "no-such-checker";
-  const std::vector<PlanResult> batch = planMany(problems, generous(1), 2);
+  std::vector<PlanOptions> options(problems.size(), generous(1));
+  options[6].checkerName = "no-such-checker";
+  const std::vector<PlanResult> batch = planMany(problems, options, 2);
   ASSERT_EQ(batch.size(), problems.size());
   for (std::size_t i = 0; i < batch.size(); ++i) {
     SCOPED_TRACE("problem " + std::to_string(i));
-    const PlanResult serial = plan(problems[i], generous(1));
+    const PlanResult serial = plan(problems[i], options[i]);
     EXPECT_EQ(batch[i].status, serial.status);
     if (i == 1 || i == 3 || i == 5 || i == 6) {
       EXPECT_EQ(batch[i].status, PlanStatus::InvalidInput);

@@ -200,9 +200,9 @@ TEST(Planner, BadInputGetsAStatus) {
   PlanProblem noGoal;
   noGoal.start = ok;
   EXPECT_EQ(plan(noGoal).status, PlanStatus::InvalidInput);
-  PlanProblem badChecker = problem(ok, test::example2Goal());
+  PlanOptions badChecker;
   badChecker.checkerName = "lidar";
-  EXPECT_EQ(plan(badChecker).status, PlanStatus::InvalidInput);
+  EXPECT_EQ(plan(problem(ok, test::example2Goal()), badChecker).status, PlanStatus::InvalidInput);
   EXPECT_EQ(toString(PlanStatus::InvalidStart), "invalid_start");
 }
 

@@ -270,9 +270,9 @@ TEST(PlannerObject, BadInputIsNamed) {
   o.bodyMargin = 2.0;
   throwsNaming([&] { Planner(checker, o); }, "bodyMargin");
   throwsNaming([&] { Planner(CheckerPtr{}, PlanOptions{}); }, "checker");
-  PlanProblem named;
+  PlanOptions named;
   named.checkerName = "lidar";
-  throwsNaming([&] { Planner{named}; }, "lidar");
+  throwsNaming([&] { Planner(PlanProblem{}, named); }, "lidar");
 
   // Per-solve input is a status, and the planner stays usable.
   Planner planner(checker);

@@ -89,22 +89,21 @@ TEST(SafeDefaults, AnnulusOnThreeDimensionalObstaclesIsRefusedUnlessIgnoredOnPur
   }
   EXPECT_EQ(makeChecker("annulus", insulators, body, /*ignoreObstacles=*/true)->name(), "annulus");
 
-  PlanProblem p = problemIn(insulators, test::example2Start(), test::example2Goal());
-  p.checkerName = "annulus";
-  PlanResult r = plan(p);
+  const PlanProblem p = problemIn(insulators, test::example2Start(), test::example2Goal());
+  PlanOptions annulus;
+  annulus.checkerName = "annulus";
+  PlanResult r = plan(p, annulus);
   EXPECT_EQ(r.status, PlanStatus::InvalidInput);
   EXPECT_NE(r.message.find("ignore"), std::string::npos) << r.message;
-  p.ignoreObstacles = true;
-  r = plan(p);
+  annulus.ignoreObstacles = true;
+  r = plan(p, annulus);
   ASSERT_TRUE(r.solved()) << r.message;
   EXPECT_TRUE(r.obstaclesIgnored);
   EXPECT_EQ(r.checker, "annulus");
   EXPECT_NE(r.message.find("ignored"), std::string::npos) << r.message;
   // Without obstacles nothing is ignored.
-  PlanProblem plain = problemIn(Scene::defaultScene(), test::example2Start(), test::example2Goal());
-  plain.checkerName = "annulus";
-  plain.ignoreObstacles = true;
-  EXPECT_FALSE(plan(plain).obstaclesIgnored);
+  const PlanProblem plain = problemIn(Scene::defaultScene(), test::example2Start(), test::example2Goal());
+  EXPECT_FALSE(plan(plain, annulus).obstaclesIgnored);
 }
 
 TEST(SafeDefaults, DefaultPlansInThreeDimensionalScenesAreClearByTheExactModelDensely) {
@@ -144,9 +143,12 @@ TEST(SafeDefaults, AReadyCheckerCannotBeMixedWithASecondSceneOrBodyDescription) 
   PlanProblem withScene = p;
   withScene.scene = loadScene(test::sourcePath("scenes/gis550_insulators.json"));
   EXPECT_EQ(plan(withScene).status, PlanStatus::InvalidInput);
-  PlanProblem withName = p;
+  PlanOptions withName;
   withName.checkerName = "fcl";
-  EXPECT_EQ(plan(withName).status, PlanStatus::InvalidInput);
+  EXPECT_EQ(plan(p, withName).status, PlanStatus::InvalidInput);
+  PlanOptions withIgnore;
+  withIgnore.ignoreObstacles = true;
+  EXPECT_EQ(plan(p, withIgnore).status, PlanStatus::InvalidInput);
   PlanOptions spacing;
   spacing.sphereSpacing = 5.0;
   EXPECT_EQ(plan(p, spacing).status, PlanStatus::InvalidInput);

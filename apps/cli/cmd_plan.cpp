@@ -192,8 +192,6 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
       p.robot = robot;
       a->limits = limitsWithOptions(robotFile.limits, a->limitOptions, robot.dof());
       p.scene = sceneFromArg(a->scene);
-      p.checkerName = a->checker;
-      p.ignoreObstacles = a->ignoreObstacles;
       p.start = parseList(a->start, robot.dof(), "--start");
       if (!a->goalXyz.empty())
         p.goalPosition = Eigen::Vector3d(parseList(a->goalXyz, 3, "--goal-xyz"));
@@ -201,6 +199,8 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
         p.goal = parseList(a->goal.empty() ? kExample1Goal : a->goal, robot.dof(), "--goal");
       PlanOptions o;
       o.planner = a->planner;
+      o.checkerName = a->checker;
+      o.ignoreObstacles = a->ignoreObstacles;
       o.seed = a->seed;
       o.timeLimit = a->timeLimit;
       if (a->paper) o.irrt = IRRTOptions::paper();

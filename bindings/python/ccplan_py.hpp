@@ -127,15 +127,24 @@ inline std::function<bool()> pythonInterrupt() {
 // The arguments ccplan.plan and ccplan.Planner share, turned into the C++ planning model in one
 // place (plan_py.cpp).
 
-/** \brief robot, scene (None, Scene, dict or path) and checker (None, a name or a Checker) as
- *  a PlanProblem without start and goal. Throws TypeError for a checker of another type. */
-PlanProblem problemFor(const pybind11::object& scene, const pybind11::object& checker, const Robot* robot,
-                       bool ignoreObstacles);
+/** \brief The named arguments that are not endpoints. */
+struct PlanArgs {
+  pybind11::object scene, checker;  ///< None, Scene, dict or path; None, a name or a Checker
+  const Robot* robot = nullptr;
+  const PlanOptions* options = nullptr;
+  std::optional<std::string> planner;
+  std::optional<std::uint32_t> seed;
+  std::optional<double> timeLimit;
+  std::optional<bool> prune, ignoreObstacles;
+};
+
+/** \brief The arguments as the C++ model, without start and goal: robot, scene and a ready
+ *  checker into the PlanProblem; options (or the defaults) with each argument that was given
+ *  (not None) written over its field, a checker name and ignore_obstacles included (one value
+ *  per setting, whichever way it came). Throws TypeError for a checker of another type. */
+std::pair<PlanProblem, PlanOptions> planModelFor(const PlanArgs& args);
 /** \brief goal as a configuration (dof values) or a tool position (3 values). */
 void setGoal(PlanProblem& problem, const Eigen::VectorXd& goal);
-/** \brief options (or the defaults) with each named argument that was given (not None) written
- *  over its field: one value per setting, whichever way it came. */
-PlanOptions optionsFor(const PlanOptions* options, const std::optional<std::string>& planner, std::optional<std::uint32_t> seed, std::optional<double> timeLimit,
-                       std::optional<bool> prune);
+
 
 }  // namespace ccplan

@@ -22,23 +22,28 @@ using namespace pybind11::literals;
 
 namespace ccplan {
 
-PlanProblem problemFor(const py::object& scene, const py::object& checker, const Robot* robot, bool ignoreObstacles) {
+std::pair<PlanProblem, PlanOptions> planModelFor(const PlanArgs& a) {
   PlanProblem problem;
-  if (robot) problem.robot = *robot;
+  PlanOptions o = a.options ? *a.options : PlanOptions{};
+  if (a.robot) problem.robot = *a.robot;
   // A ready checker carries its scene: a scene given beside it is a conflict plan() reports.
-  if (!scene.is_none() || !py::isinstance<Checker>(checker)) problem.scene = toScene(scene);
-  problem.ignoreObstacles = ignoreObstacles;
-  if (checker.is_none()) {
-    // the checker that sees the whole scene
-  } else if (py::isinstance<py::str>(checker)) {
-    problem.checkerName = checker.cast<std::string>();
-  } else if (py::isinstance<Checker>(checker)) {
-    problem.checker = checker.cast<std::shared_ptr<Checker>>();
+  if (!a.scene.is_none() || !py::isinstance<Checker>(a.checker)) problem.scene = toScene(a.scene);
+  if (a.checker.is_none()) {
+    // options' checker name; by default the checker that sees the whole scene
+  } else if (py::isinstance<py::str>(a.checker)) {
+    o.checkerName = a.checker.cast<std::string>();
+  } else if (py::isinstance<Checker>(a.checker)) {
+    problem.checker = a.checker.cast<std::shared_ptr<Checker>>();
   } else {
     throw py::type_error("checker must be None (the one that sees the whole scene), a name ('annulus', 'fcl', "
                          "'sdf', 'sdf:CELL_MM') or a ccplan.Checker");
   }
-  return problem;
+  if (a.ignoreObstacles) o.ignoreObstacles = *a.ignoreObstacles;
+  if (a.planner) o.planner = *a.planner;
+  if (a.seed) o.seed = *a.seed;
+  if (a.timeLimit) o.timeLimit = *a.timeLimit;
+  if (a.prune) o.irrt.prune = *a.prune;
+  return {std::move(problem), std::move(o)};
 }
 
 void setGoal(PlanProblem& problem, const Eigen::VectorXd& goal) {
@@ -47,16 +52,6 @@ void setGoal(PlanProblem& problem, const Eigen::VectorXd& goal) {
     problem.goalPosition = Eigen::Vector3d(goal);
   else
     problem.goal = goal;
-}
-
-PlanOptions optionsFor(const PlanOptions* options, const std::optional<std::string>& planner, std::optional<std::uint32_t> seed, std::optional<double> timeLimit,
-                       std::optional<bool> prune) {
-  PlanOptions o = options ? *options : PlanOptions{};
-  if (planner) o.planner = *planner;
-  if (seed) o.seed = *seed;
-  if (timeLimit) o.timeLimit = *timeLimit;
-  if (prune) o.irrt.prune = *prune;
-  return o;
 }
 
 namespace {
@@ -74,18 +69,18 @@ std::pair<PlanProblem, PlanOptions> planArgs(const Eigen::VectorXd& start, const
                                              const py::object& checker, std::optional<std::uint32_t> seed,
                                              std::optional<double> timeLimit, std::optional<bool> prune,
                                              const Robot* robot, const PlanOptions* options,
-                                             bool ignoreObstacles) {
-  PlanProblem problem = problemFor(scene, checker, robot, ignoreObstacles);
-  problem.start = start;
-  setGoal(problem, goal);
-  return {std::move(problem), optionsFor(options, planner, seed, timeLimit, prune)};
+                                             std::optional<bool> ignoreObstacles) {
+  auto model = planModelFor({scene, checker, robot, options, planner, seed, timeLimit, prune, ignoreObstacles});
+  model.first.start = start;
+  setGoal(model.first, goal);
+  return model;
 }
 
 /** ccplan.plan's core. */
 PlanResult planFor(const Eigen::VectorXd& start, const Eigen::VectorXd& goal, const py::object& scene,
                    const std::optional<std::string>& planner, const py::object& checker,
                    std::optional<std::uint32_t> seed, std::optional<double> timeLimit, std::optional<bool> prune,
-                   const Robot* robot, const PlanOptions* options, bool ignoreObstacles) {
+                   const Robot* robot, const PlanOptions* options, std::optional<bool> ignoreObstacles) {
   auto [problem, o] = planArgs(start, goal, scene, planner, checker, seed, timeLimit, prune, robot, options,
                                ignoreObstacles);
   if (!o.interrupt) o.interrupt = pythonInterrupt();
@@ -132,6 +127,11 @@ void bindPlan(py::module_& m) {
       .def_readwrite("planner_params", &PlanOptions::plannerParams,
                      "dict of str to str: any other parameter of the planner by its OMPL name, in OMPL's text "
                      "form ({'goal_bias': '0.1'} for 'RRT'); not 'range' (the field) nor irrt's (options.irrt)")
+      .def_readwrite("checker_name", &PlanOptions::checkerName,
+                     "'' (the one that sees the whole scene), 'annulus', 'fcl', 'sdf', 'sdf:CELL_MM'; only for a "
+                     "checker built from the scene")
+      .def_readwrite("ignore_obstacles", &PlanOptions::ignoreObstacles,
+                     "allow checker_name 'annulus' on a scene with 3-D obstacles (they are then not checked)")
       .def_readwrite("sphere_spacing", &PlanOptions::sphereSpacing,
                      "mm, or None (10 mm); only for a checker built from the scene")
       .def_readwrite("body_margin", &PlanOptions::bodyMargin, "mm, or None (0); only for a checker built from the scene")
@@ -141,13 +141,10 @@ void bindPlan(py::module_& m) {
       .def(py::init<>())
       .def_readwrite("robot", &PlanProblem::robot, "Robot or None (the checker's, else the prototype)")
       .def_readwrite("scene", &PlanProblem::scene, "Scene or None (the default scene); not with a checker")
-      .def_readwrite("checker_name", &PlanProblem::checkerName, "'' (the one that sees the whole scene), 'annulus', 'fcl'")
-      .def_readwrite("ignore_obstacles", &PlanProblem::ignoreObstacles,
-                     "allow checker_name 'annulus' on a scene with 3-D obstacles (they are then not checked)")
       .def_property(
           "checker", [](const PlanProblem& p) { return std::const_pointer_cast<Checker>(p.checker); },
           [](PlanProblem& p, std::shared_ptr<Checker> c) { p.checker = std::move(c); },
-          "a ready Checker instead of scene + checker_name (then those must stay unset)")
+          "a ready Checker instead of scene + PlanOptions.checker_name (then those must stay unset)")
       .def_readwrite("start", &PlanProblem::start)
       .def_readwrite("goal", &PlanProblem::goal, "q_goal or None")
       .def_readwrite("goal_position", &PlanProblem::goalPosition, "tool position (mm) or None");
@@ -220,7 +217,7 @@ void bindPlan(py::module_& m) {
     m.def(name, function, "start"_a, "goal"_a, "scene"_a = py::none(), "planner"_a = py::none(),
           "checker"_a = py::none(), "seed"_a = py::none(), "time_limit"_a = py::none(), "prune"_a = py::none(),
           py::kw_only(),
-          "robot"_a = nullptr, "options"_a = nullptr, "ignore_obstacles"_a = false, doc);
+          "robot"_a = nullptr, "options"_a = nullptr, "ignore_obstacles"_a = py::none(), doc);
   };
   planArg("_plan_args", &planArgs,
           "ccplan.plan's arguments as (PlanProblem, PlanOptions), without planning (ccplan.plan_many's dicts).");

@@ -28,7 +28,7 @@ class PyPlanner {
  public:
   PyPlanner(const py::object& scene, const py::object& checker, const Robot* robot,
             const std::optional<std::string>& planner, std::optional<double> timeLimit, std::optional<bool> prune,
-            std::optional<std::uint32_t> seed, const PlanOptions* options, bool ignoreObstacles)
+            std::optional<std::uint32_t> seed, const PlanOptions* options, std::optional<bool> ignoreObstacles)
       : interrupt_(std::make_shared<std::function<bool()>>()),
         planner_(makePlanner(scene, checker, robot, planner, timeLimit, prune, seed, options, ignoreObstacles)) {}
 
@@ -57,9 +57,8 @@ class PyPlanner {
   Planner makePlanner(const py::object& scene, const py::object& checker, const Robot* robot,
                       const std::optional<std::string>& planner, std::optional<double> timeLimit,
                       std::optional<bool> prune, std::optional<std::uint32_t> seed, const PlanOptions* options,
-                      bool ignoreObstacles) {
-    const PlanProblem problem = problemFor(scene, checker, robot, ignoreObstacles);
-    PlanOptions o = optionsFor(options, planner, seed, timeLimit, prune);
+                      std::optional<bool> ignoreObstacles) {
+    auto [problem, o] = planModelFor({scene, checker, robot, options, planner, seed, timeLimit, prune, ignoreObstacles});
     userInterrupt_ = o.interrupt;
     o.interrupt = [current = interrupt_] { return *current && (*current)(); };
     return Planner(problem, o);
@@ -91,11 +90,11 @@ One Planner per thread: solve() releases the GIL, and calling it from a second t
 one runs raises RuntimeError.)doc")
       .def(py::init<const py::object&, const py::object&, const Robot*, const std::optional<std::string>&,
                     std::optional<double>, std::optional<bool>, std::optional<std::uint32_t>, const PlanOptions*,
-                    bool>(),
+                    std::optional<bool>>(),
            "scene"_a = py::none(), "checker"_a = py::none(), py::kw_only(), "robot"_a = nullptr,
            "planner"_a = py::none(), "time_limit"_a = py::none(), "prune"_a = py::none(), "seed"_a = py::none(),
            "options"_a = nullptr,
-           "ignore_obstacles"_a = false)
+           "ignore_obstacles"_a = py::none())
       .def("solve", &PyPlanner::solve, "start"_a, "goal"_a, "seed"_a = py::none(),
            "Plans from start to goal: q_goal (dof values) or a tool position (3 values, mm; every IK branch is "
            "tried). seed: None = the Planner's seed. Bad start or goal is a status ('invalid_input', "

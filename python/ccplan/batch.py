@@ -35,7 +35,7 @@ def _reduce_fields(obj):
     if isinstance(obj, PlanProblem) and obj.checker is not None:
         raise pickle.PicklingError(
             "a PlanProblem with a ready checker does not pickle (a checker is not data): describe it by "
-            "scene and checker_name instead, and the worker builds the same checker")
+            "scene and PlanOptions.checker_name instead, and the worker builds the same checker")
     return _rebuild, (type(obj), {name: getattr(obj, name) for name in _fields(type(obj))})
 
 
@@ -78,7 +78,7 @@ def _attach_checkers(results, problems, options):
         if r.robot is None or not r.checker:  # rejected before a checker was built
             out.append(r)
             continue
-        key = pickle.dumps((p.robot, p.scene, p.checker_name, p.ignore_obstacles, o.sphere_spacing, o.body_margin))
+        key = pickle.dumps((p.robot, p.scene, o.checker_name, o.ignore_obstacles, o.sphere_spacing, o.body_margin))
         if key not in cache:
             try:
                 cache[key] = _ccplan.problem_checker(p, o)

@@ -36,8 +36,8 @@ CheckerPtr problemChecker(const PlanProblem& problem, const PlanOptions& options
   if (problem.checker) {
     std::string conflict;
     if (problem.scene) conflict = "scene";
-    else if (!problem.checkerName.empty()) conflict = "checker name '" + problem.checkerName + "'";
-    else if (problem.ignoreObstacles) conflict = "ignoreObstacles";
+    else if (!options.checkerName.empty()) conflict = "checker name '" + options.checkerName + "'";
+    else if (options.ignoreObstacles) conflict = "ignoreObstacles";
     else if (options.sphereSpacing) conflict = "sphereSpacing";
     else if (options.bodyMargin) conflict = "bodyMargin";
     if (!conflict.empty())
@@ -53,8 +53,8 @@ CheckerPtr problemChecker(const PlanProblem& problem, const PlanOptions& options
   const Robot robot = problem.robot.value_or(Robot::prototype());
   const BodyModel body(robot, options.sphereSpacing.value_or(BodyModel::kDefaultSpacing),
                        options.bodyMargin.value_or(0.0));
-  return makeChecker(problem.checkerName, problem.scene ? *problem.scene : Scene::defaultScene(), body,
-                     problem.ignoreObstacles);
+  return makeChecker(options.checkerName, problem.scene ? *problem.scene : Scene::defaultScene(), body,
+                     options.ignoreObstacles);
 }
 
 PlanResult plan(const PlanProblem& problem, const PlanOptions& options) {

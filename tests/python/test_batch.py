@@ -155,7 +155,7 @@ def test_problems_and_options_pickle_with_every_field():
                                      seed=7, planner="rrtconnect", robot=robots()[0])
     o.irrt.delta, o.irrt.multipliers, o.sphere_spacing, o.simplify = 0.7, [0.5, 1.0], 8.0, True
     p2, o2 = pickle.loads(pickle.dumps((p, o)))
-    assert p2.scene == p.scene and p2.robot == p.robot and p2.checker_name == "fcl"
+    assert p2.scene == p.scene and p2.robot == p.robot and o2.checker_name == "fcl"
     np.testing.assert_array_equal(p2.start, p.start)
     np.testing.assert_array_equal(p2.goal, p.goal)
     assert p2.goal_position is None and p2.checker is None

@@ -35,23 +35,19 @@ enum class PlanStatus {
 /** \brief "solved", "invalid_start", ... (the CLI's and Python's status strings). */
 std::string toString(PlanStatus status);
 
-/** \brief What to plan. The collision checker is built from scene + checkerName unless a
- *  ready one is given in checker; then scene, checkerName, ignoreObstacles and the body-model
- *  options (PlanOptions::sphereSpacing, bodyMargin) must stay unset: a checker already has its
- *  scene and body, and a second, different description of them would be silently ignored. */
+/** \brief What to plan: the robot, the chamber (a scene, or a ready checker that carries one),
+ *  start and goal. How (planner, its parameters, the collision settings) is PlanOptions. The
+ *  checker is built from scene with PlanOptions' collision settings unless a ready one is given
+ *  in checker; then scene and those settings (checkerName, ignoreObstacles, sphereSpacing,
+ *  bodyMargin) must stay unset: a checker already has its scene and body, and a second,
+ *  different description of them would be silently ignored. */
 struct PlanProblem {
   /** The robot; unset: the checker's robot when a checker is given, else the prototype. When
    *  both are given they must be equal (a checker's spheres follow its own robot). */
   std::optional<Robot> robot;
   /** The chamber; unset: Scene::defaultScene() (without a checker). */
   std::optional<Scene> scene;
-  /** "": the checker that sees the whole scene (defaultCheckerName: "annulus" for a cavity
-   *  alone, "fcl" with 3-D obstacles); "annulus" or "fcl" to choose. */
-  std::string checkerName;
-  /** Lets checkerName "annulus" plan in a scene with 3-D obstacles, which it cannot see; the
-   *  result then says so (PlanResult::obstaclesIgnored). Off: such a request is InvalidInput. */
-  bool ignoreObstacles = false;
-  CheckerPtr checker;                         ///< a ready checker instead of scene + checkerName
+  CheckerPtr checker;  ///< a ready checker instead of scene + PlanOptions::checkerName
   Eigen::VectorXd start;                      ///< q_init
   std::optional<Eigen::VectorXd> goal;        ///< q_goal, or:
   std::optional<Eigen::Vector3d> goalPosition;  ///< tool position (mm; solved by IK2, every branch tried)
@@ -77,6 +73,14 @@ struct PlanOptions {
    *  above) and any parameter of "irrt" (its fields are irrt's) are InvalidInput naming the
    *  parameter. */
   std::map<std::string, std::string> plannerParams;
+  // Collision settings: of a checker built from the scene; they must stay unset when
+  // PlanProblem::checker is given.
+  /** "": the checker that sees the whole scene (defaultCheckerName: "annulus" for a cavity
+   *  alone, "sdf" with 3-D obstacles); "annulus", "fcl", "sdf" or "sdf:CELL_MM" to choose. */
+  std::string checkerName;
+  /** Lets checkerName "annulus" plan in a scene with 3-D obstacles, which it cannot see; the
+   *  result then says so (PlanResult::obstaclesIgnored). Off: such a request is InvalidInput. */
+  bool ignoreObstacles = false;
   /** mm, body model of a checker built from the scene (unset: BodyModel's default, 10 mm).
    *  Must stay unset when PlanProblem::checker is given. */
   std::optional<double> sphereSpacing;
@@ -159,10 +163,11 @@ void forEachResultField(const PlanResult& r, Visit&& visit) {
  *  simplifier are seeded. */
 bool isReproducible(const std::string& planner, bool simplify = false);
 
-/** \brief Builds the checker a problem describes (its own or from scene + name, see
- *  PlanProblem). Throws std::invalid_argument naming the conflict for an unknown checker name,
- *  "annulus" on 3-D obstacles without ignoreObstacles, a checker given together with
- *  scene/checkerName/body options, or a checker of another robot than problem.robot. */
+/** \brief Builds the checker a problem describes (its own, or from its scene with the options'
+ *  collision settings, see PlanProblem). Throws std::invalid_argument naming the conflict for an
+ *  unknown checker name, "annulus" on 3-D obstacles without ignoreObstacles, a checker given
+ *  together with a scene or collision settings, or a checker of another robot than
+ *  problem.robot. */
 CheckerPtr problemChecker(const PlanProblem& problem, const PlanOptions& options = {});
 
 /** \brief The timed path of a solved plan, built with the plan's own robot and checker (the

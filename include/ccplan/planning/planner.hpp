@@ -24,11 +24,12 @@ namespace ccplan {
 class Planner {
  public:
   /** \brief Builds the planner for the problem's robot and checker (a ready
-   *  PlanProblem::checker, or one built from scene + checkerName, see PlanProblem); the
+   *  PlanProblem::checker, or one built from its scene with the options' collision settings,
+   *  see PlanProblem); the
    *  problem's start, goal and goalPosition are not read (they are solve()'s arguments).
    *  Throws std::invalid_argument naming what is wrong: an unknown planner or checker, a bad
-   *  option (time limit, clearance floor, range, IRRT-Connect settings), a checker given
-   *  together with scene-only fields. */
+   *  option (time limit, clearance floor, range, planner parameters, IRRT-Connect options), a
+   *  checker given together with a scene or collision settings. */
   explicit Planner(const PlanProblem& problem, const PlanOptions& options = {});
   /** \brief Builds the planner for a ready checker (and its robot). */
   explicit Planner(CheckerPtr checker, const PlanOptions& options = {});
