@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <functional>
 #include <map>
+#include <memory>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 #include <vector>
 
 #include <ompl/geometric/planners/est/BiEST.h>
@@ -153,6 +156,47 @@ const std::map<std::string, std::string>& plannerAliases() {
 }
 
 
+/** The space's samplers. One a planner lets go of (clear() frees it) comes back here and is
+ *  handed out again re-seeded, which gives it the state of a new one: a reused planner's solve
+ *  then seeds one generator instead of making one (OMPL seeds each new generator from its
+ *  process-wide sequence) and seeding it again, and allocates no sampler. All samplers of a
+ *  pool are of its one space. */
+class SamplerPool : public std::enable_shared_from_this<SamplerPool> {
+ public:
+  SamplerPool(std::shared_ptr<RunCounters> counters, std::shared_ptr<const std::uint32_t> seed)
+      : counters_(std::move(counters)), seed_(std::move(seed)) {}
+
+  ob::StateSamplerPtr get(const ob::StateSpace* space) {
+    std::unique_ptr<CountingSampler> sampler;
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      if (!free_.empty()) {
+        sampler = std::move(free_.back());
+        free_.pop_back();
+      }
+    }
+    if (sampler)
+      sampler->reseed(*seed_);
+    else
+      sampler = std::make_unique<CountingSampler>(space, counters_, *seed_);
+    // The deleter holds the pool: a sampler may outlive the space's allocator.
+    return {sampler.release(), [pool = shared_from_this()](ob::StateSampler* s) {
+              pool->giveBack(std::unique_ptr<CountingSampler>(static_cast<CountingSampler*>(s)));
+            }};
+  }
+
+ private:
+  void giveBack(std::unique_ptr<CountingSampler> sampler) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    free_.push_back(std::move(sampler));
+  }
+
+  std::shared_ptr<RunCounters> counters_;
+  std::shared_ptr<const std::uint32_t> seed_;  ///< the seed of the run, set by the planner before each solve
+  std::mutex mutex_;  ///< planners may allocate and free samplers in their threads
+  std::vector<std::unique_ptr<CountingSampler>> free_;
+};
+
 }  // namespace
 
 std::string canonicalPlannerName(const std::string& name) {
@@ -173,10 +217,8 @@ SpaceParts makeSpaceInformation(const CheckerPtr& checker, double clearanceFloor
   p.counters = std::make_shared<RunCounters>();
   p.seed = std::make_shared<std::uint32_t>(seed);
   p.space = std::make_shared<ConfigSpace>(checker->robot());
-  p.space->setStateSamplerAllocator(
-      [counters = p.counters, seedOfRun = p.seed](const ob::StateSpace* s) -> ob::StateSamplerPtr {
-        return std::make_shared<CountingSampler>(s, counters, *seedOfRun);
-      });
+  auto pool = std::make_shared<SamplerPool>(p.counters, p.seed);
+  p.space->setStateSamplerAllocator([pool](const ob::StateSpace* s) { return pool->get(s); });
   p.si = std::make_shared<ob::SpaceInformation>(p.space);
   p.si->setStateValidityChecker(std::make_shared<CheckerValidity>(p.si, checker, p.counters));
   p.si->setMotionValidator(std::make_shared<CertifiedMotionValidator>(p.si, checker, clearanceFloor, p.counters));

@@ -200,29 +200,45 @@ class CertifiedMotionValidator : public ompl::base::MotionValidator {
 };
 
 /** \brief Uniform sampler that counts its samples (the "iterations" metric of any planner)
- *  and draws from its own seeded RNG, so a run is reproducible from its seed. */
+ *  and draws from its own seeded RNG, so a run is reproducible from its seed. The generator
+ *  is seeded at the first draw (seeding a Mersenne Twister is a good part of a short plan's
+ *  cost, and a plan whose straight motion is free draws nothing). */
 class CountingSampler : public ompl::base::RealVectorStateSampler {
  public:
   CountingSampler(const ompl::base::StateSpace* space, std::shared_ptr<RunCounters> counters, std::uint32_t seed)
-      : ompl::base::RealVectorStateSampler(space), counters_(std::move(counters)) {
-    rng_.setLocalSeed(seed);
+      : ompl::base::RealVectorStateSampler(space), counters_(std::move(counters)), pendingSeed_(seed) {}
+  /** \brief Gives the sampler the state of a new one made with seed (its generator is its
+   *  only state). */
+  void reseed(std::uint32_t seed) {
+    pendingSeed_ = seed;
+    seedPending_ = true;
   }
   void sampleUniform(ompl::base::State* state) override {
-    if (counters_) ++counters_->samples;
+    beforeDraw();
     ompl::base::RealVectorStateSampler::sampleUniform(state);
   }
   // KPIECE, EST and others sample near existing states instead: those count too.
   void sampleUniformNear(ompl::base::State* state, const ompl::base::State* near, double distance) override {
-    if (counters_) ++counters_->samples;
+    beforeDraw();
     ompl::base::RealVectorStateSampler::sampleUniformNear(state, near, distance);
   }
   void sampleGaussian(ompl::base::State* state, const ompl::base::State* mean, double stdDev) override {
-    if (counters_) ++counters_->samples;
+    beforeDraw();
     ompl::base::RealVectorStateSampler::sampleGaussian(state, mean, stdDev);
   }
 
  private:
+  void beforeDraw() {
+    if (counters_) ++counters_->samples;
+    if (seedPending_) {
+      rng_.setLocalSeed(pendingSeed_);
+      seedPending_ = false;
+    }
+  }
+
   std::shared_ptr<RunCounters> counters_;
+  std::uint32_t pendingSeed_;
+  bool seedPending_ = true;
 };
 
 }  // namespace ccplan
