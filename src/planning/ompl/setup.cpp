@@ -52,11 +52,16 @@ class Seeded : public P, public PlannerHooks {
   Seeded(std::uint32_t seed, bool reusable, Args&&... args) : P(std::forward<Args>(args)...), reusable_(reusable) {
     reseed(seed);
   }
-  void reseed(std::uint32_t seed) override { this->rng_.setLocalSeed(seed); }
+  void reseed(std::uint32_t seed) override {
+    if constexpr (kDrawsFromRng) this->rng_.setLocalSeed(seed);
+  }
   bool reusable() const override { return reusable_; }
   bool countTrees(std::uint64_t&, std::uint64_t&) const override { return false; }
 
  private:
+  // IRRT-Connect draws every random number from its state sampler (its solve replaces
+  // RRTConnect's), so seeding its generator would be work without effect.
+  static constexpr bool kDrawsFromRng = !std::is_base_of_v<IRRTConnect, P>;
   bool reusable_;
 };
 
