@@ -243,7 +243,11 @@ ob::PlannerPtr makePlanner(const std::string& name, const ob::SpaceInformationPt
     planner = it->second(si, seed);
   }
   const double range = options.range.value_or(options.irrt.delta);
-  if (planner->params().hasParam("range")) planner->params().setParam("range", detail::formatNumber(range, 17));
+  // The RRT-Connect family directly: the parameter's way prints the number and parses it back.
+  if (auto* rrtConnect = dynamic_cast<og::RRTConnect*>(planner.get()))
+    rrtConnect->setRange(range);
+  else if (planner->params().hasParam("range"))
+    planner->params().setParam("range", detail::formatNumber(range, 17));
   return planner;
 }
 
