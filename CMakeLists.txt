@@ -23,6 +23,11 @@ include(Dependencies)
 file(GLOB_RECURSE CCPLAN_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/src/*.cpp")
 add_library(ccplan ${CCPLAN_SOURCES})
 add_library(ccplan::ccplan ALIAS ccplan)
+# The sampler's draws must round as OMPL's sampler's (a multiply and an add, never fused).
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties("${PROJECT_SOURCE_DIR}/src/planning/ompl/counting_sampler.cpp"
+                              PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+endif()
 set_target_properties(ccplan PROPERTIES POSITION_INDEPENDENT_CODE ON
                                         VERSION ${PROJECT_VERSION} EXPORT_NAME ccplan)
 target_compile_features(ccplan PUBLIC cxx_std_17)

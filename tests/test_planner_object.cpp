@@ -56,7 +56,50 @@ std::pair<std::uint64_t, std::uint64_t> plannerDataCounts(const ompl::base::Plan
           static_cast<std::uint64_t>(std::count_if(degree.begin(), degree.end(), [](unsigned d) { return d <= 1; }))};
 }
 
+/** OMPL's own sampler, seeded as a CountingSampler is. */
+class OmplSampler : public ompl::base::RealVectorStateSampler {
+ public:
+  OmplSampler(const ompl::base::StateSpace* space, std::uint32_t seed) : RealVectorStateSampler(space) {
+    rng_.setLocalSeed(seed);
+  }
+};
+
 }  // namespace
+
+TEST(PlannerObject, CountingSamplerDrawsAsOmplsSampler) {
+  // Every draw of every kind, bit for bit, over more than one regeneration of the generator's
+  // state, for a new sampler and for one re-seeded after drawing with another seed.
+  const auto spacePtr = std::make_shared<ConfigSpace>(Robot::prototype());
+  const ConfigSpace& space = *spacePtr;
+  ompl::base::ScopedState<> mine(spacePtr), ref(spacePtr), near(spacePtr);
+  for (std::uint32_t seed : {0u, 1u, 2u, 5489u, 123456789u, 4294967295u}) {
+    for (bool reseeded : {false, true}) {
+      CountingSampler sampler(&space, nullptr, reseeded ? seed + 1 : seed);
+      if (reseeded) {
+        for (int i = 0; i < 50; ++i) sampler.sampleGaussian(mine.get(), near.get(), 0.3);
+        sampler.reseed(seed);
+      }
+      OmplSampler omplSampler(&space, seed);
+      space.copyState(near.get(), mine.get());
+      for (int i = 0; i < 500; ++i) {  // 500 draws of 4 values, 2 words each: 6 regenerations
+        if (i % 7 == 3) {
+          sampler.sampleUniformNear(mine.get(), near.get(), 0.4);
+          omplSampler.sampleUniformNear(ref.get(), near.get(), 0.4);
+        } else if (i % 5 == 2) {
+          sampler.sampleGaussian(mine.get(), near.get(), 0.25);
+          omplSampler.sampleGaussian(ref.get(), near.get(), 0.25);
+        } else {
+          sampler.sampleUniform(mine.get());
+          omplSampler.sampleUniform(ref.get());
+        }
+        for (unsigned k = 0; k < space.getDimension(); ++k)
+          ASSERT_EQ(mine->as<ConfigSpace::StateType>()->values[k], ref->as<ConfigSpace::StateType>()->values[k])
+              << "seed " << seed << (reseeded ? " reseeded" : "") << " draw " << i << " value " << k;
+        space.copyState(near.get(), mine.get());
+      }
+    }
+  }
+}
 
 TEST(PlannerObject, SolveOnAReusedPlannerEqualsPlanSeedForSeed) {
   const auto checker = test::defaultAnnulus();

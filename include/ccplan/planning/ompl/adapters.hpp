@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <random>
 #include <utility>
 
 #include <ompl/base/MotionValidator.h>
@@ -199,46 +200,70 @@ class CertifiedMotionValidator : public ompl::base::MotionValidator {
   std::shared_ptr<RunCounters> counters_;
 };
 
+namespace detail {
+
+/** \brief std::mt19937's sequence (the same seeding, the same outputs) with its state
+ *  regenerated in blocks as it is drawn, instead of all 624 words at the first draw after
+ *  each seeding: a short plan draws a few hundred words, and a reused planner seeds once per
+ *  solve. A UniformRandomBitGenerator, so the standard distributions draw from it as from
+ *  std::mt19937. */
+class Mt19937 {
+ public:
+  using result_type = std::uint_fast32_t;  // std::mt19937's
+  static constexpr result_type min() { return 0; }
+  static constexpr result_type max() { return 0xffffffffu; }
+  explicit Mt19937(std::uint32_t seed = 5489u) { this->seed(seed); }
+  void seed(std::uint32_t seed);
+  result_type operator()() {
+    if (next_ == kN) next_ = ready_ = 0;  // the next generation
+    if (next_ == ready_) regenerate();
+    std::uint32_t z = x_[next_++];
+    z ^= z >> 11;
+    z ^= (z << 7) & 0x9d2c5680u;
+    z ^= (z << 15) & 0xefc60000u;
+    return z ^ (z >> 18);
+  }
+
+ private:
+  static constexpr std::size_t kN = 624, kM = 397, kBlock = 32;
+  void regenerate();
+  std::uint32_t x_[kN];
+  std::size_t next_ = 0;   ///< the next word to return
+  std::size_t ready_ = 0;  ///< words [0, ready_) belong to the generation being returned
+};
+
+}  // namespace detail
+
 /** \brief Uniform sampler that counts its samples (the "iterations" metric of any planner)
- *  and draws from its own seeded RNG, so a run is reproducible from its seed. The generator
- *  is seeded at the first draw (seeding a Mersenne Twister is a good part of a short plan's
- *  cost, and a plan whose straight motion is free draws nothing). */
+ *  and draws from its own seeded generator, so a run is reproducible from its seed. The
+ *  draws are those of OMPL's RealVectorStateSampler seeded with the same seed (its formulas
+ *  over std::mt19937's sequence), from a generator seeded at the first draw (a plan whose
+ *  straight motion is free draws nothing) that regenerates its state only as far as drawn. */
 class CountingSampler : public ompl::base::RealVectorStateSampler {
  public:
   CountingSampler(const ompl::base::StateSpace* space, std::shared_ptr<RunCounters> counters, std::uint32_t seed)
       : ompl::base::RealVectorStateSampler(space), counters_(std::move(counters)), pendingSeed_(seed) {}
-  /** \brief Gives the sampler the state of a new one made with seed (its generator is its
-   *  only state). */
+  /** \brief Gives the sampler the state of a new one made with seed (its generator and the
+   *  normal distribution's saved value are its only state). */
   void reseed(std::uint32_t seed) {
     pendingSeed_ = seed;
     seedPending_ = true;
   }
-  void sampleUniform(ompl::base::State* state) override {
-    beforeDraw();
-    ompl::base::RealVectorStateSampler::sampleUniform(state);
-  }
+  void sampleUniform(ompl::base::State* state) override;
   // KPIECE, EST and others sample near existing states instead: those count too.
-  void sampleUniformNear(ompl::base::State* state, const ompl::base::State* near, double distance) override {
-    beforeDraw();
-    ompl::base::RealVectorStateSampler::sampleUniformNear(state, near, distance);
-  }
-  void sampleGaussian(ompl::base::State* state, const ompl::base::State* mean, double stdDev) override {
-    beforeDraw();
-    ompl::base::RealVectorStateSampler::sampleGaussian(state, mean, stdDev);
-  }
+  void sampleUniformNear(ompl::base::State* state, const ompl::base::State* near, double distance) override;
+  void sampleGaussian(ompl::base::State* state, const ompl::base::State* mean, double stdDev) override;
 
  private:
-  void beforeDraw() {
-    if (counters_) ++counters_->samples;
-    if (seedPending_) {
-      rng_.setLocalSeed(pendingSeed_);
-      seedPending_ = false;
-    }
-  }
+  void beforeDraw();
+  double uniformReal(double low, double high);
 
   std::shared_ptr<RunCounters> counters_;
   std::uint32_t pendingSeed_;
   bool seedPending_ = true;
+  detail::Mt19937 generator_;
+  std::uniform_real_distribution<double> uniform_{0.0, 1.0};
+  std::normal_distribution<double> normal_{0.0, 1.0};
 };
 
 }  // namespace ccplan
