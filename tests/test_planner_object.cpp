@@ -313,3 +313,27 @@ TEST(PlannerObject, ReusedSolveAllocatesLessThanABuild) {
   RecordProperty("plan_allocations", static_cast<int>(builtAllocations));
   std::printf("allocations per solve: reused %ld, plan() %ld\n", reusedAllocations, builtAllocations);
 }
+
+TEST(PlannerObject, SteadyStateReusedSolveAllocationsAreBounded) {
+  // A reused solve allocates the trees' motions and states, the path and the result; not a
+  // sampler, a generator, a stream for its message or new endpoint states. The bounds are the
+  // most of 20 seeds of each example with a few to spare.
+  const auto checker = test::defaultAnnulus();
+  Planner planner(checker);
+  for (int example = 1; example <= 2; ++example) {
+    const Eigen::VectorXd start = example == 1 ? test::example1Start() : test::example2Start();
+    const Eigen::VectorXd goal = example == 1 ? test::example1Goal() : test::example2Goal();
+    for (std::uint32_t seed = 0; seed < 3; ++seed) planner.solve(start, goal, seed);  // warm-up
+    long most = 0;
+    for (std::uint32_t seed = 0; seed < 20; ++seed) {
+      gAllocations = 0;
+      gCounting = true;
+      const PlanResult r = planner.solve(start, goal, seed);
+      gCounting = false;
+      ASSERT_TRUE(r.solved()) << r.message;
+      most = std::max(most, gAllocations.load());
+    }
+    std::printf("example %d: at most %ld allocations per reused solve\n", example, most);
+    EXPECT_LE(most, example == 1 ? 125 : 55) << "example " << example;
+  }
+}

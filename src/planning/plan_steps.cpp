@@ -46,10 +46,10 @@ bool checkInput(const Robot& robot, const Eigen::VectorXd& q, const std::string&
 }
 
 /** The input boundary of phi: every angle wrapped once (accurately at any magnitude), so the
- *  path, FK and the checkers all see the same configuration. */
-Eigen::VectorXd wrapPhi(Eigen::VectorXd q) {
+ *  path, FK and the checkers all see the same configuration. In place: a reused planner's
+ *  endpoints keep their storage. */
+void wrapPhi(Eigen::VectorXd& q) {
   for (Eigen::Index i = 1; i < q.size(); i += 2) q[i] = wrapAngle(q[i]);
-  return q;
 }
 
 /** "start" below the motion floor: free by the checker's test but no motion can leave it. */
@@ -93,10 +93,10 @@ bool resolveEndpoints(const Checker& checker, double floor, const Eigen::VectorX
                       const Eigen::Vector3d* goalPosition, Endpoints& out, PlanResult& r) {
   const Robot& robot = checker.robot();
   if (!checkInput(robot, start, "start", r)) return false;
-  out.start = wrapPhi(start);
+  out.start = start;
+  wrapPhi(out.start);
   if (!checkEndpoint(checker, floor, out.start, "start", PlanStatus::InvalidStart, r)) return false;
 
-  out.goals.clear();
   if (goal && goalPosition) {
     r.status = PlanStatus::InvalidInput;
     r.message = "give the goal as a configuration or as a tool position, not both";
@@ -104,9 +104,12 @@ bool resolveEndpoints(const Checker& checker, double floor, const Eigen::VectorX
   }
   if (goal) {
     if (!checkInput(robot, *goal, "goal", r)) return false;
-    out.goals.push_back(wrapPhi(*goal));
-    return checkEndpoint(checker, floor, out.goals.back(), "goal", PlanStatus::InvalidGoal, r);
+    out.goals.resize(1);
+    out.goals.front() = *goal;
+    wrapPhi(out.goals.front());
+    return checkEndpoint(checker, floor, out.goals.front(), "goal", PlanStatus::InvalidGoal, r);
   }
+  out.goals.clear();
   if (!goalPosition) {
     r.status = PlanStatus::InvalidInput;
     r.message = "no goal given";

@@ -32,12 +32,21 @@ class ProblemLoader {
             ompl::base::ProblemDefinition& pdef) {
     ompl::base::State* s = scratch_.get();
     pdef.clearSolutionPaths();
-    pdef.clearStartStates();
-    space.fromEigen(start, s);
-    pdef.addStartState(s);
+    // A loaded start state and goal state are refilled rather than freed and copied anew.
+    if (pdef.getStartStateCount() == 1) {
+      space.fromEigen(start, pdef.getStartState(0));
+    } else {
+      pdef.clearStartStates();
+      space.fromEigen(start, s);
+      pdef.addStartState(s);
+    }
     if (goals.size() == 1) {
-      space.fromEigen(goals.front(), s);
-      one_->setState(s);
+      if (ompl::base::State* g = one_->getState()) {
+        space.fromEigen(goals.front(), g);
+      } else {
+        space.fromEigen(goals.front(), s);
+        one_->setState(s);
+      }
       pdef.setGoal(one_);
     } else {
       many_->clear();
