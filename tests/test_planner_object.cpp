@@ -334,6 +334,6 @@ TEST(PlannerObject, SteadyStateReusedSolveAllocationsAreBounded) {
       most = std::max(most, gAllocations.load());
     }
     std::printf("example %d: at most %ld allocations per reused solve\n", example, most);
-    EXPECT_LE(most, example == 1 ? 125 : 55) << "example " << example;
+    EXPECT_LE(most, example == 1 ? 112 : 55) << "example " << example;
   }
 }

@@ -63,7 +63,10 @@ IRRTConnect::IRRTConnect(const ob::SpaceInformationPtr& si, const IRRTSettings& 
                               "0,1");
 }
 
-IRRTConnect::~IRRTConnect() = default;
+IRRTConnect::~IRRTConnect() {
+  for (ob::State* s : {candidate_, best_, sample_, grown_})
+    if (s) si_->freeState(s);
+}
 
 void IRRTConnect::setSettings(const IRRTSettings& s) {
   checkSettings(s);
@@ -279,12 +282,18 @@ ob::PlannerStatus IRRTConnect::solve(const ob::PlannerTerminationCondition& ptc)
     return ob::PlannerStatus::EXACT_SOLUTION;
   }
 
+  if (!sample_) {
+    candidate_ = si_->allocState();
+    best_ = si_->allocState();
+    sample_ = si_->allocState();
+    grown_ = si_->allocState();
+  }
   TreeGrowingInfo tgi{};
-  tgi.xstate = si_->allocState();
-  candidate_ = si_->allocState();
-  best_ = si_->allocState();
-  auto* rmotion = new Motion(si_);
-  ob::State* rstate = rmotion->state;
+  tgi.xstate = grown_;
+  Motion sample;
+  sample.state = sample_;
+  Motion* rmotion = &sample;
+  ob::State* rstate = sample_;
   bool startTree = true;
   bool solved = false;
 
@@ -339,13 +348,6 @@ ob::PlannerStatus IRRTConnect::solve(const ob::PlannerTerminationCondition& ptc)
     if (settings_.balance) startTree = tStart_->size() <= tGoal_->size();
   }
 
-  si_->freeState(tgi.xstate);
-  si_->freeState(candidate_);
-  si_->freeState(best_);
-  candidate_ = best_ = nullptr;
-  si_->freeState(rstate);
-  rmotion->state = nullptr;
-  delete rmotion;
   return solved ? ob::PlannerStatus::EXACT_SOLUTION : ob::PlannerStatus::TIMEOUT;
 }
 

@@ -83,8 +83,13 @@ class IRRTConnect : public ompl::geometric::RRTConnect {
   IRRTSettings settings_;
   IRRTStats stats_;
   std::vector<Eigen::VectorXd> rawPath_;
-  ompl::base::State* candidate_{nullptr};  ///< scratch for the greedy step, allocated in solve
+  // Scratch states of solve() (the sample, the greedy step's candidate and best point, and
+  // RRTConnect's TreeGrowingInfo state), allocated by the first solve and kept until the
+  // planner is destroyed: a reused planner allocates none per solve.
+  ompl::base::State* candidate_{nullptr};
   ompl::base::State* best_{nullptr};
+  ompl::base::State* sample_{nullptr};
+  ompl::base::State* grown_{nullptr};
 };
 
 }  // namespace ccplan
