@@ -57,7 +57,50 @@ std::pair<std::uint64_t, std::uint64_t> plannerDataCounts(const ompl::base::Plan
           static_cast<std::uint64_t>(std::count_if(degree.begin(), degree.end(), [](unsigned d) { return d <= 1; }))};
 }
 
+/** OMPL's own sampler, seeded as a CountingSampler is. */
+class OmplSampler : public ompl::base::RealVectorStateSampler {
+ public:
+  OmplSampler(const ompl::base::StateSpace* space, std::uint32_t seed) : RealVectorStateSampler(space) {
+    rng_.setLocalSeed(seed);
+  }
+};
+
 }  // namespace
+
+TEST(PlannerObject, CountingSamplerDrawsAsOmplsSampler) {
+  // Every draw of every kind, bit for bit, over more than one regeneration of the generator's
+  // state, for a new sampler and for one re-seeded after drawing with another seed.
+  const auto spacePtr = std::make_shared<ConfigSpace>(Robot::prototype());
+  const ConfigSpace& space = *spacePtr;
+  ompl::base::ScopedState<> mine(spacePtr), ref(spacePtr), near(spacePtr);
+  for (std::uint32_t seed : {0u, 1u, 2u, 5489u, 123456789u, 4294967295u}) {
+    for (bool reseeded : {false, true}) {
+      CountingSampler sampler(&space, nullptr, reseeded ? seed + 1 : seed);
+      if (reseeded) {
+        for (int i = 0; i < 50; ++i) sampler.sampleGaussian(mine.get(), near.get(), 0.3);
+        sampler.reseed(seed);
+      }
+      OmplSampler omplSampler(&space, seed);
+      space.copyState(near.get(), mine.get());
+      for (int i = 0; i < 500; ++i) {  // 500 draws of 4 values, 2 words each: 6 regenerations
+        if (i % 7 == 3) {
+          sampler.sampleUniformNear(mine.get(), near.get(), 0.4);
+          omplSampler.sampleUniformNear(ref.get(), near.get(), 0.4);
+        } else if (i % 5 == 2) {
+          sampler.sampleGaussian(mine.get(), near.get(), 0.25);
+          omplSampler.sampleGaussian(ref.get(), near.get(), 0.25);
+        } else {
+          sampler.sampleUniform(mine.get());
+          omplSampler.sampleUniform(ref.get());
+        }
+        for (unsigned k = 0; k < space.getDimension(); ++k)
+          ASSERT_EQ(mine->as<ConfigSpace::StateType>()->values[k], ref->as<ConfigSpace::StateType>()->values[k])
+              << "seed " << seed << (reseeded ? " reseeded" : "") << " draw " << i << " value " << k;
+        space.copyState(near.get(), mine.get());
+      }
+    }
+  }
+}
 
 TEST(PlannerObject, SolveOnAReusedPlannerEqualsPlanSeedForSeed) {
   const auto checker = test::defaultAnnulus();
@@ -307,4 +350,28 @@ TEST(PlannerObject, ReusedSolveAllocatesLessThanABuild) {
   RecordProperty("reused_allocations", static_cast<int>(reusedAllocations));
   RecordProperty("plan_allocations", static_cast<int>(builtAllocations));
   std::printf("allocations per solve: reused %ld, plan() %ld\n", reusedAllocations, builtAllocations);
+}
+
+TEST(PlannerObject, SteadyStateReusedSolveAllocationsAreBounded) {
+  // A reused solve allocates the trees' motions and states, the path and the result; not a
+  // sampler, a generator, a stream for its message or new endpoint states. The bounds are the
+  // most of 20 seeds of each example with a few to spare.
+  const auto checker = test::defaultAnnulus();
+  Planner planner(checker);
+  for (int example = 1; example <= 2; ++example) {
+    const Eigen::VectorXd start = example == 1 ? test::example1Start() : test::example2Start();
+    const Eigen::VectorXd goal = example == 1 ? test::example1Goal() : test::example2Goal();
+    for (std::uint32_t seed = 0; seed < 3; ++seed) planner.solve(start, goal, seed);  // warm-up
+    long most = 0;
+    for (std::uint32_t seed = 0; seed < 20; ++seed) {
+      gAllocations = 0;
+      gCounting = true;
+      const PlanResult r = planner.solve(start, goal, seed);
+      gCounting = false;
+      ASSERT_TRUE(r.solved()) << r.message;
+      most = std::max(most, gAllocations.load());
+    }
+    std::printf("example %d: at most %ld allocations per reused solve\n", example, most);
+    EXPECT_LE(most, example == 1 ? 112 : 55) << "example " << example;
+  }
 }
