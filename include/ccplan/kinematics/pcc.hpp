@@ -90,12 +90,13 @@ inline void sinCos(double x, double& s, double& c) {
   const double r = (x - n * kPio2Hi) - n * kPio2Lo;
   double sr, cr;
   sinCosSmall(r, sr, cr);
-  switch (static_cast<long long>(n) & 3) {
-    case 0: s = sr; c = cr; break;
-    case 1: s = cr; c = -sr; break;
-    case 2: s = -sr; c = -cr; break;
-    default: s = -cr; c = sr; break;
-  }
+  // The quadrant k by table look-ups, not a switch: an angle is as likely in any quadrant, and
+  // a mispredicted branch costs more than the reduction. s = +-sr or +-cr as k is even or odd,
+  // negated for k = 2, 3 (mod 4); c is s's rule at k + 1. Exactly the switch's values.
+  const auto k = static_cast<unsigned long long>(static_cast<long long>(n));
+  const double v[2] = {sr, cr}, sign[2] = {1.0, -1.0};
+  s = v[k & 1] * sign[(k >> 1) & 1];
+  c = v[(k + 1) & 1] * sign[((k + 1) >> 1) & 1];
 }
 
 }  // namespace detail
