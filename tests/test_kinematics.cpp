@@ -2,11 +2,15 @@
 // independent high-precision series (docs/method.md, "Spaces and maps").
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <new>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include "ccplan/collision/annulus_checker.hpp"
 #include "ccplan/collision/body_model.hpp"
@@ -429,6 +433,115 @@ TEST(Kinematics, InlineSinCosMatchesLibm) {
     ASSERT_NEAR(s, std::sin(x), 1.2e-16) << x;
     ASSERT_NEAR(c, std::cos(x), 1.2e-16) << x;
   }
+  // The two-lane forms (planarDistanceRange's): lane by lane, paired with a neighbour and with
+  // an angle libm has to take.
+  for (std::size_t n = 0; n < xs.size(); ++n) {
+    const Eigen::Array2d x(xs[n], n % 3 == 0 ? 1e12 : xs[(n + 7) % xs.size()]);
+    Eigen::Array2d s, c;
+    detail::sinCos(x, s, c);
+    for (int l = 0; l < 2; ++l) {
+      const double tol = 2.5e-16 * std::max(1.0, std::abs(x[l]) / 1e4);
+      ASSERT_NEAR(s[l], std::sin(x[l]), tol) << x[l];
+      ASSERT_NEAR(c[l], std::cos(x[l]), tol) << x[l];
+    }
+  }
+  for (double x = 0.0; x <= detail::kTinyAngle; x += 1e-4) {
+    Eigen::Array2d s, c;
+    detail::sinCosTiny(Eigen::Array2d(x, -x), s, c);
+    ASSERT_NEAR(s[0], std::sin(x), 1.2e-16) << x;
+    ASSERT_NEAR(s[1], -std::sin(x), 1.2e-16) << x;
+    ASSERT_NEAR(c[0], std::cos(x), 1.2e-16) << x;
+    ASSERT_NEAR(c[1], std::cos(x), 1.2e-16) << x;
+  }
+}
+
+namespace {
+
+/** The least and greatest |P_xy - O| over the grid's points, computed plainly from the
+ *  closed-form Eq. (1) kinematics (backbonePoint at the grid's arc lengths). */
+std::pair<double, double> planarRangeReference(const BackboneGrid& grid, const Eigen::VectorXd& q,
+                                               const Eigen::Vector2d& o) {
+  double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+  for (const double s : grid.arcLengths()) {
+    const Eigen::Vector3d p = backbonePoint(grid.robot(), q, s).position;
+    const double d = (p.head<2>() - o).norm();
+    lo = std::min(lo, d);
+    hi = std::max(hi, d);
+  }
+  return {lo, hi};
+}
+
+/** Random configurations over the joint limits, with straight and near-straight bends, bends
+ *  at the limits and unwrapped or huge phi mixed in. */
+Eigen::VectorXd hardConfig(const Robot& robot, std::mt19937& rng, int n) {
+  Eigen::VectorXd q = randomConfig(robot, rng);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (std::size_t i = 0; i < robot.numSegments(); ++i) {
+    const Segment& seg = robot.segment(i);
+    double& theta = q[static_cast<Eigen::Index>(2 * i)];
+    double& phi = q[static_cast<Eigen::Index>(2 * i + 1)];
+    switch ((n + 3 * static_cast<int>(i)) % 11) {
+      case 0: theta = 0.0; break;
+      case 1: theta = std::pow(10.0, -1.0 - 120.0 * u(rng)); break;  // 1e-121 .. 1e-1
+      case 2: theta = seg.thetaMax; break;
+      case 3: theta = seg.thetaMin; break;
+      case 4: phi = -50.0 + 100.0 * u(rng); break;
+      case 5: phi = 1e6 * (u(rng) - 0.5); break;  // beyond the inline reduction
+      default: break;
+    }
+  }
+  return q;
+}
+
+}  // namespace
+
+TEST(Kinematics, PlanarDistanceRangeMatchesClosedFormPoints) {
+  // BackboneGrid::planarDistanceRange (the annulus test's kernel: recurrences, two lanes)
+  // against the per-point closed form, for 1-3 segments, the default spacing, a finer one, and
+  // one whose bends are too long for the recurrence (the forEachPoint path).
+  const int count = test::randomCount(3000);
+  const Eigen::Vector2d o(-150.0, 20.0);
+  struct Case { Robot robot; double spacing; };
+  // 0.7 mm: 248 points on the first bend, the longest chains the recurrence takes.
+  const std::vector<Case> cases = {{Robot::prototype(), 10.0}, {Robot::prototype(), 3.0},
+                                   {Robot::prototype(), 0.7},  {Robot::prototype(), 0.5},
+                                   {oneSegmentRobot(), 10.0},  {threeSegmentRobot(), 7.0}};
+  for (const Case& c : cases) {
+    const BackboneGrid grid(c.robot, c.spacing);
+    std::mt19937 rng(29);
+    const int n = c.spacing < 1.0 ? std::max(1, count / 20) : count;
+    for (int k = 0; k < n; ++k) {
+      const Eigen::VectorXd q = hardConfig(c.robot, rng, k);
+      double lo2 = 0.0, hi2 = 0.0;
+      grid.planarDistanceRange(q, o.x(), o.y(), lo2, hi2);
+      const auto [lo, hi] = planarRangeReference(grid, q, o);
+      ASSERT_NEAR(std::sqrt(lo2), lo, 1e-9) << "q = " << q.transpose() << " spacing " << c.spacing;
+      ASSERT_NEAR(std::sqrt(hi2), hi, 1e-9) << "q = " << q.transpose() << " spacing " << c.spacing;
+    }
+  }
+}
+
+TEST(Kinematics, AnnulusCheckerMatchesClosedFormPoints) {
+  // isValid and clearance of the annulus test (the paper's Fig. 7) against the plain
+  // min / max over the closed-form points: the same clearance to 1e-9 mm, the same decision
+  // wherever the reference is not within that of the boundary.
+  const Robot robot = Robot::prototype();
+  const BodyModel body(robot);
+  const Cavity cavity = *Scene::defaultScene().cavity;
+  const AnnulusChecker annulus(body, cavity);
+  const int count = test::randomCount(20000);
+  std::mt19937 rng(31);
+  int free = 0;
+  for (int k = 0; k < count; ++k) {
+    const Eigen::VectorXd q = hardConfig(robot, rng, k);
+    const auto [lo, hi] = planarRangeReference(body.grid(), q, cavity.center);
+    const double ref = std::min(lo - annulus.minRadius(), annulus.maxRadius() - hi);
+    ASSERT_NEAR(annulus.clearance(q), ref, 1e-9) << "q = " << q.transpose();
+    if (std::abs(ref) > 1e-9) ASSERT_EQ(annulus.isValid(q), ref >= 0.0) << "q = " << q.transpose();
+    free += ref >= 0.0 ? 1 : 0;
+  }
+  EXPECT_GT(free, count / 20);  // both outcomes are exercised
+  EXPECT_LT(free, count - count / 20);
 }
 
 TEST(Kinematics, AngleWrapAndDifferenceMatchAReference) {

@@ -31,29 +31,17 @@ class AnnulusChecker final : public Checker {
 
   bool isValid(const Eigen::Ref<const Eigen::VectorXd>& q) const override {
     if (!robot().inBounds(q)) return false;
-    const double ox = cavity_.center.x(), oy = cavity_.center.y();
     // No sqrt; the extremes of |P_xy - O|^2 are compared once at the end. A branch-free
     // loop beats an exit at the first bad sphere: most queries of a planner are free ones.
-    double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
-    body().grid().forEachPoint(q, [&](std::size_t, const Eigen::Vector3d& p) {
-      const double dx = p.x() - ox, dy = p.y() - oy, d2 = dx * dx + dy * dy;
-      lo = std::min(lo, d2);
-      hi = std::max(hi, d2);
-      return true;
-    });
+    double lo, hi;
+    body().grid().planarDistanceRange(q, cavity_.center.x(), cavity_.center.y(), lo, hi);
     return lo >= rMin2_ && hi <= rMax2_;
   }
 
   double clearance(const Eigen::Ref<const Eigen::VectorXd>& q) const override {
     if (!robot().inBounds(q)) return -std::numeric_limits<double>::infinity();
-    double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
-    const double ox = cavity_.center.x(), oy = cavity_.center.y();
-    body().grid().forEachPoint(q, [&](std::size_t, const Eigen::Vector3d& p) {
-      const double dx = p.x() - ox, dy = p.y() - oy, d2 = dx * dx + dy * dy;
-      lo = std::min(lo, d2);
-      hi = std::max(hi, d2);
-      return true;
-    });
+    double lo, hi;
+    body().grid().planarDistanceRange(q, cavity_.center.x(), cavity_.center.y(), lo, hi);
     return std::min(std::sqrt(lo) - rMin_, rMax_ - std::sqrt(hi));
   }
 

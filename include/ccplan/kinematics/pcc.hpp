@@ -3,8 +3,10 @@
  *  \brief FK2: piecewise-constant-curvature forward kinematics, q -> frames, backbone points,
  *  tool pose and its Jacobian (docs/method.md, "Spaces and maps"; the paper's Section 2). */
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -97,6 +99,59 @@ inline void sinCos(double x, double& s, double& c) {
   const double v[2] = {sr, cr}, sign[2] = {1.0, -1.0};
   s = v[k & 1] * sign[(k >> 1) & 1];
   c = v[(k + 1) & 1] * sign[((k + 1) >> 1) & 1];
+}
+
+/** sinCosSmall's series for two angles in one SIMD register, evaluated by Estrin's scheme
+ *  (x^2, x^4, x^8 and pairs of terms): the same truncation, equal to rounding, and a third of
+ *  Horner's dependency chain, which is on the collision test's critical path. */
+EIGEN_ALWAYS_INLINE void sinCosSmall(const Eigen::Array2d& x, Eigen::Array2d& s, Eigen::Array2d& c) {
+  constexpr double s3 = -1.0 / 6, s5 = 1.0 / 120, s7 = -1.0 / 5040, s9 = 1.0 / 362880,
+                   s11 = -1.0 / 39916800, s13 = 1.0 / 6227020800.0, s15 = -1.0 / 1307674368000.0,
+                   s17 = 1.0 / 355687428096000.0;
+  constexpr double c2 = -1.0 / 2, c4 = 1.0 / 24, c6 = -1.0 / 720, c8 = 1.0 / 40320,
+                   c10 = -1.0 / 3628800, c12 = 1.0 / 479001600, c14 = -1.0 / 87178291200.0,
+                   c16 = 1.0 / 20922789888000.0;
+  const Eigen::Array2d x2 = x * x, x4 = x2 * x2, x8 = x4 * x4;
+  const Eigen::Array2d ps = (s3 + x2 * s5) + x4 * (s7 + x2 * s9) + x8 * ((s11 + x2 * s13) + x4 * (s15 + x2 * s17));
+  const Eigen::Array2d pc = (c2 + x2 * c4) + x4 * (c6 + x2 * c8) + x8 * ((c10 + x2 * c12) + x4 * (c14 + x2 * c16));
+  s = x + (x * x2) * ps;
+  c = 1.0 + x2 * pc;
+}
+
+/** The same for |x| <= kTinyAngle (a bend's half-angle step): the series through x^9 and x^10
+ *  suffice there (truncation below 3e-18 relative, under half an ulp). */
+constexpr double kTinyAngle = 0.1;
+
+EIGEN_ALWAYS_INLINE void sinCosTiny(const Eigen::Array2d& x, Eigen::Array2d& s, Eigen::Array2d& c) {
+  constexpr double s3 = -1.0 / 6, s5 = 1.0 / 120, s7 = -1.0 / 5040, s9 = 1.0 / 362880;
+  constexpr double c2 = -1.0 / 2, c4 = 1.0 / 24, c6 = -1.0 / 720, c8 = 1.0 / 40320, c10 = -1.0 / 3628800;
+  const Eigen::Array2d x2 = x * x;
+  s = x + x * x2 * (s3 + x2 * (s5 + x2 * (s7 + x2 * s9)));
+  c = 1.0 + x2 * (c2 + x2 * (c4 + x2 * (c6 + x2 * (c8 + x2 * c10))));
+}
+
+/** sinCos of two angles, lane by lane (equal to it to rounding): the reduction and the
+ *  polynomials for both lanes in one SIMD register. Always inlined: its results feed the
+ *  next frame, and a call would pass them through memory. */
+EIGEN_ALWAYS_INLINE void sinCos(const Eigen::Array2d& x, Eigen::Array2d& s, Eigen::Array2d& c) {
+  if (!(std::abs(x[0]) <= 1e5 && std::abs(x[1]) <= 1e5)) {
+    sinCos(x[0], s[0], c[0]);
+    sinCos(x[1], s[1], c[1]);
+    return;
+  }
+  constexpr double kTwoOverPi = 0.63661977236758134308, kPio2Hi = 1.57079632673412561417e+00,
+                   kPio2Lo = 6.07710050650619224932e-11, kRound = 6755399441055744.0;
+  const Eigen::Array2d n = (x * kTwoOverPi + kRound) - kRound;
+  const Eigen::Array2d r = (x - n * kPio2Hi) - n * kPio2Lo;
+  Eigen::Array2d sr, cr;
+  sinCosSmall(r, sr, cr);
+  const double sign[2] = {1.0, -1.0};
+  for (int l = 0; l < 2; ++l) {
+    const auto k = static_cast<unsigned long long>(static_cast<long long>(n[l]));
+    const double v[2] = {sr[l], cr[l]};
+    s[l] = v[k & 1] * sign[(k >> 1) & 1];
+    c[l] = v[(k + 1) & 1] * sign[((k + 1) >> 1) & 1];
+  }
 }
 
 }  // namespace detail
@@ -274,6 +329,7 @@ class BackboneGrid {
                          ? std::max(1, static_cast<int>(std::ceil(seg.rigidLength / maxSpacing - 1e-9)))
                          : 0;
       bendIntervals_.push_back(nb);
+      longestBend_ = std::max(longestBend_, nb);
       rigidIntervals_.push_back(nr);
       spacing_ = std::max(spacing_, seg.bendingLength / nb);
       if (nr > 0) spacing_ = std::max(spacing_, seg.rigidLength / nr);
@@ -391,14 +447,170 @@ class BackboneGrid {
     return true;
   }
 
+  /** \brief The least and greatest squared distance |P_xy - O|^2 over the points, from
+   *  O = (ox, oy) in the base xy plane: what the annulus test needs (the paper's Fig. 7;
+   *  docs/method.md, "Collision model"). The points of forEachPoint, equal to rounding, at a
+   *  fraction of its cost:
+   *  - the xy projection of p' = p + R v and of R' = R M needs only the first two rows of R,
+   *    so z is never formed, and each frame column and the position are one 2-lane register;
+   *  - the frame at a bend's end comes from sin and cos of theta / 2 (Eq. (1)), so the next
+   *    segment does not wait for this one's points; the sines and cosines go two at a time;
+   *  - within a bend, the xy projection of the points is x_j = C + U cos(2 j h) + V sin(2 j h)
+   *    (h = theta / (2 nb)), so x_{j+4} = 2 cos(8 h) x_j - x_{j-4} + (1 - cos(8 h)) 2 C: three
+   *    flops per coordinate and point, in four independent chains (two 2-lane registers).
+   *    The chains start from forEachPoint's half-angle form at j = 1..4 and its mirror at
+   *    j = -3..0. A rounding error made at one step grows at most linearly along the chain
+   *    (|sin(m a) / sin a| <= m), so after m steps the drift is at most about m^2 roundings
+   *    of the coordinates: below 1e-10 mm at kMaxChainGroups steps (tests/test_kinematics.cpp).
+   *    Bends with more points take forEachPoint.
+   *  No allocation. q must be valid (Robot::checkConfig). */
+  void planarDistanceRange(const Eigen::Ref<const Eigen::VectorXd>& q, double ox, double oy, double& lo2,
+                           double& hi2) const {
+    using Eigen::Array2d;
+    if (longestBend_ > 4 * kMaxChainGroups) {
+      double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+      forEachPoint(q, [&](std::size_t, const Eigen::Vector3d& pt) {
+        const double dx = pt.x() - ox, dy = pt.y() - oy, d2 = dx * dx + dy * dy;
+        lo = std::min(lo, d2);
+        hi = std::max(hi, d2);
+        return true;
+      });
+      lo2 = lo;
+      hi2 = hi;
+      return;
+    }
+    const std::size_t n = bendIntervals_.size();
+    // sin and cos of every segment's half-angle step h, two segments per call.
+    double sinH[kMaxSegments], cosH[kMaxSegments];
+    for (std::size_t i = 0; i < n; i += 2) {
+      const std::size_t k = std::min(i + 1, n - 1);
+      const Array2d h(0.5 * q[2 * i] / bendIntervals_[i], 0.5 * q[2 * k] / bendIntervals_[k]);
+      Array2d sv, cv;
+      if (h[0] <= detail::kTinyAngle && h[1] <= detail::kTinyAngle) {
+        detail::sinCosTiny(h, sv, cv);
+      } else {
+        detail::sinCos(h, sv, cv);
+      }
+      sinH[i] = sv[0];
+      cosH[i] = cv[0];
+      sinH[k] = sv[1];
+      cosH[k] = cv[1];
+    }
+    // Rows x and y of the frame's columns; the position relative to O.
+    Array2d r0(1.0, 0.0), r1(0.0, 1.0), r2(0.0, 0.0), p(-ox, -oy);
+    // Two pairs of accumulators, one per point chain.
+    Array2d loA = Array2d::Constant(ox * ox + oy * oy), hiA = loA, loB = loA, hiB = loA;
+    // Two points, their x in one pair of lanes and y in another.
+    const auto add = [](const Array2d& x, const Array2d& y, Array2d& lo, Array2d& hi) {
+      const Array2d d2 = x * x + y * y;
+      lo = lo.min(d2);
+      hi = hi.max(d2);
+    };
+    // Lane 0 only (the other lane lies past the end of the bend).
+    const auto addFirst = [](const Array2d& x, const Array2d& y, Array2d& lo, Array2d& hi) {
+      const Array2d d2 = Array2d::Constant(x[0] * x[0] + y[0] * y[0]);
+      lo = lo.min(d2);
+      hi = hi.max(d2);
+    };
+    // The m points a + e (t j), j = 1..m, of a straight piece, two at a time; an odd m repeats
+    // the last point, which leaves the extremes as they are.
+    const auto addLine = [&add](const Array2d& a, const Array2d& e, double t, int m, Array2d& lo, Array2d& hi) {
+      for (int j = 1; j <= m; j += 2) {
+        const Array2d tj(t * j, t * std::min(j + 1, m));
+        add(a.x() + e.x() * tj, a.y() + e.y() * tj, lo, hi);
+      }
+    };
+    for (std::size_t i = 0; i < n; ++i) {
+      const Segment& seg = robot_.segments()[i];
+      const double theta = q[2 * i], phi = q[2 * i + 1];
+      const int nb = bendIntervals_[i];
+      Array2d sv, cv;  // lane 0: phi; lane 1: theta / 2
+      detail::sinCos(Array2d(phi, 0.5 * theta), sv, cv);
+      const double sp = sv[0], cp = cv[0];
+      const Array2d ex = r0 * cp + r1 * sp, ey = r1 * cp - r0 * sp, ez = r2;
+      double c = 1.0, s = 0.0;  // cos and sin of theta / 2
+      Array2d end = p + ez * seg.bendingLength;
+      if (theta < kStraightTheta) {
+        addLine(p, ez, seg.bendingLength / nb, nb, loA, hiA);
+      } else {
+        s = sv[1];
+        c = cv[1];
+        const double twoRadius = 2.0 * seg.bendingLength / theta;
+        const Array2d A = twoRadius * ex, B = twoRadius * ez;
+        end = p + s * (A * s + B * c);
+        // forEachPoint's half-angle form: point j is p + A u_j + B w_j with u_j = sin^2(j h),
+        // w_j = sin(j h) cos(j h); point -j, its mirror on the circle, is p + A u_j - B w_j.
+        const double s1 = sinH[i], c1 = cosH[i];
+        const double c2 = 1.0 - 2.0 * s1 * s1, s2 = 2.0 * s1 * c1;
+        const double c3 = c2 * c1 - s2 * s1, s3 = s2 * c1 + c2 * s1;
+        const double c4 = 1.0 - 2.0 * s2 * s2, s4 = 2.0 * s2 * c2;
+        const double u1 = s1 * s1, w1 = s1 * c1, u2 = s2 * s2, w2 = s2 * c2, u3 = s3 * s3, w3 = s3 * c3;
+        const Array2d uA(u1, u2), wA(w1, w2), uB(u3, s4 * s4), wB(w3, s4 * c4);  // j = 1, 2 | 3, 4
+        const Array2d uA0(u3, u2), wA0(-w3, -w2), uB0(u1, 0.0), wB0(-w1, 0.0);  // j = -3, -2 | -1, 0
+        Array2d xa = p.x() + A.x() * uA + B.x() * wA, ya = p.y() + A.y() * uA + B.y() * wA;
+        Array2d xb = p.x() + A.x() * uB + B.x() * wB, yb = p.y() + A.y() * uB + B.y() * wB;
+        Array2d xa0 = p.x() + A.x() * uA0 + B.x() * wA0, ya0 = p.y() + A.y() * uA0 + B.y() * wA0;
+        Array2d xb0 = p.x() + A.x() * uB0 + B.x() * wB0, yb0 = p.y() + A.y() * uB0 + B.y() * wB0;
+        // 1 - cos(8 h) = 2 sin^2(4 h) without cancellation; 2 C = 2 p + A.
+        const double v = 2.0 * s4 * s4, twoCos = 2.0 * (1.0 - v);
+        const Array2d k = v * (2.0 * p + A);
+        int j = 1;  // the first point of the group in (xa, ya), (xb, yb)
+        for (; nb - j >= 4; j += 4) {
+          add(xa, ya, loA, hiA);
+          add(xb, yb, loB, hiB);
+          const Array2d xa1 = twoCos * xa - xa0 + k.x(), ya1 = twoCos * ya - ya0 + k.y();
+          const Array2d xb1 = twoCos * xb - xb0 + k.x(), yb1 = twoCos * yb - yb0 + k.y();
+          xa0 = xa;
+          ya0 = ya;
+          xb0 = xb;
+          yb0 = yb;
+          xa = xa1;
+          ya = ya1;
+          xb = xb1;
+          yb = yb1;
+        }
+        // The last one to four points.
+        const int rest = nb - j + 1;
+        if (rest == 1) {
+          addFirst(xa, ya, loA, hiA);
+        } else {
+          add(xa, ya, loA, hiA);
+        }
+        if (rest == 3) {
+          addFirst(xb, yb, loB, hiB);
+        } else if (rest == 4) {
+          add(xb, yb, loB, hiB);
+        }
+      }
+      // Frame at the end of the bend: R' = R Rz(phi) Ry(theta) Rz(-phi), rows x and y.
+      const double ct = 1.0 - 2.0 * s * s, st = 2.0 * s * c;
+      p = end;
+      const Array2d newX = ex * ct - ez * st, newZ = ex * st + ez * ct;
+      r0 = newX * cp - ey * sp;
+      r1 = newX * sp + ey * cp;
+      r2 = newZ;
+      const int nr = rigidIntervals_[i];
+      if (nr > 0) {
+        addLine(p, newZ, seg.rigidLength / nr, nr, loB, hiB);
+        p += newZ * seg.rigidLength;
+      }
+    }
+    const Array2d lo = loA.min(loB), hi = hiA.max(hiB);
+    lo2 = std::min(lo[0], lo[1]);
+    hi2 = std::max(hi[0], hi[1]);
+  }
+
  private:
   static constexpr double kStraightTheta = 1e-100;
+  /** Most 4-point groups along one bend for planarDistanceRange's recurrence. */
+  static constexpr int kMaxChainGroups = 64;
   Robot robot_;
   std::vector<int> bendIntervals_;
   std::vector<int> rigidIntervals_;
   std::vector<double> arcLengths_;
   std::size_t numPoints_ = 0;
   double spacing_ = 0.0;
+  int longestBend_ = 0;
 };
 
 }  // namespace ccplan
