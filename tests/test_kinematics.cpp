@@ -537,7 +537,9 @@ TEST(Kinematics, AnnulusCheckerMatchesClosedFormPoints) {
     const auto [lo, hi] = planarRangeReference(body.grid(), q, cavity.center);
     const double ref = std::min(lo - annulus.minRadius(), annulus.maxRadius() - hi);
     ASSERT_NEAR(annulus.clearance(q), ref, 1e-9) << "q = " << q.transpose();
-    if (std::abs(ref) > 1e-9) ASSERT_EQ(annulus.isValid(q), ref >= 0.0) << "q = " << q.transpose();
+    if (std::abs(ref) > 1e-9) {
+      ASSERT_EQ(annulus.isValid(q), ref >= 0.0) << "q = " << q.transpose();
+    }
     free += ref >= 0.0 ? 1 : 0;
   }
   EXPECT_GT(free, count / 20);  // both outcomes are exercised
