@@ -295,7 +295,9 @@ TEST(IRRTOptions, DefaultsSolveTheSuiteCertified) {
       EXPECT_LT(configDistance(r.path.front(), sp.start), 1e-9);
       EXPECT_LT(configDistance(r.path.back(), sp.goal), 1e-9);
       EXPECT_TRUE(test::densePathFree(*sp.checker, r.path)) << sp.name << " seed " << seed;
-      if (sp.part == "random_default") EXPECT_GE(r.path.size(), 3u) << "the straight motion collides";
+      if (sp.part == "random_default") {
+        EXPECT_GE(r.path.size(), 3u) << "the straight motion collides";
+      }
     }
 }
 
