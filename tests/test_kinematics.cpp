@@ -162,13 +162,7 @@ TEST(Kinematics, BackbonePointsIntoACallersBufferWithoutAllocating) {
     std::vector<Eigen::VectorXd> qs;
     for (int n = 0; n < 100; ++n) qs.push_back(randomConfig(robot, rng));
     qs[0].setZero();  // straight: the series branch
-    // The counter works.
-    gAllocations = 0;
-    gCounting = true;
-    { Eigen::VectorXd probe(100); probe.setZero(); }
-    gCounting = false;
-    ASSERT_GT(gAllocations.load(), 0);
-    gAllocations = 0;
+    ASSERT_TRUE(allocationCounterSeesEigen());
     gCounting = true;
     double sum = 0;
     for (const Eigen::VectorXd& q : qs) {

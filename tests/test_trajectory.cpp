@@ -708,13 +708,7 @@ TEST(Trajectory, EvaluateDoesNotAllocate) {
   opt.blend = true;
   const Trajectory tr(robot, example1Neighbourhood(), {}, opt, &checker);
   Eigen::VectorXd q(4), qd(4), qdd(4), dl(6), dld(6), dldd(6);
-  // The counter works.
-  gAllocations = 0;
-  gCounting = true;
-  { Eigen::VectorXd probe(100); probe.setZero(); }
-  gCounting = false;
-  ASSERT_GT(gAllocations.load(), 0);
-  gAllocations = 0;
+  ASSERT_TRUE(allocationCounterSeesEigen());
   gCounting = true;
   double sum = 0;
   for (int i = -10; i < 5000; ++i) {

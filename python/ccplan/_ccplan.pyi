@@ -842,12 +842,28 @@ class PlanOptions:
     def body_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
         ...
     @property
+    def checker_name(self) -> str:
+        """
+        '' (the one that sees the whole scene), 'annulus', 'fcl', 'sdf', 'sdf:CELL_MM'; only for a checker built from the scene
+        """
+    @checker_name.setter
+    def checker_name(self, arg0: str) -> None:
+        ...
+    @property
     def clearance_floor(self) -> float:
         """
         mm
         """
     @clearance_floor.setter
     def clearance_floor(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def ignore_obstacles(self) -> bool:
+        """
+        allow checker_name 'annulus' on a scene with 3-D obstacles (they are then not checked)
+        """
+    @ignore_obstacles.setter
+    def ignore_obstacles(self, arg0: bool) -> None:
         ...
     @property
     def planner(self) -> str:
@@ -912,18 +928,10 @@ class PlanProblem:
     @property
     def checker(self) -> Checker:
         """
-        a ready Checker instead of scene + checker_name (then those must stay unset)
+        a ready Checker instead of scene + PlanOptions.checker_name (then those must stay unset)
         """
     @checker.setter
     def checker(self, arg1: Checker) -> None:
-        ...
-    @property
-    def checker_name(self) -> str:
-        """
-        '' (the one that sees the whole scene), 'annulus', 'fcl'
-        """
-    @checker_name.setter
-    def checker_name(self, arg0: str) -> None:
         ...
     @property
     def goal(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
@@ -940,14 +948,6 @@ class PlanProblem:
         """
     @goal_position.setter
     def goal_position(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] | None) -> None:
-        ...
-    @property
-    def ignore_obstacles(self) -> bool:
-        """
-        allow checker_name 'annulus' on a scene with 3-D obstacles (they are then not checked)
-        """
-    @ignore_obstacles.setter
-    def ignore_obstacles(self, arg0: bool) -> None:
         ...
     @property
     def robot(self) -> Robot | None:
@@ -1301,7 +1301,7 @@ class Planner:
     One Planner per thread: solve() releases the GIL, and calling it from a second thread while
     one runs raises RuntimeError.
     """
-    def __init__(self, scene: Scene | dict[str, typing.Any] | str | os.PathLike[str] | None = None, checker: str | Checker | None = None, *, robot: Robot | None = None, planner: str | None = None, time_limit: typing.SupportsFloat | typing.SupportsIndex | None = None, prune: bool | None = None, seed: typing.SupportsInt | typing.SupportsIndex | None = None, options: PlanOptions | None = None, ignore_obstacles: bool = False) -> None:
+    def __init__(self, scene: Scene | dict[str, typing.Any] | str | os.PathLike[str] | None = None, checker: str | Checker | None = None, *, robot: Robot | None = None, planner: str | None = None, time_limit: typing.SupportsFloat | typing.SupportsIndex | None = None, prune: bool | None = None, seed: typing.SupportsInt | typing.SupportsIndex | None = None, options: PlanOptions | None = None, ignore_obstacles: bool | None = None) -> None:
         ...
     def solve(self, start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], goal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], seed: typing.SupportsInt | typing.SupportsIndex | None = None) -> PlanResult:
         """
@@ -1325,7 +1325,7 @@ def _obstacle_surface(obstacle: Obstacle, sides: typing.SupportsInt | typing.Sup
     """
     (vertices (V, 3) mm in the base frame, triangles (F, 3) int) of an obstacle's surface (C++ obstacleSurface).
     """
-def _plan_args(start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], goal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], scene: Scene | dict[str, typing.Any] | str | os.PathLike[str] | None = None, planner: str | None = None, checker: str | Checker | None = None, seed: typing.SupportsInt | typing.SupportsIndex | None = None, time_limit: typing.SupportsFloat | typing.SupportsIndex | None = None, prune: bool | None = None, *, robot: Robot | None = None, options: PlanOptions | None = None, ignore_obstacles: bool = False) -> tuple[PlanProblem, PlanOptions]:
+def _plan_args(start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], goal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], scene: Scene | dict[str, typing.Any] | str | os.PathLike[str] | None = None, planner: str | None = None, checker: str | Checker | None = None, seed: typing.SupportsInt | typing.SupportsIndex | None = None, time_limit: typing.SupportsFloat | typing.SupportsIndex | None = None, prune: bool | None = None, *, robot: Robot | None = None, options: PlanOptions | None = None, ignore_obstacles: bool | None = None) -> tuple[PlanProblem, PlanOptions]:
     """
     ccplan.plan's arguments as (PlanProblem, PlanOptions), without planning (ccplan.plan_many's dicts).
     """
@@ -1405,7 +1405,7 @@ def parse_scene(text: str, base_dir: str = '.', source_name: str = 'scene') -> S
     """
     Same as Scene.from_json (C++ parseScene).
     """
-def plan(start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], goal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], scene: Scene | dict[str, typing.Any] | str | os.PathLike[str] | None = None, planner: str | None = None, checker: str | Checker | None = None, seed: typing.SupportsInt | typing.SupportsIndex | None = None, time_limit: typing.SupportsFloat | typing.SupportsIndex | None = None, prune: bool | None = None, *, robot: Robot | None = None, options: PlanOptions | None = None, ignore_obstacles: bool = False) -> PlanResult:
+def plan(start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], goal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], scene: Scene | dict[str, typing.Any] | str | os.PathLike[str] | None = None, planner: str | None = None, checker: str | Checker | None = None, seed: typing.SupportsInt | typing.SupportsIndex | None = None, time_limit: typing.SupportsFloat | typing.SupportsIndex | None = None, prune: bool | None = None, *, robot: Robot | None = None, options: PlanOptions | None = None, ignore_obstacles: bool | None = None) -> PlanResult:
     """
     Plans a collision-free C-space path from start to goal (C++ ccplan::plan).
     

@@ -10,11 +10,28 @@
 #include <cstdlib>
 #include <new>
 
+#include <Eigen/Core>
+
 namespace {
 std::atomic<bool> gCounting{false};
 std::atomic<long> gAllocations{0};
 inline void countAllocation() {
   if (gCounting.load(std::memory_order_relaxed)) gAllocations.fetch_add(1, std::memory_order_relaxed);
+}
+
+/** Whether the counter sees Eigen's heap allocations (the hot path's would be Eigen's): a zero
+ *  count proves nothing unless this holds. Leaves the counter off and at zero. */
+[[maybe_unused]] bool allocationCounterSeesEigen() {
+  gAllocations = 0;
+  gCounting = true;
+  {
+    Eigen::VectorXd probe(100);
+    probe.setZero();
+  }
+  gCounting = false;
+  const bool seen = gAllocations.load() > 0;
+  gAllocations = 0;
+  return seen;
 }
 }  // namespace
 

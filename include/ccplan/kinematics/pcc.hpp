@@ -59,19 +59,23 @@ inline ArcShape arcShape(double t) {
   return a;
 }
 
+/** The Taylor coefficients of sin and cos, (-1)^k / (2k+1)! and (-1)^k / (2k)!, folded at
+ *  compile time; every series evaluation here reads them. */
+namespace series {
+constexpr double s3 = -1.0 / 6, s5 = 1.0 / 120, s7 = -1.0 / 5040, s9 = 1.0 / 362880, s11 = -1.0 / 39916800,
+                 s13 = 1.0 / 6227020800.0, s15 = -1.0 / 1307674368000.0, s17 = 1.0 / 355687428096000.0;
+constexpr double c2 = -1.0 / 2, c4 = 1.0 / 24, c6 = -1.0 / 720, c8 = 1.0 / 40320, c10 = -1.0 / 3628800,
+                 c12 = 1.0 / 479001600, c14 = -1.0 / 87178291200.0, c16 = 1.0 / 20922789888000.0;
+}  // namespace series
+
 /** sin and cos of |x| <= kSmallAngle by their Taylor series (through x^17 and x^16:
  *  truncation below 3e-18, under half an ulp), inlined: the collision test's hot path needs
- *  two per segment, and libm's out-of-line sincos was a fifth of its time. */
+ *  two per segment, and a libm call per angle would not inline. */
 constexpr double kSmallAngle = 0.8;  // > pi / 4, the reduced range of sinCos()
 
 inline void sinCosSmall(double x, double& s, double& c) {
-  // Horner in x^2 with the coefficients (-1)^k / (2k+1)! and (-1)^k / (2k)!, folded at compile time.
-  constexpr double s3 = -1.0 / 6, s5 = 1.0 / 120, s7 = -1.0 / 5040, s9 = 1.0 / 362880,
-                   s11 = -1.0 / 39916800, s13 = 1.0 / 6227020800.0, s15 = -1.0 / 1307674368000.0,
-                   s17 = 1.0 / 355687428096000.0;
-  constexpr double c2 = -1.0 / 2, c4 = 1.0 / 24, c6 = -1.0 / 720, c8 = 1.0 / 40320,
-                   c10 = -1.0 / 3628800, c12 = 1.0 / 479001600, c14 = -1.0 / 87178291200.0,
-                   c16 = 1.0 / 20922789888000.0;
+  // Horner in x^2.
+  using namespace series;
   const double x2 = x * x;
   s = x + x * x2 * (s3 + x2 * (s5 + x2 * (s7 + x2 * (s9 + x2 * (s11 + x2 * (s13 + x2 * (s15 + x2 * s17)))))));
   c = 1.0 + x2 * (c2 + x2 * (c4 + x2 * (c6 + x2 * (c8 + x2 * (c10 + x2 * (c12 + x2 * (c14 + x2 * c16)))))));
@@ -105,12 +109,7 @@ inline void sinCos(double x, double& s, double& c) {
  *  (x^2, x^4, x^8 and pairs of terms): the same truncation, equal to rounding, and a third of
  *  Horner's dependency chain, which is on the collision test's critical path. */
 EIGEN_ALWAYS_INLINE void sinCosSmall(const Eigen::Array2d& x, Eigen::Array2d& s, Eigen::Array2d& c) {
-  constexpr double s3 = -1.0 / 6, s5 = 1.0 / 120, s7 = -1.0 / 5040, s9 = 1.0 / 362880,
-                   s11 = -1.0 / 39916800, s13 = 1.0 / 6227020800.0, s15 = -1.0 / 1307674368000.0,
-                   s17 = 1.0 / 355687428096000.0;
-  constexpr double c2 = -1.0 / 2, c4 = 1.0 / 24, c6 = -1.0 / 720, c8 = 1.0 / 40320,
-                   c10 = -1.0 / 3628800, c12 = 1.0 / 479001600, c14 = -1.0 / 87178291200.0,
-                   c16 = 1.0 / 20922789888000.0;
+  using namespace series;
   const Eigen::Array2d x2 = x * x, x4 = x2 * x2, x8 = x4 * x4;
   const Eigen::Array2d ps = (s3 + x2 * s5) + x4 * (s7 + x2 * s9) + x8 * ((s11 + x2 * s13) + x4 * (s15 + x2 * s17));
   const Eigen::Array2d pc = (c2 + x2 * c4) + x4 * (c6 + x2 * c8) + x8 * ((c10 + x2 * c12) + x4 * (c14 + x2 * c16));
@@ -123,8 +122,7 @@ EIGEN_ALWAYS_INLINE void sinCosSmall(const Eigen::Array2d& x, Eigen::Array2d& s,
 constexpr double kTinyAngle = 0.1;
 
 EIGEN_ALWAYS_INLINE void sinCosTiny(const Eigen::Array2d& x, Eigen::Array2d& s, Eigen::Array2d& c) {
-  constexpr double s3 = -1.0 / 6, s5 = 1.0 / 120, s7 = -1.0 / 5040, s9 = 1.0 / 362880;
-  constexpr double c2 = -1.0 / 2, c4 = 1.0 / 24, c6 = -1.0 / 720, c8 = 1.0 / 40320, c10 = -1.0 / 3628800;
+  using namespace series;
   const Eigen::Array2d x2 = x * x;
   s = x + x * x2 * (s3 + x2 * (s5 + x2 * (s7 + x2 * s9)));
   c = 1.0 + x2 * (c2 + x2 * (c4 + x2 * (c6 + x2 * (c8 + x2 * c10))));
