@@ -61,8 +61,8 @@ struct PlanOptions {
   bool simplify = false;          ///< OMPL's PathSimplifier afterwards (any planner)
   IRRTOptions irrt;              ///< IRRT-Connect's settings (irrt.prune: change 4), for planner "irrt"
   /** rad, > 0: the "range" (step) of the planners other than "irrt" that have one; unset:
-   *  the planner's own default, as in OMPL (RRTConnect: 0.2 of the space's extent, 1.87 rad
-   *  for the prototype). IRRT-Connect's step is irrt.delta, so range must stay unset for
+   *  the planner's own default, as in OMPL (RRTConnect: 0.2 of the space's extent, 1.07 rad
+   *  for the prototype, whose phi wraps round). IRRT-Connect's step is irrt.delta, so range must stay unset for
    *  "irrt". The paper's comparison (stock RRT-Connect stepping as far as IRRT-Connect's base
    *  step) sets range = irrt.delta. */
   std::optional<double> range;
