@@ -51,7 +51,10 @@ CableCommands moveCommands(double duration, double period, const Robot& robot = 
 class EmulatorThread {
  public:
   EmulatorThread(ByteLink& link, std::size_t cables, EmulatorOptions o = {}) : emulator_(cables, o) {
-    thread_ = std::thread([this, &link] { runEmulator(link, emulator_, &stop_); });
+    thread_ = std::thread([this, &link] {
+      tNotCounted = true;  // the controller's allocations are not the streamer's
+      runEmulator(link, emulator_, &stop_);
+    });
   }
   ~EmulatorThread() { join(); }
   void join() {
@@ -775,8 +778,10 @@ TEST(StreamLinks, BadDevicesGiveClearErrors) {
 }
 
 TEST(StreamAlloc, NoHeapAllocationPerPeriod) {
-  // Everything the streamer allocates is allocated before the first period: a run of 4x the
-  // rows allocates exactly as often as a short one.
+  // Everything the streamer allocates is allocated before the first period: from the 10th
+  // period to the last, a run allocates nothing (read at the progress callback, which runs on
+  // the streaming thread every period), however many rows it has.
+  ASSERT_TRUE(allocationCounterSeesEigen());
   auto allocations = [](std::size_t rows) {
     UdpPair udp;
     CableCommands c;
@@ -788,7 +793,12 @@ TEST(StreamAlloc, NoHeapAllocationPerPeriod) {
     StreamOptions so = fastOptions(1e-3, log);
     so.ackTimeoutPeriods = 200;
     std::size_t calls = 0;
-    so.progress = [&calls](const StreamProgress&) { ++calls; };
+    long atTenth = -1, atLast = -1;
+    so.progress = [&](const StreamProgress&) {
+      ++calls;
+      if (calls == 10) atTenth = gAllocations.load();
+      if (calls == rows) atLast = gAllocations.load();
+    };
     gAllocations = 0;
     gCounting = true;
     const StreamReport r = streamCommands(*udp.host, c, so);
@@ -797,10 +807,11 @@ TEST(StreamAlloc, NoHeapAllocationPerPeriod) {
     EXPECT_EQ(r.reason, StopReason::Completed) << r.message;
     EXPECT_EQ(calls, rows);
     std::remove(log.c_str());
-    return gAllocations.load();
+    EXPECT_GE(atTenth, 0);
+    return atLast - atTenth;
   };
-  const long shortRun = allocations(100), longRun = allocations(400);
-  EXPECT_EQ(longRun, shortRun);
+  EXPECT_EQ(allocations(100), 0);
+  EXPECT_EQ(allocations(400), 0);
 }
 
 // ------------------------------------------------------------------------ the programs

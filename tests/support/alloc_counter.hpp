@@ -15,8 +15,13 @@
 namespace {
 std::atomic<bool> gCounting{false};
 std::atomic<long> gAllocations{0};
+/** Set in a helper thread of a test (an emulated controller, say) whose allocations are not
+ *  the code under test's: the count is process-wide otherwise, and such a thread's start-up
+ *  would land in it or not as the scheduler decides. Static TLS: no allocation to read it. */
+thread_local bool tNotCounted = false;
 inline void countAllocation() {
-  if (gCounting.load(std::memory_order_relaxed)) gAllocations.fetch_add(1, std::memory_order_relaxed);
+  if (gCounting.load(std::memory_order_relaxed) && !tNotCounted)
+    gAllocations.fetch_add(1, std::memory_order_relaxed);
 }
 
 /** Whether the counter sees Eigen's heap allocations (the hot path's would be Eigen's): a zero
