@@ -250,24 +250,9 @@ PlanResult Planner::Impl::solve(const Eigen::VectorXd& start, const Eigen::Vecto
   return r;
 }
 
-namespace {
-
-/** The canonical planner name of valid options; throws std::invalid_argument otherwise. */
-std::string checkedPlannerName(const PlanOptions& options) {
-  const std::string name = ompl_setup::canonicalPlannerName(options.planner);
-  if (name.empty())
-    throw std::invalid_argument("unknown planner '" + options.planner + "' (known: " + ompl_setup::plannerNames() +
-                                ")");
-  const std::string error = detail::optionsError(options, name);
-  if (!error.empty()) throw std::invalid_argument(error);
-  return name;
-}
-
-}  // namespace
-
 Planner::Planner(const PlanProblem& problem, const PlanOptions& options) {
   setOmplLogLevel();
-  std::string name = checkedPlannerName(options);
+  std::string name = ompl_setup::checkedPlannerName(options);
   CheckerPtr checker = problemChecker(problem, options);
   const bool ignored =
       !problem.checker &&

@@ -210,6 +210,15 @@ std::string canonicalPlannerName(const std::string& name) {
   return alias == plannerAliases().end() ? std::string() : alias->second;
 }
 
+std::string checkedPlannerName(const PlanOptions& options) {
+  const std::string name = canonicalPlannerName(options.planner);
+  if (name.empty())
+    throw std::invalid_argument("unknown planner '" + options.planner + "' (known: " + plannerNames() + ")");
+  const std::string error = detail::optionsError(options, name);
+  if (!error.empty()) throw std::invalid_argument(error);
+  return name;
+}
+
 std::string plannerNames() {
   std::string s = "irrt, rrtconnect";
   for (const auto& kv : plannerRegistry())
@@ -271,14 +280,10 @@ ob::PlannerPtr makePlanner(const std::string& name, const ob::SpaceInformationPt
       throw std::invalid_argument("unknown planner '" + name + "' (known: " + plannerNames() + ")");
     planner = it->second(si, seed);
   }
-  // Unset: the planner keeps its own default (OMPL's SelfConfig picks it in setup()). The
-  // RRT-Connect family directly: the parameter's way prints the number and parses it back.
-  if (options.range) {
-    if (auto* rrtConnect = dynamic_cast<og::RRTConnect*>(planner.get()))
-      rrtConnect->setRange(*options.range);
-    else if (planner->params().hasParam("range"))
-      planner->params().setParam("range", detail::formatNumber(*options.range, 17));
-  }
+  // Unset: the planner keeps its own default (OMPL's SelfConfig picks it in setup()). Set
+  // once per planner build, through the parameter set as for every planner (17 digits: exact).
+  if (options.range && planner->params().hasParam("range"))
+    planner->params().setParam("range", detail::formatNumber(*options.range, 17));
   setPlannerParams(name, *planner, options.plannerParams);
   return planner;
 }
@@ -286,11 +291,7 @@ ob::PlannerPtr makePlanner(const std::string& name, const ob::SpaceInformationPt
 PlannerHooks* hooks(const ob::PlannerPtr& planner) { return dynamic_cast<PlannerHooks*>(planner.get()); }
 
 og::SimpleSetupPtr makeSimpleSetup(const PlanProblem& problem, const PlanOptions& options) {
-  const std::string name = canonicalPlannerName(options.planner);
-  if (name.empty())
-    throw std::invalid_argument("unknown planner '" + options.planner + "' (known: " + plannerNames() + ")");
-  const std::string optionsError = detail::optionsError(options, name);
-  if (!optionsError.empty()) throw std::invalid_argument(optionsError);
+  const std::string name = checkedPlannerName(options);
   const CheckerPtr checker = problemChecker(problem, options);
   detail::Endpoints ends;
   PlanResult rejected;

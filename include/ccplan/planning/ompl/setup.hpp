@@ -56,6 +56,9 @@ class PlannerHooks {
 std::string canonicalPlannerName(const std::string& name);
 /** \brief The known planner names, for messages. */
 std::string plannerNames();
+/** \brief The canonical name of options.planner once the name and the options are checked
+ *  (what every planner build starts with); throws std::invalid_argument naming what is wrong. */
+std::string checkedPlannerName(const PlanOptions& options);
 
 /** \brief The planner of a canonical name on si: IRRT-Connect with options.irrt, otherwise
  *  OMPL's planner; seeded with seed where OMPL allows, its "range" parameter options.range
