@@ -134,6 +134,33 @@ TEST(Sdf, NeverAboveTheExactClearanceInTheInsulatorScene) {
   EXPECT_GT(near, n / 20);  // the sample reaches the surfaces
 }
 
+// clearance() prunes spheres by block bounds and defers exact queries; whatever it skips,
+// its value must be the minimum of its terms, each computed on its own: the annulus test's
+// exact cavity clearance and every sphere's obstacle term G.
+TEST(Sdf, ClearanceIsTheMinimumOfItsTerms) {
+  const BodyModel body(Robot::prototype());
+  const SdfChecker sdf(body, insulators(), options(sharedDir()));
+  const AnnulusChecker cavity(body, *insulators().cavity);
+  std::mt19937 rng(1402);
+  const int n = test::randomCount(3000);
+  Eigen::Matrix3Xd centres(3, static_cast<Eigen::Index>(body.numSpheres()));
+  int nearContact = 0;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::VectorXd q = randomConfig(rng);
+    body.centres(q, centres);
+    double expected = cavity.clearance(q);
+    for (Eigen::Index k = 0; k < centres.cols(); ++k) {
+      const double g = sdf.sphereObstacleClearance(centres.col(k));
+      if (g < SdfChecker::kExactMargin) ++nearContact;
+      expected = std::min(expected, g);
+    }
+    // The sphere terms are read at the same centres; the cavity term's points come from the
+    // annulus test's own kernel, equal to rounding.
+    ASSERT_NEAR(sdf.clearance(q), expected, 1e-9) << "q " << q.transpose();
+  }
+  EXPECT_GT(nearContact, n / 20);  // the exact queries are exercised
+}
+
 TEST(Sdf, NeverAboveTheExactClearanceNearEverySurfaceKind) {
   // One obstacle of each kind in front of the robot, configurations kept only when some
   // sphere is within 8 mm of contact (by FCL), grid cells of 2, 3 and 5 mm.

@@ -169,11 +169,16 @@ double SdfChecker::sphereObstacleClearance(const Eigen::Vector3d& x) const {
 
 double SdfChecker::clearance(const Eigen::Ref<const Eigen::VectorXd>& q) const {
   if (!robot().inBounds(q)) return -kInf;
-  // Pass 1: the cavity terms (exact, cheap) of every sphere, the centres and each centre's
-  // block bound (G >= it, one read of a small table) into stack buffers. Pass 2: the spheres in
-  // increasing order of their block bounds, each looked up in the grid, until the next bound
-  // reaches the running minimum: no sphere left can lower it, so the result is the minimum
-  // over all of them.
+  // The result is min(cavity terms, G over the spheres); any order of the spheres gives it.
+  // Pass 1: the cavity terms (exact, cheap), the centres and each centre's block bound (G >= it,
+  // one read of a small table) into stack buffers. Pass 2, in backbone order: a sphere whose
+  // block bound reaches the running minimum cannot lower it and is skipped; the others are
+  // read from the grid (G = phi(I) when phi(I) >= m). A sphere within m of contact needs an
+  // exact query; it is deferred, and the running minimum takes its cap (G <= cap), so the
+  // other spheres prune against it. Pass 3: the deferred spheres in increasing order of their
+  // lower bound min(o, cap) (o <= t), each queried only while that bound is below the
+  // running minimum. A linear pass costs a grid read per sphere not pruned; selecting the
+  // least bound first cost a scan of every sphere per read (four times the whole check).
   constexpr std::size_t kStack = 512;
   std::array<Eigen::Vector3d, kStack> centres;  // trivially constructed: not zeroed per call
   std::array<double, kStack> bounds;
@@ -202,34 +207,44 @@ double SdfChecker::clearance(const Eigen::Ref<const Eigen::VectorXd>& q) const {
     });
     return best;
   }
-  for (;;) {
-    std::size_t next = n;
-    double bound = best;
-    for (std::size_t i = 0; i < n; ++i)
-      if (bounds[i] < bound) {
-        bound = bounds[i];
-        next = i;
-      }
-    if (next == n) return best;  // every bound left reaches best
-    bounds[next] = kInf;
-    const Eigen::Vector3d& p = centres[next];
-    const double lv = grid_ ? level(p) : std::numeric_limits<double>::quiet_NaN();
-    double g;
-    if (!(lv == lv)) {
-      g = obstacles_->distance(p, kInf) - inflate_;
-    } else {
-      const double f = phi(lv);
-      if (f >= kExactMargin) {
-        g = f;
-      } else {
-        // G = min(t, cap) >= min(o, cap) (o <= t): the exact query can only matter below best,
-        // and min(G, best) is all the running minimum needs.
-        const double cap = 2.0 * kExactMargin - f;
-        g = std::min(lv - offset_, cap);
-        if (g < best) g = obstacles_->distance(p, inflate_ + std::min(cap, best)) - inflate_;
-      }
+  // Deferred spheres: index, lower bound of G, and the cap of its exact query.
+  struct Near {
+    std::size_t index;
+    double lower, cap;
+  };
+  std::array<Near, kStack> near;
+  std::size_t numNear = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (bounds[i] >= best) continue;
+    const double lv = grid_ ? level(centres[i]) : std::numeric_limits<double>::quiet_NaN();
+    if (!(lv == lv)) {  // outside the grid: exact, no cap
+      near[numNear++] = {i, -kInf, kInf};
+      continue;
     }
-    best = std::min(best, g);
+    const double f = phi(lv);
+    if (f >= kExactMargin) {
+      best = std::min(best, f);
+      continue;
+    }
+    // G = min(t, cap), cap = 2 m - phi, and t >= o = I - error - r.
+    const double cap = 2.0 * kExactMargin - f;
+    near[numNear++] = {i, std::min(lv - offset_, cap), cap};
+    best = std::min(best, cap);
+  }
+  for (;;) {
+    std::size_t next = numNear;
+    double bound = best;
+    for (std::size_t k = 0; k < numNear; ++k)
+      if (near[k].lower < bound) {
+        bound = near[k].lower;
+        next = k;
+      }
+    if (next == numNear) return best;  // every bound left reaches best
+    const Near& s = near[next];
+    // min(G, best) is all the running minimum needs: the query stops at that distance.
+    const double limit = std::min(s.cap, best);
+    best = std::min(best, obstacles_->distance(centres[s.index], inflate_ + limit) - inflate_);
+    near[next].lower = kInf;
   }
 }
 
