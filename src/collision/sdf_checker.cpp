@@ -182,7 +182,7 @@ double SdfChecker::clearance(const Eigen::Ref<const Eigen::VectorXd>& q) const {
   constexpr std::size_t kStack = 512;
   std::array<Eigen::Vector3d, kStack> centres;  // trivially constructed: not zeroed per call
   std::array<double, kStack> bounds;
-  std::size_t n = 0;
+  std::size_t n = 0, first = 0;  // first: the least block bound
   double lo = kInf, hi = 0.0;
   const bool cavity = hasCavity_;
   body().grid().forEachPoint(q, [&](std::size_t, const Eigen::Vector3d& p) {
@@ -194,6 +194,7 @@ double SdfChecker::clearance(const Eigen::Ref<const Eigen::VectorXd>& q) const {
     if (n < kStack) {
       centres[n] = p;
       bounds[n] = blockBound(p);
+      if (bounds[n] < bounds[first]) first = n;
     }
     ++n;
     return true;
@@ -214,7 +215,7 @@ double SdfChecker::clearance(const Eigen::Ref<const Eigen::VectorXd>& q) const {
   };
   std::array<Near, kStack> near;
   std::size_t numNear = 0;
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t k = 0, i = first; k < n; ++k, i = i + 1 == n ? 0 : i + 1) {
     if (bounds[i] >= best) continue;
     const double lv = grid_ ? level(centres[i]) : std::numeric_limits<double>::quiet_NaN();
     if (!(lv == lv)) {  // outside the grid: exact, no cap
