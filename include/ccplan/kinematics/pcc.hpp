@@ -556,8 +556,9 @@ class BackboneGrid {
         for (; nb - j >= 4; j += 4) {
           add(xa, ya, loA, hiA);
           add(xb, yb, loB, hiB);
-          const Array2d xa1 = twoCos * xa - xa0 + k.x(), ya1 = twoCos * ya - ya0 + k.y();
-          const Array2d xb1 = twoCos * xb - xb0 + k.x(), yb1 = twoCos * yb - yb0 + k.y();
+          // k - x_{j-4} is ready a step early: one multiply and one add on each chain.
+          const Array2d xa1 = twoCos * xa + (k.x() - xa0), ya1 = twoCos * ya + (k.y() - ya0);
+          const Array2d xb1 = twoCos * xb + (k.x() - xb0), yb1 = twoCos * yb + (k.y() - yb0);
           xa0 = xa;
           ya0 = ya;
           xb0 = xb;
