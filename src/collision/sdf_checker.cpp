@@ -169,20 +169,21 @@ double SdfChecker::sphereObstacleClearance(const Eigen::Vector3d& x) const {
 
 double SdfChecker::clearance(const Eigen::Ref<const Eigen::VectorXd>& q) const {
   if (!robot().inBounds(q)) return -kInf;
-  // The result is min(cavity terms, G over the spheres); any order of the spheres gives it.
-  // Pass 1: the cavity terms (exact, cheap), the centres and each centre's block bound (G >= it,
-  // one read of a small table) into stack buffers. Pass 2, in backbone order: a sphere whose
-  // block bound reaches the running minimum cannot lower it and is skipped; the others are
-  // read from the grid (G = phi(I) when phi(I) >= m). A sphere within m of contact needs an
-  // exact query; it is deferred, and the running minimum takes its cap (G <= cap), so the
-  // other spheres prune against it. Pass 3: the deferred spheres in increasing order of their
-  // lower bound min(o, cap) (o <= t), each queried only while that bound is below the
-  // running minimum. A linear pass costs a grid read per sphere not pruned; selecting the
-  // least bound first cost a scan of every sphere per read (four times the whole check).
+  // The result is the least of the cavity terms and of G over the spheres. A sphere may be
+  // skipped when a lower bound of its G reaches any upper bound of that least value; the
+  // running minimum is one.
+  // Pass 1: the centres into a stack buffer and the cavity terms (exact, cheap), which start
+  // the running minimum. Pass 2, base to tool, each sphere's lower bound from the cheapest
+  // source that settles it: G is 1-Lipschitz in the centre and consecutive centres are at
+  // most the spacing apart, so the last bound falls by the spacing per sphere (no read); then
+  // the block bound (a small table); then the grid, G = phi(I) when phi(I) >= m. A sphere
+  // within m of contact needs an exact query: it is deferred, and the running minimum takes
+  // its cap (G <= cap), so the spheres after it prune against it. Pass 3: the deferred spheres,
+  // least lower bound min(o, cap) (o <= t) first, each queried only while that bound is below
+  // the running minimum.
   constexpr std::size_t kStack = 512;
   std::array<Eigen::Vector3d, kStack> centres;  // trivially constructed: not zeroed per call
-  std::array<double, kStack> bounds;
-  std::size_t n = 0, first = 0;  // first: the least block bound
+  std::size_t n = 0;
   double lo = kInf, hi = 0.0;
   const bool cavity = hasCavity_;
   body().grid().forEachPoint(q, [&](std::size_t, const Eigen::Vector3d& p) {
@@ -191,11 +192,7 @@ double SdfChecker::clearance(const Eigen::Ref<const Eigen::VectorXd>& q) const {
       lo = std::min(lo, d2);
       hi = std::max(hi, d2);
     }
-    if (n < kStack) {
-      centres[n] = p;
-      bounds[n] = blockBound(p);
-      if (bounds[n] < bounds[first]) first = n;
-    }
+    if (n < kStack) centres[n] = p;
     ++n;
     return true;
   });
@@ -215,8 +212,13 @@ double SdfChecker::clearance(const Eigen::Ref<const Eigen::VectorXd>& q) const {
   };
   std::array<Near, kStack> near;
   std::size_t numNear = 0;
-  for (std::size_t k = 0, i = first; k < n; ++k, i = i + 1 == n ? 0 : i + 1) {
-    if (bounds[i] >= best) continue;
+  const double step = body().spacing();
+  double bound = -kInf;  // a lower bound of the current sphere's G
+  for (std::size_t i = 0; i < n; ++i) {
+    bound -= step;
+    if (bound >= best) continue;
+    bound = blockBound(centres[i]);
+    if (bound >= best) continue;
     const double lv = grid_ ? level(centres[i]) : std::numeric_limits<double>::quiet_NaN();
     if (!(lv == lv)) {  // outside the grid: exact, no cap
       near[numNear++] = {i, -kInf, kInf};
@@ -225,26 +227,27 @@ double SdfChecker::clearance(const Eigen::Ref<const Eigen::VectorXd>& q) const {
     const double f = phi(lv);
     if (f >= kExactMargin) {
       best = std::min(best, f);
+      bound = f;
       continue;
     }
     // G = min(t, cap), cap = 2 m - phi, and t >= o = I - error - r.
     const double cap = 2.0 * kExactMargin - f;
-    near[numNear++] = {i, std::min(lv - offset_, cap), cap};
+    bound = std::min(lv - offset_, cap);
+    near[numNear++] = {i, bound, cap};
     best = std::min(best, cap);
   }
   for (;;) {
     std::size_t next = numNear;
-    double bound = best;
+    double least = best;
     for (std::size_t k = 0; k < numNear; ++k)
-      if (near[k].lower < bound) {
-        bound = near[k].lower;
+      if (near[k].lower < least) {
+        least = near[k].lower;
         next = k;
       }
     if (next == numNear) return best;  // every bound left reaches best
     const Near& s = near[next];
     // min(G, best) is all the running minimum needs: the query stops at that distance.
-    const double limit = std::min(s.cap, best);
-    best = std::min(best, obstacles_->distance(centres[s.index], inflate_ + limit) - inflate_);
+    best = std::min(best, obstacles_->distance(centres[s.index], inflate_ + std::min(s.cap, best)) - inflate_);
     near[next].lower = kInf;
   }
 }
