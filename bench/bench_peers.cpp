@@ -32,7 +32,7 @@
 // ompl_benchmark_statistics.py and Planner Arena load; ccplan's planners are sections of it.
 //
 // smoke-args: --runs 2 --pairs 2 --ranges 1 --time-limit 0.2 --parts example1,example2,random_default
-// smoke-args[scenes/gis550_insulators.json]: --pairs 1 --ranges 1 --time-limit 0.2 --recheck-step 0.5 --parts random_3d --families ompl,ccplan_irrt
+// smoke-args: --runs 1 --pairs 1 --ranges 1 --time-limit 0.2 --recheck-step 0.5 --parts example1_3d,random_3d --families ompl,ccplan_irrt
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -315,14 +315,14 @@ int main(int argc, char** argv) {
   std::size_t runs = 20, pairs = 20;
   std::uint32_t seed = 0;
   double timeLimit = 1.0, recheckStep = 0.1, safePointStep = 0.1;
-  std::string partsArg = "example1,example2,random_default,random_3d,random_3d_fcl";
+  std::string partsArg = "example1,example2,random_default,example1_3d,random_3d,random_3d_fcl";
   std::string familiesArg = "ompl,ompl_safe,ccplan_rrtconnect,ccplan_irrt,ccplan_planner";
   std::string rangesArg = "0.25,0.5,1,3", logPrefix;
   app.add_option("--runs", runs, "seeds per paper example (seed .. seed + runs - 1)")->check(CLI::PositiveNumber);
   app.add_option("--pairs", pairs, "random start/goal pairs per random part (pair i: seed + i)")
       ->check(CLI::PositiveNumber);
   app.add_option("--seed", seed, "first planner seed");
-  app.add_option("--parts", partsArg, "comma list of example1, example2, random_default, random_3d, random_3d_fcl");
+  app.add_option("--parts", partsArg, "comma list of example1, example2, random_default, example1_3d, random_3d, random_3d_fcl");
   app.add_option("--families", familiesArg, "comma list of ompl, ompl_safe, ccplan_rrtconnect, ccplan_irrt");
   app.add_option("--ranges", rangesArg, "RRTConnect ranges (rad) swept besides each planner's default");
   app.add_option("--time-limit", timeLimit, "s per plan")->check(CLI::PositiveNumber);
@@ -367,7 +367,8 @@ int main(int argc, char** argv) {
       for (double r : ranges) competitors.push_back({f, r});
   }
   const std::vector<std::string> partNames = bench::splitList(partsArg);
-  const std::vector<std::string> known = {"example1", "example2", "random_default", "random_3d", "random_3d_fcl"};
+  const std::vector<std::string> known = {"example1", "example2", "random_default", "example1_3d", "random_3d",
+                                          "random_3d_fcl"};
   for (const std::string& p : partNames)
     if (std::find(known.begin(), known.end(), p) == known.end()) {
       std::cerr << "bench_peers: unknown part '" << p << "'\n";
@@ -384,7 +385,8 @@ int main(int argc, char** argv) {
   try {
     bench::SuiteOptions so;
     so.randomPairs = pairs;
-    so.include3d = wanted("random_3d") || wanted("random_3d_fcl");
+    so.include3d = wanted("random_3d") || wanted("random_3d_fcl") || wanted("example1_3d");
+    so.example1In3d = wanted("example1_3d");
     const std::vector<bench::SuiteProblem> suite = bench::problemSuite(so);
     CheckerPtr fcl3d;
     for (const std::string& name : partNames) {

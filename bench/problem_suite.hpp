@@ -41,6 +41,9 @@ struct SuiteOptions {
   std::size_t randomPairs = 20;        ///< N per random part
   std::uint32_t seed = 12345;          ///< of the random draws (fixed: the suite is data)
   bool include3d = true;               ///< the random_3d part (its checker takes a while to build)
+  /** \brief Also Example 1 in the 3-D scene (part example1_3d): compared in bench_peers, not
+   *  part of the suite the defaults are tuned on. Needs include3d. */
+  bool example1In3d = false;
   std::string checker3d = "sdf";       ///< the 3-D scene's checker (its default)
   std::string checkerDefault = "annulus";  ///< the default scene's checker (its default)
 };
@@ -84,6 +87,10 @@ inline std::vector<SuiteProblem> problemSuite(const SuiteOptions& options = {}) 
     CheckerPtr checker = makeBenchChecker(checkerName, *scene);
     if (withExamples)
       for (const Example& e : paperExamples()) out.push_back({e.name, e.name, sceneName, scene, checker, e.start, e.goal});
+    if (!withExamples && options.example1In3d) {
+      const PaperExample e = ccplan::paperExample(1);
+      out.push_back({"example1_3d", "example1_3d", sceneName, scene, checker, e.start, e.goal});
+    }
     const auto pairs = collidingPairs(checker, options.randomPairs, seed);
     for (std::size_t i = 0; i < pairs.size(); ++i)
       out.push_back({randomPart, randomPart + "/" + std::to_string(i), sceneName, scene, checker, pairs[i].first,
