@@ -14,6 +14,8 @@ option(CCPLAN_BUILD_CLI "Build the ccplan command-line tool" ${CCPLAN_TOP_LEVEL}
 option(CCPLAN_BUILD_EXAMPLES "Build the numbered C++ examples" ${CCPLAN_TOP_LEVEL})
 option(CCPLAN_BUILD_PYTHON "Build the pybind11 module" OFF)
 option(CCPLAN_BUILD_FUZZERS "Build the libFuzzer scene-parser target (needs clang)" OFF)
+option(CCPLAN_BUILD_FIELD_COMPARISON
+       "Build tools/compare_fields (the sdf field against OpenVDB and DynamicEDT3D; needs libopenvdb-dev, libdynamicedt3d-dev)" OFF)
 option(CCPLAN_INSTALL "Generate the install target" ${CCPLAN_TOP_LEVEL})
 
 list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
