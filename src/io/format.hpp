@@ -8,9 +8,24 @@
 
 namespace ccplan::detail {
 
+/** \brief The calling thread's one formatting stream, reset to a new stream's state (flags,
+ *  precision, width, fill, the global locale, empty). Making a stream costs more than writing
+ *  a number into it, and a short solve's message writes several. */
+inline std::ostringstream& formatStream() {
+  thread_local std::ostringstream os;
+  os.str(std::string());
+  os.clear();
+  os.flags(std::ios_base::skipws | std::ios_base::dec);
+  os.precision(6);
+  os.width(0);
+  os.fill(' ');
+  os.imbue(std::locale());
+  return os;
+}
+
 /** \brief v with `significant` significant digits, as printf's %g (1e+20, 0.25, nan). */
 inline std::string formatNumber(double v, int significant = 10) {
-  std::ostringstream os;
+  std::ostringstream& os = formatStream();
   os.precision(significant);
   os << v;
   return os.str();
@@ -18,7 +33,7 @@ inline std::string formatNumber(double v, int significant = 10) {
 
 /** \brief v with `decimals` digits after the point (12.500). */
 inline std::string formatFixed(double v, int decimals) {
-  std::ostringstream os;
+  std::ostringstream& os = formatStream();
   os.setf(std::ios::fixed);
   os.precision(decimals);
   os << v;

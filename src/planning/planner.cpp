@@ -4,7 +4,6 @@
 #include <atomic>
 #include <chrono>
 #include <mutex>
-#include <sstream>
 #include <stdexcept>
 
 #include <ompl/base/PlannerData.h>
@@ -76,7 +75,6 @@ struct Planner::Impl {
   bool plannerSetUp = false;
   std::unique_ptr<SeededSimplifier> simplifier;
   detail::Endpoints ends;
-  std::ostringstream numbers;  ///< see fixed()
 
   Impl(const PlanOptions& o, std::string canonical, CheckerPtr c, bool ignored)
       : options(o),
@@ -118,18 +116,6 @@ struct Planner::Impl {
       planner->setup();
       plannerSetUp = true;
     }
-  }
-
-  /** v as detail::formatFixed writes it, on one stream kept for the messages: making a
-   *  stream costs more than the rest of a short solve's bookkeeping. */
-  std::string fixed(double v, int decimals) {
-    numbers.str(std::string());
-    numbers.clear();
-    numbers.imbue(std::locale());  // a new stream's locale, as formatFixed's
-    numbers.setf(std::ios::fixed, std::ios::floatfield);
-    numbers.precision(decimals);
-    numbers << v;
-    return numbers.str();
   }
 
   PlanResult solve(const Eigen::VectorXd& start, const Eigen::VectorXd* goal, const Eigen::Vector3d* goalPosition,
@@ -244,7 +230,7 @@ PlanResult Planner::Impl::solve(const Eigen::VectorXd& start, const Eigen::Vecto
   r.goal = r.path.back();
   r.status = PlanStatus::Solved;
   r.message.reserve(128);
-  r.message.append("solved in ").append(fixed(m.planTimeS * 1e3, 3)).append(" ms: ");
+  r.message.append("solved in ").append(detail::formatFixed(m.planTimeS * 1e3, 3)).append(" ms: ");
   r.message.append(std::to_string(m.pathNodes)).append(" waypoints");
   if (r.obstaclesIgnored) r.message += " (3-D obstacles ignored as asked: the path is not checked against them)";
   return r;

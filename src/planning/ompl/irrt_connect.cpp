@@ -255,11 +255,17 @@ ob::PlannerStatus IRRTConnect::solve(const ob::PlannerTerminationCondition& ptc)
 
   // The candidates of change 2 in the extend and in the connect step (ablations: one step of
   // eps; connect without greediness: the largest multiple, as RRTConnect steps by its range).
-  const std::vector<double> extendMult = options_.greedyStep ? options_.multipliers : std::vector<double>{1.0};
-  const std::vector<double> connectMult =
-      !options_.greedyStep ? extendMult
-      : options_.greedyConnect ? options_.multipliers
-                                : std::vector<double>{options_.multipliers.back()};
+  // Into members, whose storage a reused planner keeps: no allocation per solve.
+  if (options_.greedyStep)
+    extendMult_ = options_.multipliers;
+  else
+    extendMult_.assign(1, 1.0);
+  if (!options_.greedyStep)
+    connectMult_ = extendMult_;
+  else if (options_.greedyConnect)
+    connectMult_ = options_.multipliers;
+  else
+    connectMult_.assign(1, options_.multipliers.back());
 
   const unsigned dim = si_->getStateDimension();
   auto finish = [&](std::vector<const ob::State*> states) {
@@ -316,14 +322,14 @@ ob::PlannerStatus IRRTConnect::solve(const ob::PlannerTerminationCondition& ptc)
     sampler_->sampleUniform(rstate);
     ++stats_.iterations;
 
-    GrowState gs = growGreedy(tree, tgi, rmotion, eps, extendMult);
+    GrowState gs = growGreedy(tree, tgi, rmotion, eps, extendMult_);
     if (gs != TRAPPED) {
       Motion* addedMotion = tgi.xmotion;
       // Connect: grow the other tree towards the new node until blocked or reached.
       if (gs != REACHED) si_->copyState(rstate, addedMotion->state);
       GrowState gsc = ADVANCED;
       tgi.start = startTree;
-      while (gsc == ADVANCED && !ptc) gsc = growGreedy(otherTree, tgi, rmotion, eps, connectMult);
+      while (gsc == ADVANCED && !ptc) gsc = growGreedy(otherTree, tgi, rmotion, eps, connectMult_);
 
       Motion* startMotion = startTree ? tgi.xmotion : addedMotion;
       Motion* goalMotion = startTree ? addedMotion : tgi.xmotion;

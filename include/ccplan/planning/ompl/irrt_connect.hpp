@@ -90,6 +90,7 @@ class IRRTConnect : public ompl::geometric::RRTConnect {
   ompl::base::State* best_{nullptr};
   ompl::base::State* sample_{nullptr};
   ompl::base::State* grown_{nullptr};
+  std::vector<double> extendMult_, connectMult_;  ///< solve()'s greedy candidates (change 2)
 };
 
 }  // namespace ccplan
