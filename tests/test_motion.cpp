@@ -109,6 +109,75 @@ TEST(CertifiedMotion, AcceptedMotionsAreDenselyFree) {
   EXPECT_GT(rejected, 0);  // the sample did contain motions near obstacles
 }
 
+TEST(CertifiedMotion, KnownEndClearancesChangeOnlyTheCount) {
+  // The ends' clearances given (as a planner's cache gives them) leave the outcome as it is,
+  // bit for bit, and save evaluations: the start's, and the march's last steps, which the
+  // end's clearance certifies from the other side.
+  const auto checker = test::defaultAnnulus();
+  const Robot& robot = checker->robot();
+  std::mt19937 rng(11);
+  const int count = test::randomCount(3000);
+  std::size_t plain = 0, known = 0;
+  int valid = 0, invalid = 0;
+  for (int n = 0; n < count; ++n) {
+    const Eigen::VectorXd a = randomConfig(robot, rng);
+    const Eigen::VectorXd b = n % 4 == 0 ? randomConfig(robot, rng) : randomNear(robot, a, 0.3 + 0.1 * (n % 5), rng);
+    const MotionCheck m0 = certifiedMotionCheck(*checker, a, b);
+    MotionEnds ends;
+    ends.start = checker->clearance(a);
+    ends.end = checker->clearance(b);
+    const MotionCheck m1 = certifiedMotionCheck(*checker, a, b, 0.1, ends);
+    ASSERT_EQ(m0.valid, m1.valid) << "motion " << n;
+    ASSERT_EQ(m0.lastValidFraction, m1.lastValidFraction) << "motion " << n;
+    ASSERT_LT(m1.evaluations, std::max<std::size_t>(m0.evaluations, 1)) << "motion " << n;
+    // Only the start known: the same again, and the end comes back once the march evaluated it.
+    MotionEnds startOnly;
+    startOnly.start = ends.start;
+    const MotionCheck m2 = certifiedMotionCheck(*checker, a, b, 0.1, startOnly);
+    ASSERT_EQ(m0.valid, m2.valid);
+    ASSERT_EQ(m0.lastValidFraction, m2.lastValidFraction);
+    ASSERT_EQ(m2.evaluations + 1, m0.evaluations);
+    if (!std::isnan(startOnly.end)) {
+      ASSERT_EQ(startOnly.end, ends.end);
+    }
+    plain += m0.evaluations;
+    known += m1.evaluations;
+    (m0.valid ? valid : invalid) += 1;
+  }
+  EXPECT_GT(valid, count / 10);
+  EXPECT_GT(invalid, count / 10);
+  EXPECT_LT(static_cast<double>(known), 0.9 * static_cast<double>(plain));
+}
+
+TEST(ClearanceCache, ReturnsOnlyWhatWasStoredForTheSameBits) {
+  const std::size_t dof = 4;
+  ClearanceCache cache(dof, 3);  // 8 slots: most of the 200 configurations below collide
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 6.0);
+  std::vector<Eigen::Vector4d> qs;
+  for (int n = 0; n < 200; ++n) qs.emplace_back(u(rng), u(rng), u(rng), u(rng));
+  auto value = [](const Eigen::Vector4d& q) { return q.sum(); };
+  int hits = 0;
+  for (std::size_t n = 0; n < qs.size(); ++n) {
+    cache.store(qs[n].data(), value(qs[n]));
+    EXPECT_EQ(cache.find(qs[n].data()), value(qs[n]));
+    for (std::size_t m = 0; m <= n; ++m) {  // an overwritten entry is missing, never another's value
+      const double c = cache.find(qs[m].data());
+      if (std::isnan(c)) continue;
+      ++hits;
+      ASSERT_EQ(c, value(qs[m]));
+    }
+  }
+  EXPECT_GT(hits, 200);
+  Eigen::Vector4d near = qs.back();
+  near[2] = std::nextafter(near[2], 10.0);  // one bit off
+  EXPECT_TRUE(std::isnan(cache.find(near.data())));
+  cache.store(qs.back().data(), std::numeric_limits<double>::quiet_NaN());  // not stored
+  EXPECT_EQ(cache.find(qs.back().data()), value(qs.back()));
+  cache.clear();
+  for (const auto& q : qs) EXPECT_TRUE(std::isnan(cache.find(q.data())));
+}
+
 TEST(CertifiedMotion, OmplValidatorOverloadsAndCounts) {
   const auto checker = test::defaultAnnulus();
   auto space = std::make_shared<ConfigSpace>(checker->robot());

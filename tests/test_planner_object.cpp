@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
+#include <random>
 #include <thread>
 
 #include <ompl/base/PlannerData.h>
@@ -15,6 +17,7 @@
 #include "ccplan/planning/ompl/setup.hpp"
 #include "ccplan/planning/planner.hpp"
 #include "support/scenarios.hpp"
+#include "support/test_util.hpp"
 
 using namespace ccplan;
 
@@ -39,6 +42,7 @@ void expectSameRun(const PlanResult& a, const PlanResult& b, const std::string& 
   EXPECT_EQ(a.metrics.leafNodes, b.metrics.leafNodes) << what;
   EXPECT_EQ(a.metrics.validityChecks, b.metrics.validityChecks) << what;
   EXPECT_EQ(a.metrics.motionChecks, b.metrics.motionChecks) << what;
+  EXPECT_EQ(a.metrics.clearanceEvaluations, b.metrics.clearanceEvaluations) << what;
   EXPECT_EQ(a.planner, b.planner) << what;
   EXPECT_EQ(a.seed, b.seed) << what;
 }
@@ -63,6 +67,27 @@ class OmplSampler : public ompl::base::RealVectorStateSampler {
   OmplSampler(const ompl::base::StateSpace* space, std::uint32_t seed) : RealVectorStateSampler(space) {
     rng_.setLocalSeed(seed);
   }
+};
+
+/** A checker that counts the clearance evaluations of another (and passes its
+ *  isValidWithClearance on, so a planner's cache gets what it would get). */
+class CountingChecker final : public Checker {
+ public:
+  explicit CountingChecker(CheckerPtr inner) : Checker(inner->body()), inner_(std::move(inner)) {}
+  std::string name() const override { return inner_->name(); }
+  bool isValid(const Eigen::Ref<const Eigen::VectorXd>& q) const override { return inner_->isValid(q); }
+  bool isValidWithClearance(const Eigen::Ref<const Eigen::VectorXd>& q, double& c) const override {
+    return inner_->isValidWithClearance(q, c);
+  }
+  double clearance(const Eigen::Ref<const Eigen::VectorXd>& q) const override {
+    ++evaluations;
+    return inner_->clearance(q);
+  }
+  Contact closest(const Eigen::Ref<const Eigen::VectorXd>& q) const override { return inner_->closest(q); }
+  mutable std::atomic<std::uint64_t> evaluations{0};
+
+ private:
+  CheckerPtr inner_;
 };
 
 }  // namespace
@@ -258,6 +283,43 @@ TEST(PlannerObject, PlannerParamsReachOmplsParameterSet) {
   refused(base, "goal_bias", "abc", "refused");
   refused(base, "range", "1", "PlanOptions::range");
   refused(PlanOptions{}, "delta", "1", "PlanOptions::irrt");
+}
+
+TEST(PlannerObject, ClearanceCacheSavesEvaluationsAndLeavesThePathsAsTheyAre) {
+  // The Planner caches clearances by configuration (irrt, rrtconnect); the SimpleSetup of the
+  // same problem has no cache. Same waypoints, bit for bit, and fewer clearance evaluations.
+  auto counting = std::make_shared<CountingChecker>(test::defaultAnnulus());
+  std::mt19937 rng(5);
+  std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> problems = {
+      {test::example1Start(), test::example1Goal()}, {test::example2Start(), test::example2Goal()}};
+  while (problems.size() < 6) {
+    const Eigen::VectorXd a = test::randomConfig(counting->robot(), rng), b = test::randomConfig(counting->robot(), rng);
+    if (isFree(*counting, a) && isFree(*counting, b)) problems.emplace_back(a, b);
+  }
+  for (const char* name : {"irrt", "rrtconnect"}) {
+    std::uint64_t cached = 0, uncached = 0;
+    PlanOptions o;
+    o.planner = name;
+    Planner planner(counting, o);
+    for (std::size_t k = 0; k < problems.size(); ++k)
+      for (std::uint32_t seed = 0; seed < 4; ++seed) {
+        const std::string what = std::string(name) + " problem " + std::to_string(k) + " seed " + std::to_string(seed);
+        counting->evaluations = 0;
+        const PlanResult r = planner.solve(problems[k].first, problems[k].second, seed);
+        ASSERT_TRUE(r.solved()) << what << ": " << r.message;
+        cached += counting->evaluations;
+        o.seed = seed;
+        auto setup = ompl_setup::makeSimpleSetup(withChecker(counting, problems[k].first, problems[k].second), o);
+        counting->evaluations = 0;
+        ASSERT_EQ(setup->solve(5.0), ompl::base::PlannerStatus::EXACT_SOLUTION) << what;
+        uncached += counting->evaluations;
+        const auto& path = setup->getSolutionPath();
+        ASSERT_EQ(path.getStateCount(), r.path.size()) << what;
+        for (std::size_t i = 0; i < r.path.size(); ++i)
+          EXPECT_EQ(Eigen::VectorXd(ConfigSpace::view(path.getState(i), 4)), r.path[i]) << what << " waypoint " << i;
+      }
+    EXPECT_LT(static_cast<double>(cached), 0.9 * static_cast<double>(uncached)) << name;
+  }
 }
 
 TEST(PlannerObject, TwoPlannersInTwoThreadsRepeatTheSerialResults) {

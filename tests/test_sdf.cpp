@@ -10,7 +10,9 @@
 
 #include "support/alloc_counter.hpp"
 #include "ccplan/collision/make_checker.hpp"
+#include "ccplan/planning/ompl/setup.hpp"
 #include "ccplan/planning/plan.hpp"
+#include "ccplan/planning/planner.hpp"
 #include "support/scenarios.hpp"
 #include "support/test_util.hpp"
 
@@ -565,6 +567,30 @@ TEST(Sdf, Example1InTheInsulatorSceneIsSafeByTheDenseFclRecheck) {
     ASSERT_TRUE(test::densePathFree(fcl, r.path)) << "seed " << seed;
   }
   EXPECT_EQ(solved, seeds);
+}
+
+TEST(Sdf, PlannersClearanceCacheLeavesThePathsAsTheyAre) {
+  // The Planner's cache of clearances (sdf gives none from isValid) against the SimpleSetup of
+  // the same problem, which has none: the same waypoints, bit for bit.
+  const BodyModel body(Robot::prototype());
+  auto sdf = std::make_shared<SdfChecker>(body, insulators(), options(sharedDir()));
+  PlanProblem p;
+  p.start = test::example1Start();
+  p.goal = test::example1Goal();
+  p.checker = sdf;
+  Planner planner(sdf);
+  for (std::uint32_t seed = 0; seed < 3; ++seed) {
+    const PlanResult r = planner.solve(p.start, *p.goal, seed);
+    ASSERT_TRUE(r.solved()) << r.message;
+    PlanOptions o;
+    o.seed = seed;
+    auto setup = ompl_setup::makeSimpleSetup(p, o);
+    ASSERT_EQ(setup->solve(5.0), ompl::base::PlannerStatus::EXACT_SOLUTION);
+    const auto& path = setup->getSolutionPath();
+    ASSERT_EQ(path.getStateCount(), r.path.size()) << "seed " << seed;
+    for (std::size_t i = 0; i < r.path.size(); ++i)
+      EXPECT_EQ(Eigen::VectorXd(ConfigSpace::view(path.getState(i), 4)), r.path[i]) << "seed " << seed;
+  }
 }
 
 TEST(Sdf, RandomProblemsInRandomScenesAreSafeByTheDenseFclRecheck) {

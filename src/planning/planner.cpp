@@ -87,6 +87,8 @@ struct Planner::Impl {
         pdef(std::make_shared<ob::ProblemDefinition>(parts.si)),
         loader(parts.si) {
     makeOmplPlanner();
+    // irrt and rrtconnect check in the planning thread alone (others, as PRM, may not).
+    if (name == "irrt" || name == "rrtconnect") parts.useClearanceCache();
     if (options.simplify) simplifier = std::make_unique<SeededSimplifier>(parts.si);
   }
 
@@ -149,6 +151,7 @@ PlanResult Planner::Impl::solve(const Eigen::VectorXd& start, const Eigen::Vecto
   // projection without cell sizes estimates them from 100 samples).
   RunCounters& counters = *parts.counters;
   counters.reset();
+  if (parts.cache) parts.cache->clear();
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   // Our own deadline: OMPL's timedPlannerTerminationCondition converts the limit to a

@@ -42,7 +42,19 @@ class AnnulusChecker final : public Checker {
     if (!robot().inBounds(q)) return -std::numeric_limits<double>::infinity();
     double lo, hi;
     body().grid().planarDistanceRange(q, cavity_.center.x(), cavity_.center.y(), lo, hi);
-    return std::min(std::sqrt(lo) - rMin_, rMax_ - std::sqrt(hi));
+    return clearanceOf(lo, hi);
+  }
+
+  /** The one kernel call gives both (the extremes of |P_xy - O|^2). */
+  bool isValidWithClearance(const Eigen::Ref<const Eigen::VectorXd>& q, double& clearanceOut) const override {
+    if (!robot().inBounds(q)) {
+      clearanceOut = -std::numeric_limits<double>::infinity();
+      return false;
+    }
+    double lo, hi;
+    body().grid().planarDistanceRange(q, cavity_.center.x(), cavity_.center.y(), lo, hi);
+    clearanceOut = clearanceOf(lo, hi);
+    return lo >= rMin2_ && hi <= rMax2_;
   }
 
   Contact closest(const Eigen::Ref<const Eigen::VectorXd>& q) const override {
@@ -73,6 +85,8 @@ class AnnulusChecker final : public Checker {
   }
 
  private:
+  double clearanceOf(double lo2, double hi2) const { return std::min(std::sqrt(lo2) - rMin_, rMax_ - std::sqrt(hi2)); }
+
   Cavity cavity_;
   double rMin_ = 0.0, rMax_ = 0.0, rMin2_ = 0.0, rMax2_ = 0.0;
 };

@@ -41,6 +41,13 @@ class Checker {
   virtual bool isValid(const Eigen::Ref<const Eigen::VectorXd>& q) const = 0;
   /** \brief Signed clearance, mm (-inf for a q outside the limits or not finite). */
   virtual double clearance(const Eigen::Ref<const Eigen::VectorXd>& q) const = 0;
+  /** \brief isValid(q), and clearance(q) into clearanceOut when this checker gets it at no
+   *  extra cost from the same evaluation (bit for bit what clearance(q) returns), else NaN.
+   *  The planner caches what it gets so that a motion leaving q need not evaluate q again. */
+  virtual bool isValidWithClearance(const Eigen::Ref<const Eigen::VectorXd>& q, double& clearanceOut) const {
+    clearanceOut = std::numeric_limits<double>::quiet_NaN();
+    return isValid(q);
+  }
   /** \brief The closest sphere and obstacle, for messages. */
   virtual Contact closest(const Eigen::Ref<const Eigen::VectorXd>& q) const = 0;
   /** \brief How far, in mm, this checker's geometry may lie inside the true free space

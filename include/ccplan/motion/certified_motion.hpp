@@ -27,6 +27,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -144,11 +145,23 @@ struct MotionCheck {
   std::size_t evaluations = 0;     ///< clearance evaluations spent
 };
 
-/** \brief Certified check of the straight motion a -> b (see the file comment). a and b must
- *  be within the joint limits (theta between them then is too). No heap allocation for
- *  robots of up to 8 segments. */
+/** \brief The clearances at the two ends of a motion, when already known (NaN: not known).
+ *  In: each must be bit for bit checker.clearance() at that end (a planner's cache of earlier
+ *  evaluations at the same configuration). Out: also those the check evaluated. */
+struct MotionEnds {
+  double start = std::numeric_limits<double>::quiet_NaN();
+  double end = std::numeric_limits<double>::quiet_NaN();
+};
+
+/** \brief Certified check of the straight motion a -> b (see the file comment), with the
+ *  clearances at its ends that are known already (ends). The outcome (valid and
+ *  lastValidFraction) is that of the check without them; what they save is evaluations: a
+ *  known start is not evaluated again, and a known end clearance c_b >= floor certifies the
+ *  last (c_b - floor) / speed of the motion (the same Lipschitz bound, from the other end), so
+ *  the march stops where it reaches that interval. a and b must be within the joint limits
+ *  (theta between them then is too). No heap allocation for robots of up to 8 segments. */
 inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref<const Eigen::VectorXd>& a,
-                                        const Eigen::Ref<const Eigen::VectorXd>& b, double floor = 0.1) {
+                                        const Eigen::Ref<const Eigen::VectorXd>& b, double floor, MotionEnds& ends) {
   using Buffer = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 16, 1>;
   validateClearanceFloor(floor);
   MotionCheck out;
@@ -158,12 +171,25 @@ inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref
   // Non-finite input, or a motion that would need more than 10^9 steps (far outside the joint
   // limits): not certifiable, so not accepted. Every other march ends within speed / floor.
   if (!std::isfinite(speed) || speed > 1e9 * floor) return out;
+  // At t = 1 the clearance of b itself (a + dq may differ from b in the last bits, and by
+  // 2 pi in phi): the value a cache may keep for b.
   auto clearanceAt = [&](double t) {
+    if (t == 1.0) {
+      if (std::isnan(ends.end)) {
+        ++out.evaluations;
+        ends.end = checker.clearance(b);
+      }
+      return ends.end;
+    }
     q = a + t * dq;
     ++out.evaluations;
     return checker.clearance(q);
   };
-  const double c0 = clearanceAt(0.0);
+  if (std::isnan(ends.start)) {
+    ++out.evaluations;
+    ends.start = checker.clearance(a);
+  }
+  const double c0 = ends.start;
   if (!(c0 >= floor)) return out;  // also NaN
   if (speed <= 0.0 || (c0 - floor) / speed >= 1.0) {
     out.valid = true;
@@ -171,6 +197,15 @@ inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref
     return out;
   }
   out.lastValidFraction = (c0 - floor) / speed;
+  // Every t in [tEnd(), 1] is free when the end's clearance is known to be >= floor (without
+  // it, tEnd() = 1: the march evaluates the end itself).
+  const auto tEnd = [&] { return ends.end >= floor ? 1.0 - (ends.end - floor) / speed : 1.0; };
+  const auto accept = [&] {
+    out.valid = true;
+    out.lastValidFraction = 1.0;
+    return out;
+  };
+  if (out.lastValidFraction >= tEnd()) return accept();
   // A long motion (many steps ahead) is first probed at its end and middle: most colliding
   // motions are rejected there in a few evaluations (pruning and the greedy step try long
   // ones). Accepting still needs the full march below, so soundness is unchanged; a
@@ -178,6 +213,7 @@ inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref
   if (speed / c0 > 8.0)
     for (double t : {1.0, 0.5, 0.25, 0.75})
       if (!(clearanceAt(t) >= floor)) return out;
+  const double tStop = tEnd();
   // March: from a clearance c every configuration within c / speed along the motion is free;
   // evaluate next where the clearance may have fallen to 0 (or at the end).
   double t = 0.0, c = c0;
@@ -186,13 +222,17 @@ inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref
     c = clearanceAt(t);
     if (!(c >= floor)) return out;
     const double safe = t + (c - floor) / speed;
-    if (safe >= 1.0 || t >= 1.0) {
-      out.valid = true;
-      out.lastValidFraction = 1.0;
-      return out;
-    }
+    if (safe >= tStop || t >= 1.0) return accept();
     out.lastValidFraction = safe;
   }
+}
+
+/** \brief Certified check of the straight motion a -> b (see the file comment), both ends
+ *  evaluated. */
+inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref<const Eigen::VectorXd>& a,
+                                        const Eigen::Ref<const Eigen::VectorXd>& b, double floor = 0.1) {
+  MotionEnds ends;
+  return certifiedMotionCheck(checker, a, b, floor, ends);
 }
 
 }  // namespace ccplan

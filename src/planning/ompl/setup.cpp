@@ -234,10 +234,19 @@ SpaceParts makeSpaceInformation(const CheckerPtr& checker, double clearanceFloor
   auto pool = std::make_shared<SamplerPool>(p.counters, p.seed);
   p.space->setStateSamplerAllocator([pool](const ob::StateSpace* s) { return pool->get(s); });
   p.si = std::make_shared<ob::SpaceInformation>(p.space);
-  p.si->setStateValidityChecker(std::make_shared<CheckerValidity>(p.si, checker, p.counters));
-  p.si->setMotionValidator(std::make_shared<CertifiedMotionValidator>(p.si, checker, clearanceFloor, p.counters));
+  p.validity = std::make_shared<CheckerValidity>(p.si, checker, p.counters);
+  p.motionValidator = std::make_shared<CertifiedMotionValidator>(p.si, checker, clearanceFloor, p.counters);
+  p.si->setStateValidityChecker(p.validity);
+  p.si->setMotionValidator(p.motionValidator);
   p.si->setup();
   return p;
+}
+
+void SpaceParts::useClearanceCache() {
+  if (cache) return;
+  cache = std::make_shared<ClearanceCache>(space->robot().dof());
+  validity->setCache(cache);
+  motionValidator->setCache(cache);
 }
 
 namespace {

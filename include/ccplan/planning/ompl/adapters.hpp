@@ -3,11 +3,16 @@
  *  \brief OMPL at the edge: the C-space as an OMPL state space, a StateValidityChecker over
  *  any ccplan::Checker, the certified MotionValidator, and counting wrappers for metrics. */
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
+#include <cstring>
+#include <limits>
 #include <cstdint>
 #include <memory>
 #include <random>
 #include <utility>
+#include <vector>
 
 #include <ompl/base/MotionValidator.h>
 #include <ompl/base/SpaceInformation.h>
@@ -131,6 +136,61 @@ struct RunCounters {
   }
 };
 
+/** \brief The clearances a planning run has evaluated, by configuration: a motion that leaves
+ *  a tree node (RRT-Connect extends from the same nearest node many times; pruning checks
+ *  many motions from one waypoint) or ends at one need not evaluate it again. A direct-mapped
+ *  table hashed on the configuration's bits; an entry is used only when its stored
+ *  configuration equals the asked one bit for bit, so a value read is exactly what the checker
+ *  would return (a collision overwrites, it never confuses). Allocated once; clear() is O(1)
+ *  (a generation count). Not thread-safe: it serves planners that check in the planning
+ *  thread only (CertifiedMotionValidator and CheckerValidity take it only then). */
+class ClearanceCache {
+ public:
+  explicit ClearanceCache(std::size_t dof, unsigned log2Slots = 10)
+      : dof_(dof), shift_(64u - log2Slots), keys_(dof << log2Slots), values_(std::size_t{1} << log2Slots),
+        generations_(std::size_t{1} << log2Slots, 0) {}
+
+  /** \brief Forgets every entry (a new run). */
+  void clear() {
+    if (++generation_ == 0) {  // wrapped: entries of generation 0 would look current
+      std::fill(generations_.begin(), generations_.end(), 0u);
+      generation_ = 1;
+    }
+  }
+  /** \brief The cached clearance of q, or NaN. */
+  double find(const double* q) const {
+    const std::size_t i = slot(q);
+    if (generations_[i] != generation_ || std::memcmp(&keys_[i * dof_], q, dof_ * sizeof(double)) != 0)
+      return std::numeric_limits<double>::quiet_NaN();
+    return values_[i];
+  }
+  /** \brief Remembers clearance c of q (a NaN c is not stored). */
+  void store(const double* q, double c) {
+    if (std::isnan(c)) return;
+    const std::size_t i = slot(q);
+    std::memcpy(&keys_[i * dof_], q, dof_ * sizeof(double));
+    values_[i] = c;
+    generations_[i] = generation_;
+  }
+
+ private:
+  std::size_t slot(const double* q) const {
+    std::uint64_t h = 0;
+    for (std::size_t j = 0; j < dof_; ++j) {
+      std::uint64_t bits;
+      std::memcpy(&bits, &q[j], sizeof bits);
+      h = (h ^ bits) * 0x9E3779B97F4A7C15ull;  // Fibonacci hashing: the top bits mix every input bit
+    }
+    return static_cast<std::size_t>(h >> shift_);
+  }
+
+  std::size_t dof_;
+  unsigned shift_;
+  std::vector<double> keys_, values_;
+  std::vector<std::uint32_t> generations_;
+  std::uint32_t generation_ = 1;
+};
+
 /** \brief OMPL validity over a ccplan Checker; clearance() is the checker's signed mm. */
 class CheckerValidity : public ompl::base::StateValidityChecker {
  public:
@@ -141,16 +201,25 @@ class CheckerValidity : public ompl::base::StateValidityChecker {
   }
   bool isValid(const ompl::base::State* s) const override {
     if (counters_) ++counters_->validityChecks;
-    return checker_->isValid(ConfigSpace::view(s, checker_->robot().dof()));
+    const auto q = ConfigSpace::view(s, checker_->robot().dof());
+    if (!cache_) return checker_->isValid(q);
+    double c;
+    const bool valid = checker_->isValidWithClearance(q, c);
+    cache_->store(q.data(), c);
+    return valid;
   }
   double clearance(const ompl::base::State* s) const override {
     return checker_->clearance(ConfigSpace::view(s, checker_->robot().dof()));
   }
   const CheckerPtr& checker() const { return checker_; }
+  /** \brief Stores the clearances the checker's isValidWithClearance gives into cache (null:
+   *  none). Only for planners that check in the planning thread (see ClearanceCache). */
+  void setCache(std::shared_ptr<ClearanceCache> cache) { cache_ = std::move(cache); }
 
  private:
   CheckerPtr checker_;
   std::shared_ptr<RunCounters> counters_;
+  std::shared_ptr<ClearanceCache> cache_;
 };
 
 /** \brief The certified MotionValidator (motion/certified_motion.hpp): accepted motions are free for the
@@ -179,11 +248,24 @@ class CertifiedMotionValidator : public ompl::base::MotionValidator {
   }
 
   double floor() const { return floor_; }
+  /** \brief Reads and stores the clearances at motion ends in cache (null: none). Only for
+   *  planners that check in the planning thread (see ClearanceCache). */
+  void setCache(std::shared_ptr<ClearanceCache> cache) { cache_ = std::move(cache); }
 
  private:
   MotionCheck run(const ompl::base::State* s1, const ompl::base::State* s2) const {
     const std::size_t dof = checker_->robot().dof();
-    const MotionCheck m = certifiedMotionCheck(*checker_, ConfigSpace::view(s1, dof), ConfigSpace::view(s2, dof), floor_);
+    const auto a = ConfigSpace::view(s1, dof), b = ConfigSpace::view(s2, dof);
+    MotionEnds ends;
+    if (cache_) {
+      ends.start = cache_->find(a.data());
+      ends.end = cache_->find(b.data());
+    }
+    const MotionCheck m = certifiedMotionCheck(*checker_, a, b, floor_, ends);
+    if (cache_) {
+      cache_->store(a.data(), ends.start);
+      cache_->store(b.data(), ends.end);
+    }
     if (counters_) {
       ++counters_->motionChecks;
       counters_->clearanceEvaluations += m.evaluations;
@@ -198,6 +280,7 @@ class CertifiedMotionValidator : public ompl::base::MotionValidator {
   CheckerPtr checker_;
   double floor_;
   std::shared_ptr<RunCounters> counters_;
+  std::shared_ptr<ClearanceCache> cache_;
 };
 
 namespace detail {

@@ -34,6 +34,14 @@ struct SpaceParts {
   ompl::base::SpaceInformationPtr si;
   std::shared_ptr<RunCounters> counters;
   std::shared_ptr<std::uint32_t> seed;
+  std::shared_ptr<CheckerValidity> validity;
+  std::shared_ptr<CertifiedMotionValidator> motionValidator;
+  /** Null unless useClearanceCache(): then shared by validity and motionValidator. */
+  std::shared_ptr<ClearanceCache> cache;
+  /** \brief Lets the validity and motion checks share a ClearanceCache: only for a planner
+   *  that checks in the planning thread alone (irrt, rrtconnect). Paths are unchanged (see
+   *  certifiedMotionCheck with MotionEnds); clearance evaluations fall. */
+  void useClearanceCache();
 };
 SpaceParts makeSpaceInformation(const CheckerPtr& checker, double clearanceFloor, std::uint32_t seed);
 
