@@ -22,7 +22,8 @@
  *  The check. clearance() is 1-Lipschitz in the sphere centres (collision/checker.hpp), so from a
  *  configuration with clearance c every configuration within c / (sum_j L_j |dq_j|) of it
  *  along the motion is free. The check steps by that much and calls clearance below a floor
- *  (default 0.1 mm) a collision, so it ends after at most (bound / floor) evaluations. */
+ *  (default 0.1 mm) a collision, so it ends after at most (bound / floor) evaluations. Long
+ *  motions are probed first (end, middle, quarters); the march reuses the probes' values. */
 
 #include <algorithm>
 #include <cmath>
@@ -210,20 +211,40 @@ inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref
   // motions are rejected there in a few evaluations (pruning and the greedy step try long
   // ones). Accepting still needs the full march below, so soundness is unchanged; a
   // rejection by a probe reports only the certified start interval as lastValidFraction.
-  if (speed / c0 > 8.0)
-    for (double t : {1.0, 0.5, 0.25, 0.75})
-      if (!(clearanceAt(t) >= floor)) return out;
+  // The probes' clearances, in the order of t, for the march to reuse.
+  double probeT[3] = {0.25, 0.5, 0.75}, probeC[3];
+  int probes = 0;
+  if (speed / c0 > 8.0) {
+    if (!(clearanceAt(1.0) >= floor)) return out;
+    for (int k : {1, 0, 2}) {
+      probeC[k] = clearanceAt(probeT[k]);
+      if (!(probeC[k] >= floor)) return out;
+    }
+    probes = 3;
+  }
   const double tStop = tEnd();
   // March: from a clearance c every configuration within c / speed along the motion is free;
-  // evaluate next where the clearance may have fallen to 0 (or at the end).
-  double t = 0.0, c = c0;
+  // evaluate next where the clearance may have fallen to 0 (or at the end). A probe whose
+  // certified interval (the same bound, both ways) the march has reached is where it goes on
+  // from, instead of evaluating again.
+  double t = 0.0, c = c0, safe = out.lastValidFraction;
+  int next = 0;
   for (;;) {
+    while (next < probes && probeT[next] - (probeC[next] - floor) / speed <= safe) {
+      if (probeT[next] > t) {
+        t = probeT[next];
+        c = probeC[next];
+        safe = t + (c - floor) / speed;
+      }
+      ++next;
+    }
+    if (safe >= tStop) return accept();
+    out.lastValidFraction = safe;
     t = std::min(1.0, t + c / speed);
     c = clearanceAt(t);
     if (!(c >= floor)) return out;
-    const double safe = t + (c - floor) / speed;
-    if (safe >= tStop || t >= 1.0) return accept();
-    out.lastValidFraction = safe;
+    safe = t + (c - floor) / speed;
+    if (t >= 1.0) return accept();
   }
 }
 
