@@ -6,9 +6,11 @@
 // lucky tree. The checker is built once per benchmark (it is the scene's state, not per-plan
 // work). Counters are means per plan: iterations (the planner's own samples: those OMPL's
 // set-up draws are subtracted while plan() counts them, see bench_util.hpp), tree/leaf/path
-// nodes, solve_ms (the time plan() itself reports: solve + pruning), solved (fraction).
-// A reused Planner is not measured here: bench_peers' competitor ccplan_planner runs it beside
-// plan() and plain OMPL in one interleaved loop, so there is one such measurement.
+// nodes, solve_ms (the time plan() itself reports: solve + pruning), clearance_evals (clearance
+// evaluations inside the certified motion checks), solved (fraction).
+// BM_PlannerReused: the same problems solved on one Planner built before the timing (seed i
+// per iteration), back to back: the warm figure. bench_peers' competitor ccplan_planner runs
+// a reused Planner beside plan() and plain OMPL, seed by seed interleaved: the cold figure.
 //
 //   build-bench/bench/bench_planning --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 //   build-bench/bench/bench_planning --benchmark_filter='annulus/example1/(irrt|rrtconnect)$'
@@ -17,6 +19,7 @@
 #include <functional>
 
 #include "bench_util.hpp"
+#include "ccplan/planning/planner.hpp"
 
 namespace {
 
@@ -48,7 +51,8 @@ void runPlans(benchmark::State& state, const CheckerPtr& checker, const bench::E
   problem.goal = example.goal;
   PlanOptions options;
   variant.apply(options);
-  double iterations = 0, treeNodes = 0, leafNodes = 0, rawNodes = 0, pathNodes = 0, solveS = 0, solved = 0;
+  double iterations = 0, treeNodes = 0, leafNodes = 0, rawNodes = 0, pathNodes = 0, solveS = 0, solved = 0,
+         evaluations = 0;
   std::uint32_t seed = 0;
   for (auto _ : state) {
     options.seed = seed++;
@@ -60,6 +64,7 @@ void runPlans(benchmark::State& state, const CheckerPtr& checker, const bench::E
     rawNodes += static_cast<double>(m.pathNodesRaw);
     pathNodes += static_cast<double>(m.pathNodes);
     solveS += m.planTimeS;
+    evaluations += static_cast<double>(m.clearanceEvaluations);
     solved += r.solved() ? 1.0 : 0.0;
     if (r.status != PlanStatus::Solved && r.status != PlanStatus::Timeout) {
       state.SkipWithError(r.message.c_str());
@@ -73,7 +78,25 @@ void runPlans(benchmark::State& state, const CheckerPtr& checker, const bench::E
   state.counters["path_nodes_raw"] = avg(rawNodes);
   state.counters["path_nodes"] = avg(pathNodes);
   state.counters["solve_ms"] = avg(solveS * 1e3);
+  state.counters["clearance_evals"] = avg(evaluations);
   state.counters["solved"] = avg(solved);
+}
+
+void runReused(benchmark::State& state, const CheckerPtr& checker, const bench::Example& example) {
+  Planner planner(checker);
+  double evaluations = 0, solved = 0;
+  std::uint32_t seed = 0;
+  for (auto _ : state) {
+    const PlanResult r = planner.solve(example.start, example.goal, seed++);
+    evaluations += static_cast<double>(r.metrics.clearanceEvaluations);
+    solved += r.solved() ? 1.0 : 0.0;
+    if (r.status != PlanStatus::Solved && r.status != PlanStatus::Timeout) {
+      state.SkipWithError(r.message.c_str());
+      break;
+    }
+  }
+  state.counters["clearance_evals"] = benchmark::Counter(evaluations, benchmark::Counter::kAvgIterations);
+  state.counters["solved"] = benchmark::Counter(solved, benchmark::Counter::kAvgIterations);
 }
 
 const bool kRegistered = [] {
@@ -94,7 +117,15 @@ const bool kRegistered = [] {
       if (!*shared) *shared = make();
       return *shared;
     };
-    for (const bench::Example& e : bench::paperExamples())
+    for (const bench::Example& e : bench::paperExamples()) {
+      const std::string reused = "BM_PlannerReused/" + c.name + "/" + e.name + "/irrt";
+      benchmark::RegisterBenchmark(reused.c_str(), [get, e](benchmark::State& s) {
+        try {
+          runReused(s, get(), e);
+        } catch (const std::exception& ex) {
+          s.SkipWithError(ex.what());
+        }
+      })->Unit(benchmark::kMillisecond);
       for (const Variant& v : variants()) {
         const std::string name = "BM_Plan/" + c.name + "/" + e.name + "/" + v.name;
         benchmark::RegisterBenchmark(name.c_str(), [get, e, v](benchmark::State& s) {
@@ -105,6 +136,7 @@ const bool kRegistered = [] {
           }
         })->Unit(benchmark::kMillisecond);
       }
+    }
   }
   return true;
 }();
