@@ -23,9 +23,9 @@ cmake --build "$ASAN_DIR" -j "$JOBS"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1"
 export LSAN_OPTIONS="suppressions=$SUPP:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-# Two tests assert on what their sample contains (a count of compared or rejected cases), so
-# they keep their full sample; everything else runs at the reduced scale.
-FULL="FastQueriesMatchTheExhaustiveOracle|AcceptedMotionsAreDenselyFree"
+# One test asserts on what its sample contains (a count of compared cases), so it keeps its
+# full sample; everything else runs at the reduced scale.
+FULL="FastQueriesMatchTheExhaustiveOracle"
 CCPLAN_TEST_SCALE="$SCALE" ctest --test-dir "$ASAN_DIR" --output-on-failure -j "$JOBS" -L "cpp|cli" -E "$FULL"
 ctest --test-dir "$ASAN_DIR" --output-on-failure -j "$JOBS" -R "$FULL"
 asan_end=$(date +%s)

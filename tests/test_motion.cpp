@@ -87,11 +87,15 @@ TEST(CertifiedMotion, AcceptedMotionsAreDenselyFree) {
   std::mt19937 rng(7);
   const int wanted = test::randomCount(1000);
   int accepted = 0, rejected = 0, tries = 0;
-  while (accepted < wanted && tries < 200 * wanted) {
+  while (accepted < wanted && tries < 400 * wanted) {
     ++tries;
     const Eigen::VectorXd a = randomConfig(robot, rng);
     if (!checker->isValid(a)) continue;
-    const Eigen::VectorXd b = randomNear(robot, a, 0.4, rng);
+    // Every other motion starts within 3 mm of contact, where the march takes small steps; every
+    // third goes to a configuration anywhere (often across the conductor: rejections), the
+    // others to one within 0.4 rad.
+    if (tries % 2 == 0 && checker->clearance(a) >= 3.0) continue;
+    const Eigen::VectorXd b = tries % 3 == 0 ? randomConfig(robot, rng) : randomNear(robot, a, 0.4, rng);
     if (!checker->isValid(b)) continue;
     const MotionCheck m = certifiedMotionCheck(*checker, a, b);
     if (!m.valid) {
@@ -106,7 +110,7 @@ TEST(CertifiedMotion, AcceptedMotionsAreDenselyFree) {
     ASSERT_LT(test::denseFirstCollision(*checker, a, b), 0.0) << "accepted motion " << accepted << " collides";
   }
   EXPECT_EQ(accepted, wanted);
-  EXPECT_GT(rejected, 0);  // the sample did contain motions near obstacles
+  EXPECT_GT(rejected, wanted / 20);  // the sample did contain motions near obstacles
 }
 
 TEST(CertifiedMotion, KnownEndClearancesChangeOnlyTheCount) {
