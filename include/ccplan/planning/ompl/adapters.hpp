@@ -147,33 +147,51 @@ struct RunCounters {
 class ClearanceCache {
  public:
   explicit ClearanceCache(std::size_t dof, unsigned log2Slots = 10)
-      : dof_(dof), shift_(64u - log2Slots), keys_(dof << log2Slots), values_(std::size_t{1} << log2Slots),
-        generations_(std::size_t{1} << log2Slots, 0) {}
+      : dof_(dof),
+        shift_(64u - log2Slots),
+        // One record per slot: generation, value, the dof key values; padded to whole cache
+        // lines (64 bytes for up to 6 joints), so that a look-up touches one line, not three.
+        stride_((dof + 2 + 7) / 8 * 8),
+        storage_((std::size_t{1} << log2Slots) * stride_ + 8, 0.0) {
+    const auto address = reinterpret_cast<std::uintptr_t>(storage_.data());
+    table_ = storage_.data() + ((64 - address % 64) % 64) / sizeof(double);
+  }
+  ClearanceCache(const ClearanceCache&) = delete;
+  ClearanceCache& operator=(const ClearanceCache&) = delete;
 
   /** \brief Forgets every entry (a new run). */
   void clear() {
     if (++generation_ == 0) {  // wrapped: entries of generation 0 would look current
-      std::fill(generations_.begin(), generations_.end(), 0u);
+      for (std::size_t i = 0; i < slots(); ++i) setGeneration(record(i), 0);
       generation_ = 1;
     }
   }
   /** \brief The cached clearance of q, or NaN. */
   double find(const double* q) const {
-    const std::size_t i = slot(q);
-    if (generations_[i] != generation_ || std::memcmp(&keys_[i * dof_], q, dof_ * sizeof(double)) != 0)
+    const double* r = record(slot(q));
+    if (generationOf(r) != generation_ || std::memcmp(r + 2, q, dof_ * sizeof(double)) != 0)
       return std::numeric_limits<double>::quiet_NaN();
-    return values_[i];
+    return r[1];
   }
   /** \brief Remembers clearance c of q (a NaN c is not stored). */
   void store(const double* q, double c) {
     if (std::isnan(c)) return;
-    const std::size_t i = slot(q);
-    std::memcpy(&keys_[i * dof_], q, dof_ * sizeof(double));
-    values_[i] = c;
-    generations_[i] = generation_;
+    double* r = record(slot(q));
+    setGeneration(r, generation_);
+    r[1] = c;
+    std::memcpy(r + 2, q, dof_ * sizeof(double));
   }
 
  private:
+  std::size_t slots() const { return std::size_t{1} << (64u - shift_); }
+  double* record(std::size_t i) { return table_ + i * stride_; }
+  const double* record(std::size_t i) const { return table_ + i * stride_; }
+  static std::uint64_t generationOf(const double* r) {
+    std::uint64_t g;
+    std::memcpy(&g, r, sizeof g);
+    return g;
+  }
+  static void setGeneration(double* r, std::uint64_t g) { std::memcpy(r, &g, sizeof g); }
   std::size_t slot(const double* q) const {
     std::uint64_t h = 0;
     for (std::size_t j = 0; j < dof_; ++j) {
@@ -186,9 +204,10 @@ class ClearanceCache {
 
   std::size_t dof_;
   unsigned shift_;
-  std::vector<double> keys_, values_;
-  std::vector<std::uint32_t> generations_;
-  std::uint32_t generation_ = 1;
+  std::size_t stride_;
+  std::vector<double> storage_;
+  double* table_ = nullptr;
+  std::uint64_t generation_ = 1;
 };
 
 /** \brief OMPL validity over a ccplan Checker; clearance() is the checker's signed mm. */
