@@ -23,7 +23,7 @@
  *  configuration with clearance c every configuration within c / (sum_j L_j |dq_j|) of it
  *  along the motion is free. The check steps by that much and calls clearance below a floor
  *  (default 0.1 mm) a collision, so it ends after at most (bound / floor) evaluations. Long
- *  motions are probed first (end, middle, quarters); the march reuses the probes' values. */
+ *  motions are probed first (end, then the eighths); the march reuses the probes' values. */
 
 #include <algorithm>
 #include <cmath>
@@ -207,20 +207,27 @@ inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref
     return out;
   };
   if (out.lastValidFraction >= tEnd()) return accept();
-  // A long motion (many steps ahead) is first probed at its end and middle: most colliding
-  // motions are rejected there in a few evaluations (pruning and the greedy step try long
-  // ones). Accepting still needs the full march below, so soundness is unchanged; a
-  // rejection by a probe reports only the certified start interval as lastValidFraction.
-  // The probes' clearances, in the order of t, for the march to reuse.
-  double probeT[3] = {0.25, 0.5, 0.75}, probeC[3];
+  // A motion more than kProbeRatio steps of c0 long is first probed at its end, then at its
+  // eighths in bisection order (1/2, 1/4, 3/4, 1/8, ...): most colliding motions are rejected
+  // there in a few evaluations (pruning and the greedy step try long ones), and the march
+  // below goes on from the probes of a free one. Accepting still needs the march, so soundness
+  // is unchanged; a rejection by a probe reports only the certified start interval as
+  // lastValidFraction. Ratio and eighths: the fewest clearance evaluations per plan of Example
+  // 1 (annulus 157, sdf in the insulator scene 831, against 173 and 1025 for the end, the
+  // middle and the quarters beyond 8 steps; 4 or 16 parts and ratios 1-16 measured too).
+  constexpr double kProbeRatio = 4.0;
+  constexpr int kParts = 8;
+  double probeT[kParts - 1], probeC[kParts - 1];
   int probes = 0;
-  if (speed / c0 > 8.0) {
+  if (speed / c0 > kProbeRatio) {
     if (!(clearanceAt(1.0) >= floor)) return out;
-    for (int k : {1, 0, 2}) {
-      probeC[k] = clearanceAt(probeT[k]);
-      if (!(probeC[k] >= floor)) return out;
-    }
-    probes = 3;
+    probes = kParts - 1;
+    for (int i = 0; i < probes; ++i) probeT[i] = static_cast<double>(i + 1) / kParts;
+    for (int step = kParts / 2; step >= 1; step /= 2)
+      for (int j = step; j < kParts; j += 2 * step) {
+        probeC[j - 1] = clearanceAt(probeT[j - 1]);
+        if (!(probeC[j - 1] >= floor)) return out;
+      }
   }
   const double tStop = tEnd();
   // March: from a clearance c every configuration within c / speed along the motion is free;
@@ -231,10 +238,11 @@ inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref
   int next = 0;
   for (;;) {
     while (next < probes && probeT[next] - (probeC[next] - floor) / speed <= safe) {
-      if (probeT[next] > t) {
+      const double probeSafe = probeT[next] + (probeC[next] - floor) / speed;
+      if (probeT[next] > t && probeSafe > safe) {
         t = probeT[next];
         c = probeC[next];
-        safe = t + (c - floor) / speed;
+        safe = probeSafe;
       }
       ++next;
     }
