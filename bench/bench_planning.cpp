@@ -9,7 +9,8 @@
 // nodes, solve_ms (the time plan() itself reports: solve + pruning), clearance_evals (clearance
 // evaluations inside the certified motion checks), solved (fraction).
 // BM_PlannerReused: the same problems solved on one Planner built before the timing (seed i
-// per iteration), back to back: the warm figure. bench_peers' competitor ccplan_planner runs
+// per iteration), back to back: the warm figure. BM_PlannerReusedCold: Example 1 the same way
+// with the caches evicted before every solve (a 96 MB sweep, not timed). bench_peers' competitor ccplan_planner runs
 // a reused Planner beside plan() and plain OMPL, seed by seed interleaved: the cold figure.
 //
 //   build-bench/bench/bench_planning --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
@@ -17,6 +18,7 @@
 #include <benchmark/benchmark.h>
 
 #include <functional>
+#include <vector>
 
 #include "bench_util.hpp"
 #include "ccplan/planning/planner.hpp"
@@ -82,11 +84,24 @@ void runPlans(benchmark::State& state, const CheckerPtr& checker, const bench::E
   state.counters["solved"] = avg(solved);
 }
 
-void runReused(benchmark::State& state, const CheckerPtr& checker, const bench::Example& example) {
+/** Writes one byte per cache line of a buffer larger than the last-level cache: what a
+ *  controller's other work between two plans does to the caches. */
+void evictCaches() {
+  static std::vector<unsigned char> buffer(std::size_t{96} << 20);
+  for (std::size_t i = 0; i < buffer.size(); i += 64) ++buffer[i];
+  benchmark::DoNotOptimize(buffer.data());
+}
+
+void runReused(benchmark::State& state, const CheckerPtr& checker, const bench::Example& example, bool cold) {
   Planner planner(checker);
   double evaluations = 0, solved = 0;
   std::uint32_t seed = 0;
   for (auto _ : state) {
+    if (cold) {
+      state.PauseTiming();
+      evictCaches();
+      state.ResumeTiming();
+    }
     const PlanResult r = planner.solve(example.start, example.goal, seed++);
     evaluations += static_cast<double>(r.metrics.clearanceEvaluations);
     solved += r.solved() ? 1.0 : 0.0;
@@ -118,14 +133,22 @@ const bool kRegistered = [] {
       return *shared;
     };
     for (const bench::Example& e : bench::paperExamples()) {
-      const std::string reused = "BM_PlannerReused/" + c.name + "/" + e.name + "/irrt";
-      benchmark::RegisterBenchmark(reused.c_str(), [get, e](benchmark::State& s) {
-        try {
-          runReused(s, get(), e);
-        } catch (const std::exception& ex) {
-          s.SkipWithError(ex.what());
-        }
-      })->Unit(benchmark::kMillisecond);
+      for (bool cold : {false, true}) {
+        // Cold: the caches evicted before every solve (outside the timing), Example 1 only
+        // and a fixed count (each eviction sweeps 96 MB).
+        if (cold && (e.name != "example1" || c.name == "fcl")) continue;
+        const std::string reused = std::string(cold ? "BM_PlannerReusedCold/" : "BM_PlannerReused/") + c.name + "/" +
+                                   e.name + "/irrt";
+        auto* b = benchmark::RegisterBenchmark(reused.c_str(), [get, e, cold](benchmark::State& s) {
+          try {
+            runReused(s, get(), e, cold);
+          } catch (const std::exception& ex) {
+            s.SkipWithError(ex.what());
+          }
+        });
+        b->Unit(benchmark::kMillisecond);
+        if (cold) b->Iterations(100);
+      }
       for (const Variant& v : variants()) {
         const std::string name = "BM_Plan/" + c.name + "/" + e.name + "/" + v.name;
         benchmark::RegisterBenchmark(name.c_str(), [get, e, v](benchmark::State& s) {
