@@ -231,6 +231,12 @@ ob::PlannerStatus::StatusType toOmplStatus(PlanStatus s) {
   }
 }
 
+/** The re-check checker as the tables name it: "fcl (8192-sided shell)" for the 3-D one. */
+std::string recheckName(const Checker& c) {
+  const auto* fcl = dynamic_cast<const FclChecker*>(&c);
+  return fcl ? "fcl (" + std::to_string(fcl->options().shellSides) + "-sided shell)" : c.name();
+}
+
 /** One ccplan plan: plan() (everything built per call), or a solve on `reused`, the Planner a
  *  controller builds once for its robot and scene (Family::CcplanPlanner). */
 Outcome runCcplan(const CheckerPtr& checker, const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
@@ -388,7 +394,12 @@ int main(int argc, char** argv) {
     so.include3d = wanted("random_3d") || wanted("random_3d_fcl") || wanted("example1_3d");
     so.example1In3d = wanted("example1_3d");
     const std::vector<bench::SuiteProblem> suite = bench::problemSuite(so);
-    CheckerPtr fcl3d;
+    // The 3-D re-check: FCL with a shell polygon of 8192 sides. The default 128 lie up to
+    // 0.075 mm inside the shell circle (FclChecker::representationError), which made motions
+    // that stay 0.0-0.075 mm clear of the real shell count as collisions: every "unsafe" path
+    // of plain OMPL at the safe resolution was one (the planner's exact cavity said free).
+    // 8192 sides: at most 2e-5 mm.
+    CheckerPtr fcl3d, recheck3d;
     for (const std::string& name : partNames) {
       const std::string source = name == "random_3d_fcl" ? "random_3d" : name;
       Part part;
@@ -397,9 +408,14 @@ int main(int argc, char** argv) {
         if (p.part != source) continue;
         part.sceneName = p.sceneName;
         const bool threeD = !p.scene->obstacles.empty();
-        if (threeD && !fcl3d) fcl3d = bench::makeBenchChecker("fcl", *p.scene);
+        if (threeD && !fcl3d) {
+          fcl3d = bench::makeBenchChecker("fcl", *p.scene);
+          FclOptions fine;
+          fine.shellSides = 8192;
+          recheck3d = std::make_shared<FclChecker>(BodyModel(Robot::prototype()), *p.scene, fine);
+        }
         part.checker = name == "random_3d_fcl" ? fcl3d : p.checker;
-        part.recheck = threeD ? fcl3d : p.checker;
+        part.recheck = threeD ? recheck3d : p.checker;
         part.problems.emplace_back(p.start, p.goal);
       }
       if (part.problems.empty()) throw std::runtime_error("the suite has no part '" + source + "'");
@@ -431,7 +447,7 @@ int main(int argc, char** argv) {
     const double safeRes = safeResolution(robot, *ompl.si(), safePointStep);
     PlainOmpl omplSafe(part.checker, safeRes);
     std::printf("## %s (scene %s, checker %s, re-check %s, %zu runs)\n", part.name.c_str(), part.sceneName.c_str(),
-                part.checker->name().c_str(), part.recheck->name().c_str(), part.problems.size());
+                part.checker->name().c_str(), recheckName(*part.recheck).c_str(), part.problems.size());
     std::printf("ompl resolution %.4g (longest valid segment %.4g rad); ompl_safe %.3g (%.3g rad: %.3g mm / %.1f "
                 "mm/rad, the point-speed bound at the joint limits)\n",
                 ompl.si()->getStateValidityCheckingResolution(),
@@ -566,7 +582,7 @@ int main(int argc, char** argv) {
       exp.seed = seed;
       std::ostringstream info;
       info << "ccplan " << CCPLAN_VERSION << " peer benchmark, part " << part.name << ": scene " << part.sceneName
-           << ", checker " << part.checker->name() << ", dense re-check with " << part.recheck->name() << " at "
+           << ", checker " << part.checker->name() << ", dense re-check with " << recheckName(*part.recheck) << " at "
            << recheckStep << " mm; run k plans problem k with seed " << seed << " + k; time = the whole call\n";
       exp.setupInfo = info.str();
       exp.parameters["scene STRING"] = part.sceneName;
