@@ -16,6 +16,7 @@
 #include "support/alloc_counter.hpp"
 #include "ccplan/planning/ompl/setup.hpp"
 #include "ccplan/planning/planner.hpp"
+#include "support/ompl_paths.hpp"
 #include "support/scenarios.hpp"
 #include "support/test_util.hpp"
 
@@ -213,10 +214,7 @@ TEST(PlannerObject, SimpleSetupSolvesToPlansPathAndItIsCertified) {
   // OMPL's generic parameters reach it (set to the value plan() uses, so the paths agree).
   EXPECT_TRUE(setup->getPlanner()->params().setParam("delta", std::to_string(o.irrt.delta)));
   ASSERT_EQ(setup->solve(5.0), ompl::base::PlannerStatus::EXACT_SOLUTION);
-  const auto& path = setup->getSolutionPath();
-  std::vector<Eigen::VectorXd> waypoints;
-  for (std::size_t i = 0; i < path.getStateCount(); ++i)
-    waypoints.emplace_back(ConfigSpace::view(path.getState(i), checker->robot().dof()));
+  const std::vector<Eigen::VectorXd> waypoints = test::solutionWaypoints(*setup);
   EXPECT_TRUE(test::densePathFree(*checker, waypoints));
   const PlanResult r = plan(p, o);
   ASSERT_EQ(waypoints.size(), r.path.size());
@@ -313,10 +311,9 @@ TEST(PlannerObject, ClearanceCacheSavesEvaluationsAndLeavesThePathsAsTheyAre) {
         counting->evaluations = 0;
         ASSERT_EQ(setup->solve(5.0), ompl::base::PlannerStatus::EXACT_SOLUTION) << what;
         uncached += counting->evaluations;
-        const auto& path = setup->getSolutionPath();
-        ASSERT_EQ(path.getStateCount(), r.path.size()) << what;
-        for (std::size_t i = 0; i < r.path.size(); ++i)
-          EXPECT_EQ(Eigen::VectorXd(ConfigSpace::view(path.getState(i), 4)), r.path[i]) << what << " waypoint " << i;
+        const std::vector<Eigen::VectorXd> path = test::solutionWaypoints(*setup);
+        ASSERT_EQ(path.size(), r.path.size()) << what;
+        for (std::size_t i = 0; i < r.path.size(); ++i) EXPECT_EQ(path[i], r.path[i]) << what << " waypoint " << i;
       }
     EXPECT_LT(static_cast<double>(cached), 0.9 * static_cast<double>(uncached)) << name;
   }

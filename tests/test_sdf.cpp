@@ -13,6 +13,7 @@
 #include "ccplan/planning/ompl/setup.hpp"
 #include "ccplan/planning/plan.hpp"
 #include "ccplan/planning/planner.hpp"
+#include "support/ompl_paths.hpp"
 #include "support/scenarios.hpp"
 #include "support/test_util.hpp"
 
@@ -586,10 +587,9 @@ TEST(Sdf, PlannersClearanceCacheLeavesThePathsAsTheyAre) {
     o.seed = seed;
     auto setup = ompl_setup::makeSimpleSetup(p, o);
     ASSERT_EQ(setup->solve(5.0), ompl::base::PlannerStatus::EXACT_SOLUTION);
-    const auto& path = setup->getSolutionPath();
-    ASSERT_EQ(path.getStateCount(), r.path.size()) << "seed " << seed;
-    for (std::size_t i = 0; i < r.path.size(); ++i)
-      EXPECT_EQ(Eigen::VectorXd(ConfigSpace::view(path.getState(i), 4)), r.path[i]) << "seed " << seed;
+    const std::vector<Eigen::VectorXd> path = test::solutionWaypoints(*setup);
+    ASSERT_EQ(path.size(), r.path.size()) << "seed " << seed;
+    for (std::size_t i = 0; i < r.path.size(); ++i) EXPECT_EQ(path[i], r.path[i]) << "seed " << seed;
   }
 }
 

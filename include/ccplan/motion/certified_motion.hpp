@@ -190,22 +190,18 @@ inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref
     ++out.evaluations;
     ends.start = checker.clearance(a);
   }
-  const double c0 = ends.start;
-  if (!(c0 >= floor)) return out;  // also NaN
-  if (speed <= 0.0 || (c0 - floor) / speed >= 1.0) {
-    out.valid = true;
-    out.lastValidFraction = 1.0;
-    return out;
-  }
-  out.lastValidFraction = (c0 - floor) / speed;
-  // Every t in [tEnd(), 1] is free when the end's clearance is known to be >= floor (without
-  // it, tEnd() = 1: the march evaluates the end itself).
-  const auto tEnd = [&] { return ends.end >= floor ? 1.0 - (ends.end - floor) / speed : 1.0; };
   const auto accept = [&] {
     out.valid = true;
     out.lastValidFraction = 1.0;
     return out;
   };
+  const double c0 = ends.start;
+  if (!(c0 >= floor)) return out;  // also NaN
+  if (speed <= 0.0) return accept();
+  out.lastValidFraction = (c0 - floor) / speed;
+  // Every t in [tEnd(), 1] is free when the end's clearance is known to be >= floor (without
+  // it, tEnd() = 1: the march evaluates the end itself).
+  const auto tEnd = [&] { return ends.end >= floor ? 1.0 - (ends.end - floor) / speed : 1.0; };
   if (out.lastValidFraction >= tEnd()) return accept();
   // A motion more than kProbeRatio steps of c0 long is first probed at its end, then at its
   // eighths in bisection order (1/2, 1/4, 3/4, 1/8, ...): most colliding motions are rejected
@@ -217,15 +213,15 @@ inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref
   // middle and the quarters beyond 8 steps; 4 or 16 parts and ratios 1-16 measured too).
   constexpr double kProbeRatio = 4.0;
   constexpr int kParts = 8;
-  double probeT[kParts - 1], probeC[kParts - 1];
+  const auto probeT = [](int i) { return static_cast<double>(i + 1) / kParts; };  // probe i's t
+  double probeC[kParts - 1];
   int probes = 0;
   if (speed / c0 > kProbeRatio) {
     if (!(clearanceAt(1.0) >= floor)) return out;
     probes = kParts - 1;
-    for (int i = 0; i < probes; ++i) probeT[i] = static_cast<double>(i + 1) / kParts;
     for (int step = kParts / 2; step >= 1; step /= 2)
       for (int j = step; j < kParts; j += 2 * step) {
-        probeC[j - 1] = clearanceAt(probeT[j - 1]);
+        probeC[j - 1] = clearanceAt(probeT(j - 1));
         if (!(probeC[j - 1] >= floor)) return out;
       }
   }
@@ -237,10 +233,10 @@ inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref
   double t = 0.0, c = c0, safe = out.lastValidFraction;
   int next = 0;
   for (;;) {
-    while (next < probes && probeT[next] - (probeC[next] - floor) / speed <= safe) {
-      const double probeSafe = probeT[next] + (probeC[next] - floor) / speed;
-      if (probeT[next] > t && probeSafe > safe) {
-        t = probeT[next];
+    while (next < probes && probeT(next) - (probeC[next] - floor) / speed <= safe) {
+      const double probeSafe = probeT(next) + (probeC[next] - floor) / speed;
+      if (probeT(next) > t && probeSafe > safe) {
+        t = probeT(next);
         c = probeC[next];
         safe = probeSafe;
       }

@@ -142,7 +142,7 @@ struct RunCounters {
  *  table hashed on the configuration's bits; an entry is used only when its stored
  *  configuration equals the asked one bit for bit, so a value read is exactly what the checker
  *  would return (a collision overwrites, it never confuses). Allocated once; clear() is O(1)
- *  (a generation count). Not thread-safe: it serves planners that check in the planning
+ *  (a 64-bit generation count, which does not wrap). Not thread-safe: it serves planners that check in the planning
  *  thread only (CertifiedMotionValidator and CheckerValidity take it only then). */
 class ClearanceCache {
  public:
@@ -160,12 +160,7 @@ class ClearanceCache {
   ClearanceCache& operator=(const ClearanceCache&) = delete;
 
   /** \brief Forgets every entry (a new run). */
-  void clear() {
-    if (++generation_ == 0) {  // wrapped: entries of generation 0 would look current
-      for (std::size_t i = 0; i < slots(); ++i) setGeneration(record(i), 0);
-      generation_ = 1;
-    }
-  }
+  void clear() { ++generation_; }
   /** \brief The cached clearance of q, or NaN. */
   double find(const double* q) const {
     const double* r = record(slot(q));
@@ -183,7 +178,6 @@ class ClearanceCache {
   }
 
  private:
-  std::size_t slots() const { return std::size_t{1} << (64u - shift_); }
   double* record(std::size_t i) { return table_ + i * stride_; }
   const double* record(std::size_t i) const { return table_ + i * stride_; }
   static std::uint64_t generationOf(const double* r) {
