@@ -38,7 +38,7 @@ target_include_directories(ccplan PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # The library's internal headers (src/io/...), never installed.
 target_include_directories(ccplan PRIVATE "${PROJECT_SOURCE_DIR}/src")
-target_compile_definitions(ccplan PUBLIC CCPLAN_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(ccplan PUBLIC CCPLAN_VERSION="${PROJECT_VERSION}" ${CCPLAN_EIGEN_ABI_DEFINITION})
 target_link_libraries(ccplan
   PUBLIC Eigen3::Eigen ompl::ompl fcl assimp::assimp
   PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:ccplan_warnings>)

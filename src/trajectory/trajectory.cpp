@@ -20,6 +20,7 @@ namespace {
 /** Relative margin added to every duration the limits dictate, so peaks found numerically
  *  (to ~1e-15) land strictly inside the limits. */
 constexpr double kLimitSlack = 1e-9;
+constexpr double kScaleTie = 1e-12;  // rounding of scale's few operations, far below kLimitSlack
 /** Samples per leg when searching peak rates; each local maximum is then refined by
  *  golden-section search. The rates are low-order trigonometric polynomials in time, so 128
  *  samples resolve every peak. */
@@ -434,9 +435,11 @@ Trajectory::Trajectory(const Robot& robot, const std::vector<Eigen::VectorXd>& p
           ra = std::max(ra, r.second);
         }
         const double scale = std::max(rv, std::sqrt(ra)) * (1.0 + kLimitSlack);
-        if (scale > 1.0) {
+        if (scale > 1.0 + kScaleTie) {
           // One time scale for the piece: above 1 it would take longer blended than stopping
           // at each of its waypoints, so it stops there instead (blending never slows a path).
+          // A piece whose peaks are those of its rest-to-rest legs is a tie, exactly 1 up to
+          // rounding (which differs with FMA): it blends.
           for (std::size_t w = a + 1; w < b; ++w) stop[w] = 1;
           anyStopped = true;
           a = b;
