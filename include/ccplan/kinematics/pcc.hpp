@@ -105,14 +105,17 @@ inline void sinCos(double x, double& s, double& c) {
   c = v[(k + 1) & 1] * sign[((k + 1) >> 1) & 1];
 }
 
-/** sinCosSmall's series for two angles in one SIMD register, evaluated by Estrin's scheme
- *  (x^2, x^4, x^8 and pairs of terms): the same truncation, equal to rounding, and a third of
- *  Horner's dependency chain, which is on the collision test's critical path. */
-EIGEN_ALWAYS_INLINE void sinCosSmall(const Eigen::Array2d& x, Eigen::Array2d& s, Eigen::Array2d& c) {
+/** sinCosSmall's series for N angles in SIMD registers (N = 2, 4), evaluated by Estrin's
+ *  scheme (x^2, x^4, x^8 and pairs of terms): the same truncation, equal to rounding, and a
+ *  third of Horner's dependency chain, which is on the collision test's critical path. */
+template <int N>
+EIGEN_ALWAYS_INLINE void sinCosSmall(const Eigen::Array<double, N, 1>& x, Eigen::Array<double, N, 1>& s,
+                                     Eigen::Array<double, N, 1>& c) {
   using namespace series;
-  const Eigen::Array2d x2 = x * x, x4 = x2 * x2, x8 = x4 * x4;
-  const Eigen::Array2d ps = (s3 + x2 * s5) + x4 * (s7 + x2 * s9) + x8 * ((s11 + x2 * s13) + x4 * (s15 + x2 * s17));
-  const Eigen::Array2d pc = (c2 + x2 * c4) + x4 * (c6 + x2 * c8) + x8 * ((c10 + x2 * c12) + x4 * (c14 + x2 * c16));
+  using A = Eigen::Array<double, N, 1>;
+  const A x2 = x * x, x4 = x2 * x2, x8 = x4 * x4;
+  const A ps = (s3 + x2 * s5) + x4 * (s7 + x2 * s9) + x8 * ((s11 + x2 * s13) + x4 * (s15 + x2 * s17));
+  const A pc = (c2 + x2 * c4) + x4 * (c6 + x2 * c8) + x8 * ((c10 + x2 * c12) + x4 * (c14 + x2 * c16));
   s = x + (x * x2) * ps;
   c = 1.0 + x2 * pc;
 }
@@ -128,28 +131,33 @@ EIGEN_ALWAYS_INLINE void sinCosTiny(const Eigen::Array2d& x, Eigen::Array2d& s, 
   c = 1.0 + x2 * (c2 + x2 * (c4 + x2 * (c6 + x2 * (c8 + x2 * c10))));
 }
 
-/** sinCos of two angles, lane by lane (equal to it to rounding): the reduction and the
- *  polynomials for both lanes in one SIMD register. Always inlined: its results feed the
- *  next frame, and a call would pass them through memory. */
-EIGEN_ALWAYS_INLINE void sinCos(const Eigen::Array2d& x, Eigen::Array2d& s, Eigen::Array2d& c) {
-  if (!(std::abs(x[0]) <= 1e5 && std::abs(x[1]) <= 1e5)) {
-    sinCos(x[0], s[0], c[0]);
-    sinCos(x[1], s[1], c[1]);
+/** sinCos of N angles (N = 2, 4), lane by lane (equal to it to rounding): the reduction, the
+ *  polynomials and the quadrant for all lanes in SIMD registers. Always inlined: its results
+ *  feed the next frame, and a call would pass them through memory. */
+template <int N>
+EIGEN_ALWAYS_INLINE void sinCos(const Eigen::Array<double, N, 1>& x, Eigen::Array<double, N, 1>& s,
+                                Eigen::Array<double, N, 1>& c) {
+  using A = Eigen::Array<double, N, 1>;
+  if (!(x.abs() <= 1e5).all()) {
+    for (int l = 0; l < N; ++l) sinCos(x[l], s[l], c[l]);
     return;
   }
   constexpr double kTwoOverPi = 0.63661977236758134308, kPio2Hi = 1.57079632673412561417e+00,
                    kPio2Lo = 6.07710050650619224932e-11, kRound = 6755399441055744.0;
-  const Eigen::Array2d n = (x * kTwoOverPi + kRound) - kRound;
-  const Eigen::Array2d r = (x - n * kPio2Hi) - n * kPio2Lo;
-  Eigen::Array2d sr, cr;
-  sinCosSmall(r, sr, cr);
-  const double sign[2] = {1.0, -1.0};
-  for (int l = 0; l < 2; ++l) {
-    const auto k = static_cast<unsigned long long>(static_cast<long long>(n[l]));
-    const double v[2] = {sr[l], cr[l]};
-    s[l] = v[k & 1] * sign[(k >> 1) & 1];
-    c[l] = v[(k + 1) & 1] * sign[((k + 1) >> 1) & 1];
-  }
+  const A n = (x * kTwoOverPi + kRound) - kRound;
+  const A r = (x - n * kPio2Hi) - n * kPio2Lo;
+  A sr, cr;
+  sinCosSmall<N>(r, sr, cr);
+  // The quadrant k = n mod 4 as the scalar sinCos's table picks it, by exact arithmetic on the
+  // integers in n instead (a lane-by-lane table look-up goes through memory): e = k mod 2,
+  // h = k div 2; s = +-(sr or cr) with sign (-1)^h, c = +-(cr or sr) with sign (-1)^(e xor h).
+  // Each product is by 0, 1 or -1 and each sum has a zero term, so the values are exactly
+  // the table's.
+  const A k = n - 4.0 * (0.25 * n).floor();
+  const A h = (0.5 * k).floor(), e = k - 2.0 * h;
+  const A sinOf = (1.0 - e) * sr + e * cr, cosOf = (1.0 - e) * cr + e * sr;
+  s = sinOf * (1.0 - 2.0 * h);
+  c = cosOf * (1.0 - 2.0 * (e + h - 2.0 * e * h));
 }
 
 }  // namespace detail
@@ -452,7 +460,8 @@ class BackboneGrid {
    *  - the xy projection of p' = p + R v and of R' = R M needs only the first two rows of R,
    *    so z is never formed, and each frame column and the position are one 2-lane register;
    *  - the frame at a bend's end comes from sin and cos of theta / 2 (Eq. (1)), so the next
-   *    segment does not wait for this one's points; the sines and cosines go two at a time;
+   *    segment does not wait for this one's points; phi and theta / 2 of two segments take one
+   *    4-lane sinCos, their steps h one 2-lane call;
    *  - within a bend, the xy projection of the points is x_j = C + U cos(2 j h) + V sin(2 j h)
    *    (h = theta / (2 nb)), so x_{j+4} = 2 cos(8 h) x_j - x_{j-4} + (1 - cos(8 h)) 2 C: three
    *    flops per coordinate and point, in four independent chains (two 2-lane registers).
@@ -478,10 +487,25 @@ class BackboneGrid {
       return;
     }
     const std::size_t n = bendIntervals_.size();
-    // sin and cos of every segment's half-angle step h, two segments per call.
-    double sinH[kMaxSegments], cosH[kMaxSegments];
+    // sin and cos of every segment's phi, theta / 2 and half-angle step h, two segments per
+    // call (phi and theta / 2 of both in one 4-lane call).
+    double sinH[kMaxSegments], cosH[kMaxSegments], sinPhi[kMaxSegments], cosPhi[kMaxSegments],
+        sinHalf[kMaxSegments], cosHalf[kMaxSegments];
     for (std::size_t i = 0; i < n; i += 2) {
       const std::size_t k = std::min(i + 1, n - 1);
+      {
+        const Eigen::Array4d a(q[2 * i + 1], 0.5 * q[2 * i], q[2 * k + 1], 0.5 * q[2 * k]);
+        Eigen::Array4d sa, ca;
+        detail::sinCos(a, sa, ca);
+        sinPhi[i] = sa[0];
+        cosPhi[i] = ca[0];
+        sinHalf[i] = sa[1];
+        cosHalf[i] = ca[1];
+        sinPhi[k] = sa[2];
+        cosPhi[k] = ca[2];
+        sinHalf[k] = sa[3];
+        cosHalf[k] = ca[3];
+      }
       const Array2d h(0.5 * q[2 * i] / bendIntervals_[i], 0.5 * q[2 * k] / bendIntervals_[k]);
       Array2d sv, cv;
       if (h[0] <= detail::kTinyAngle && h[1] <= detail::kTinyAngle) {
@@ -520,19 +544,17 @@ class BackboneGrid {
     };
     for (std::size_t i = 0; i < n; ++i) {
       const Segment& seg = robot_.segments()[i];
-      const double theta = q[2 * i], phi = q[2 * i + 1];
+      const double theta = q[2 * i];
       const int nb = bendIntervals_[i];
-      Array2d sv, cv;  // lane 0: phi; lane 1: theta / 2
-      detail::sinCos(Array2d(phi, 0.5 * theta), sv, cv);
-      const double sp = sv[0], cp = cv[0];
+      const double sp = sinPhi[i], cp = cosPhi[i];
       const Array2d ex = r0 * cp + r1 * sp, ey = r1 * cp - r0 * sp, ez = r2;
       double c = 1.0, s = 0.0;  // cos and sin of theta / 2
       Array2d end = p + ez * seg.bendingLength;
       if (theta < kStraightTheta) {
         addLine(p, ez, seg.bendingLength / nb, nb, loA, hiA);
       } else {
-        s = sv[1];
-        c = cv[1];
+        s = sinHalf[i];
+        c = cosHalf[i];
         const double twoRadius = 2.0 * seg.bendingLength / theta;
         const Array2d A = twoRadius * ex, B = twoRadius * ez;
         end = p + s * (A * s + B * c);
