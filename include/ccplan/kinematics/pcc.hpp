@@ -150,11 +150,15 @@ EIGEN_ALWAYS_INLINE void sinCos(const Eigen::Array<double, N, 1>& x, Eigen::Arra
   sinCosSmall<N>(r, sr, cr);
   // The quadrant k = n mod 4 as the scalar sinCos's table picks it, by exact arithmetic on the
   // integers in n instead (a lane-by-lane table look-up goes through memory): e = k mod 2,
-  // h = k div 2; s = +-(sr or cr) with sign (-1)^h, c = +-(cr or sr) with sign (-1)^(e xor h).
-  // Each product is by 0, 1 or -1 and each sum has a zero term, so the values are exactly
-  // the table's.
-  const A k = n - 4.0 * (0.25 * n).floor();
-  const A h = (0.5 * k).floor(), e = k - 2.0 * h;
+  // h = (k div 2) mod 2; s = +-(sr or cr) with sign (-1)^h, c = +-(cr or sr) with sign
+  // (-1)^(e xor h). v - 2 round(v / 2) is -1, 0 or 1 for an integer v (the same rounding trick
+  // as n's: no floor, which baseline x86-64 lacks as an instruction), so its square is v mod 2.
+  // Each product is by 0, 1 or -1 and each sum has a zero term: exactly the table's values.
+  const auto mod2 = [&](const A& v) {
+    const A d = v - 2.0 * (((0.5 * v) + kRound) - kRound);
+    return A(d * d);
+  };
+  const A e = mod2(n), h = mod2(0.5 * (n - e));
   const A sinOf = (1.0 - e) * sr + e * cr, cosOf = (1.0 - e) * cr + e * sr;
   s = sinOf * (1.0 - 2.0 * h);
   c = cosOf * (1.0 - 2.0 * (e + h - 2.0 * e * h));
