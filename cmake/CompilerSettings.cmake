@@ -13,10 +13,11 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
 endif()
 
 # Code for the CPU that builds it, by default: the collision test's kernel is a short SIMD
-# chain (pcc.hpp's planarDistanceRange), and AVX2/FMA make it about a quarter faster than the
-# baseline x86-64 ISA (docs/benchmarks.md, "Build flags"). ccplan is built from source where
-# it runs (scripts/, pip install .); for a binary that must run on other CPUs set
-# CCPLAN_ARCH to a -march value they all have (e.g. x86-64-v2) or to "portable" (no flag).
+# chain (pcc.hpp's planarDistanceRange), and FMA, AVX and AVX-512VL's registers make it about
+# a third faster than the baseline x86-64 ISA (docs/benchmarks.md, "Build flags"). ccplan is
+# built from source where it runs (scripts/, pip install .); for a binary that must run on
+# other CPUs set CCPLAN_ARCH to a -march value they all have (e.g. x86-64-v3) or to
+# "portable" (no flag).
 # Applies to this project's targets only, never to the targets of a project that links it.
 set(CCPLAN_ARCH "native" CACHE STRING "CPU the code is built for: native, portable, or a -march value")
 if(NOT CCPLAN_ARCH STREQUAL "portable" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")

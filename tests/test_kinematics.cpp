@@ -427,31 +427,15 @@ TEST(Kinematics, InlineSinCosMatchesLibm) {
     ASSERT_NEAR(s, std::sin(x), 1.2e-16) << x;
     ASSERT_NEAR(c, std::cos(x), 1.2e-16) << x;
   }
-  // The two-lane forms (planarDistanceRange's): lane by lane, paired with a neighbour and with
-  // an angle libm has to take.
-  for (std::size_t n = 0; n < xs.size(); ++n) {
-    const Eigen::Array2d x(xs[n], n % 3 == 0 ? 1e12 : xs[(n + 7) % xs.size()]);
-    Eigen::Array2d s, c;
+  // The multi-lane forms (planarDistanceRange's), lane by lane against libm and the scalar
+  // form (one quadrant rule), which they must equal to rounding.
+  const auto expectLanes = [](const auto& x) {
+    auto s = x, c = x;
     detail::sinCos(x, s, c);
-    for (int l = 0; l < 2; ++l) {
+    for (int l = 0; l < x.size(); ++l) {
       const double tol = 2.5e-16 * std::max(1.0, std::abs(x[l]) / 1e4);
       ASSERT_NEAR(s[l], std::sin(x[l]), tol) << x[l];
       ASSERT_NEAR(c[l], std::cos(x[l]), tol) << x[l];
-    }
-  }
-  // The four-lane form (planarDistanceRange's phi and theta / 2 of two segments): every lane
-  // position, with a lane that sends the whole call to libm now and then.
-  for (std::size_t n = 0; n < xs.size(); ++n) {
-    Eigen::Array4d x;
-    for (int l = 0; l < 4; ++l) x[l] = xs[(n + 5 * static_cast<std::size_t>(l)) % xs.size()];
-    if (n % 5 == 0) x[static_cast<int>(n % 4)] = -1e12;
-    Eigen::Array4d s, c;
-    detail::sinCos(x, s, c);
-    for (int l = 0; l < 4; ++l) {
-      const double tol = 2.5e-16 * std::max(1.0, std::abs(x[l]) / 1e4);
-      ASSERT_NEAR(s[l], std::sin(x[l]), tol) << x[l];
-      ASSERT_NEAR(c[l], std::cos(x[l]), tol) << x[l];
-      // Lane for lane what the two-lane and scalar forms give (one quadrant rule).
       double s1 = 0.0, c1 = 0.0;
       detail::sinCos(x[l], s1, c1);
       if (std::abs(x[l]) <= 1e5) {
@@ -459,6 +443,20 @@ TEST(Kinematics, InlineSinCosMatchesLibm) {
         ASSERT_NEAR(c[l], c1, 2.5e-16) << x[l];
       }
     }
+  };
+  // Two lanes: each angle paired with a neighbour and with an angle libm has to take.
+  for (std::size_t n = 0; n < xs.size(); ++n) {
+    expectLanes(Eigen::Array2d(xs[n], n % 3 == 0 ? 1e12 : xs[(n + 7) % xs.size()]));
+    ASSERT_FALSE(HasFatalFailure());
+  }
+  // Four lanes (phi and theta / 2 of two segments): every lane position, with a lane that
+  // sends the whole call to libm now and then.
+  for (std::size_t n = 0; n < xs.size(); ++n) {
+    Eigen::Array4d x;
+    for (int l = 0; l < 4; ++l) x[l] = xs[(n + 5 * static_cast<std::size_t>(l)) % xs.size()];
+    if (n % 5 == 0) x[static_cast<int>(n % 4)] = -1e12;
+    expectLanes(x);
+    ASSERT_FALSE(HasFatalFailure());
   }
   for (double x = 0.0; x <= detail::kTinyAngle; x += 1e-4) {
     Eigen::Array2d s, c;

@@ -142,8 +142,9 @@ struct RunCounters {
  *  table hashed on the configuration's bits; an entry is used only when its stored
  *  configuration equals the asked one bit for bit, so a value read is exactly what the checker
  *  would return (a collision overwrites, it never confuses). Allocated once; clear() is O(1)
- *  (a 64-bit generation count, which does not wrap). Not thread-safe: it serves planners that check in the planning
- *  thread only (CertifiedMotionValidator and CheckerValidity take it only then). */
+ *  (a 64-bit generation count, which does not wrap). Not thread-safe: it serves planners that
+ *  check in the planning thread only (CertifiedMotionValidator and CheckerValidity take it
+ *  only then). */
 class ClearanceCache {
  public:
   explicit ClearanceCache(std::size_t dof, unsigned log2Slots = 10)
