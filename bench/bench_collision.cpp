@@ -117,6 +117,34 @@ void BM_Sdf3dIsValid_Example1Start(benchmark::State& s) { atExample1(s, isValidO
 void BM_Sdf3dClearance_RandomValid(benchmark::State& s) { overConfigs(s, true, clearanceOf(sdf3d())); }
 void BM_Sdf3dClearance_Example1Start(benchmark::State& s) { atExample1(s, clearanceOf(sdf3d())); }
 
+/** The annulus test's batch (four configurations per kernel pass) as the planner calls it:
+ *  clearanceBatch of `cols` configurations at a time on the calling thread. The time is per
+ *  call; per_config is the time per configuration, what compares with the single calls. */
+void annulusBatch(benchmark::State& s, bool clearance) {
+  const auto& qs = configs(true);
+  const auto cols = static_cast<Eigen::Index>(s.range(0));
+  Eigen::MatrixXd m(4, static_cast<Eigen::Index>(qs.size()));
+  for (std::size_t i = 0; i < qs.size(); ++i) m.col(static_cast<Eigen::Index>(i)) = qs[i];
+  Eigen::VectorXd out(cols);
+  Eigen::Matrix<bool, Eigen::Dynamic, 1> valid(cols);
+  Eigen::Index i = 0;
+  for (auto _ : s) {
+    if (clearance) {
+      annulus().clearanceBatch(m.middleCols(i, cols), out, 1);
+      benchmark::DoNotOptimize(out.data());
+    } else {
+      annulus().isValidBatch(m.middleCols(i, cols), valid, 1);
+      benchmark::DoNotOptimize(valid.data());
+    }
+    i = i + 2 * cols <= m.cols() ? i + cols : 0;
+  }
+  s.SetItemsProcessed(s.iterations() * cols);
+  s.counters["per_config"] =
+      benchmark::Counter(static_cast<double>(s.iterations() * cols), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+void BM_AnnulusClearanceBatch_RandomValid(benchmark::State& s) { annulusBatch(s, true); }
+void BM_AnnulusIsValidBatch_RandomValid(benchmark::State& s) { annulusBatch(s, false); }
+
 /** 1024 configurations per call through clearanceBatch on 2 threads; time per configuration. */
 void BM_Sdf3dClearanceBatch_RandomValid(benchmark::State& s) {
   const auto& qs = configs(true);
@@ -159,6 +187,8 @@ BENCHMARK(BM_AnnulusIsValid_RandomAny);
 BENCHMARK(BM_AnnulusIsValid_Example1Start);
 BENCHMARK(BM_AnnulusClearance_RandomValid);
 BENCHMARK(BM_AnnulusClearance_Example1Start);
+BENCHMARK(BM_AnnulusClearanceBatch_RandomValid)->Arg(4)->Arg(8)->Arg(1024);
+BENCHMARK(BM_AnnulusIsValidBatch_RandomValid)->Arg(4)->Arg(1024);
 BENCHMARK(BM_FclIsValid_RandomValid);
 BENCHMARK(BM_FclIsValid_RandomAny);
 BENCHMARK(BM_FclIsValid_Example1Start);

@@ -9,6 +9,7 @@
 #include <limits>
 #include <new>
 #include <random>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -534,6 +535,107 @@ TEST(Kinematics, PlanarDistanceRangeMatchesClosedFormPoints) {
   }
 }
 
+TEST(Kinematics, PlanarDistanceRangeLanesMatchSingleCallsAndClosedForm) {
+  // planarDistanceRangeLanes (N configurations per pass, 4 and 8) against planarDistanceRange
+  // one by one and against the per-point closed form, for 1-3 segments and lanes that mix the
+  // h series and the full sinCos. The lanes run the single call's operations in its order,
+  // so they differ from it only where the compiler fuses a multiply-add differently: both
+  // are within 1e-9 mm of the closed form (bit for bit without FMA contraction). Lanes it
+  // must refuse (a straight bend, |phi| beyond the inline reduction) are reported, nothing
+  // written.
+  const int count = test::randomCount(3000);
+  const Eigen::Vector2d o(-150.0, 20.0);
+  struct Case { Robot robot; double spacing; };
+  const std::vector<Case> cases = {{Robot::prototype(), 10.0}, {Robot::prototype(), 3.0},
+                                   {oneSegmentRobot(), 10.0},  {threeSegmentRobot(), 7.0}};
+  const auto run = [&](auto lanes) {
+    constexpr int N = decltype(lanes)::value;
+    for (const Case& c : cases) {
+      const BackboneGrid grid(c.robot, c.spacing);
+      std::mt19937 rng(37);
+      int taken = 0, refused = 0;
+      for (int k = 0; k < count; ++k) {
+        std::vector<Eigen::VectorXd> qs;
+        // hardConfig's special values in some lanes only, so that lanes differ.
+        for (int l = 0; l < N; ++l)
+          qs.push_back(k % 3 == 0 ? hardConfig(c.robot, rng, k * N + l) : randomConfig(c.robot, rng));
+        const double* ptr[N];
+        for (int l = 0; l < N; ++l) ptr[l] = qs[static_cast<std::size_t>(l)].data();
+        double lo[N], hi[N];
+        std::fill(lo, lo + N, -7.0);
+        std::fill(hi, hi + N, -7.0);
+        bool expectTaken = true;
+        for (const auto& q : qs)
+          for (Eigen::Index i = 0; i < q.size(); i += 2)
+            if (q[i] < 1e-100 || std::abs(q[i + 1]) > 1e5) expectTaken = false;
+        const bool ok = grid.planarDistanceRangeLanes<N>(ptr, o.x(), o.y(), lo, hi);
+        ASSERT_EQ(ok, expectTaken) << "k = " << k;
+        if (!ok) {
+          ++refused;
+          for (int l = 0; l < N; ++l) ASSERT_TRUE(lo[l] == -7.0 && hi[l] == -7.0);
+          continue;
+        }
+        ++taken;
+        for (int l = 0; l < N; ++l) {
+          const Eigen::VectorXd& q = qs[static_cast<std::size_t>(l)];
+          double lo1 = 0.0, hi1 = 0.0;
+          grid.planarDistanceRange(q, o.x(), o.y(), lo1, hi1);
+          const auto [loRef, hiRef] = planarRangeReference(grid, q, o);
+          ASSERT_NEAR(std::sqrt(lo[l]), loRef, 1e-9) << "lane " << l << " q = " << q.transpose();
+          ASSERT_NEAR(std::sqrt(hi[l]), hiRef, 1e-9) << "lane " << l << " q = " << q.transpose();
+          ASSERT_NEAR(std::sqrt(lo[l]), std::sqrt(lo1), 1e-9) << "lane " << l << " q = " << q.transpose();
+          ASSERT_NEAR(std::sqrt(hi[l]), std::sqrt(hi1), 1e-9) << "lane " << l << " q = " << q.transpose();
+        }
+      }
+      EXPECT_GT(taken, count / 2);
+      EXPECT_GT(refused, 0);
+    }
+  };
+  run(std::integral_constant<int, 4>{});
+  run(std::integral_constant<int, 8>{});
+}
+
+TEST(Kinematics, CheckerBatchesEqualSingleCalls) {
+  // Checker::clearanceBatch / isValidBatch (the annulus checker's passes over several
+  // configurations, the default one-by-one loop of the others) against clearance / isValid:
+  // within 1e-9 mm (bit for bit for fcl), the same decision wherever the clearance is not
+  // within that of 0, over batch sizes that leave remainders, columns outside the limits or
+  // NaN, and two threads.
+  const Robot robot = Robot::prototype();
+  const BodyModel body(robot);
+  const AnnulusChecker annulus(body, *Scene::defaultScene().cavity);
+  const FclChecker fcl(body, Scene::defaultScene());
+  std::mt19937 rng(41);
+  for (const Checker* checker : {static_cast<const Checker*>(&annulus), static_cast<const Checker*>(&fcl)}) {
+    for (const int n : {1, 3, 4, 7, 9, 600}) {
+      Eigen::MatrixXd qs(4, n);
+      for (int j = 0; j < n; ++j) qs.col(j) = j % 5 == 3 ? hardConfig(robot, rng, j) : randomConfig(robot, rng);
+      if (n > 4) qs(0, 2) = robot.segment(0).thetaMax + 0.5;  // outside the limits
+      if (n > 6) qs(1, 5) = std::numeric_limits<double>::quiet_NaN();
+      for (const int threads : {1, 2}) {
+        Eigen::VectorXd c(n);
+        Eigen::Matrix<bool, Eigen::Dynamic, 1> v(n);
+        checker->clearanceBatch(qs, c, threads);
+        checker->isValidBatch(qs, v, threads);
+        for (int j = 0; j < n; ++j) {
+          const double one = checker->clearance(qs.col(j));
+          const bool exact = checker->name() != "annulus";
+          if (exact || !std::isfinite(one)) {
+            ASSERT_TRUE(c[j] == one) << checker->name() << " column " << j;
+          } else {
+            ASSERT_NEAR(c[j], one, 1e-9) << checker->name() << " column " << j;
+          }
+          if (std::abs(one) > 1e-9) {
+            ASSERT_EQ(v[j], checker->isValid(qs.col(j))) << checker->name() << " column " << j;
+          }
+        }
+      }
+    }
+    Eigen::VectorXd wrong(2);
+    EXPECT_THROW(checker->clearanceBatch(Eigen::MatrixXd::Zero(4, 3), wrong, 1), std::invalid_argument);
+  }
+}
+
 TEST(Kinematics, AnnulusCheckerMatchesClosedFormPoints) {
   // isValid and clearance of the annulus test (the paper's Fig. 7) against the plain
   // min / max over the closed-form points: the same clearance to 1e-9 mm, the same decision
@@ -610,8 +712,8 @@ TEST(Ik, SolutionsStayWithinTheThetaLimitsAndReachTheTarget) {
 }
 
 TEST(Kinematics, CollisionTestsDoNotAllocate) {
-  // The rest of the hot path: the annulus test (isValid, clearance), the certified motion
-  // check over it, and the FCL checker in the default scene (after one warm-up call per
+  // The rest of the hot path: the annulus test (isValid, clearance, and their batches on the
+  // calling thread), the certified motion check over it, and the FCL checker in the default scene (after one warm-up call per
   // thread, which may size its per-thread buffers).
   const Robot robot = Robot::prototype();
   const BodyModel body(robot);
@@ -623,6 +725,10 @@ TEST(Kinematics, CollisionTestsDoNotAllocate) {
   const Eigen::VectorXd a = vec({1.57, 2.36, 1.10, 3.93}), b = vec({1.57, 3.93, 1.10, 2.36});
   const Eigen::VectorXd c = vec({1.2, 2.5, 1.0, 3.5});
   double sum = fcl.clearance(qs[0]) + static_cast<double>(fcl.isValid(qs[0]));
+  Eigen::MatrixXd batch(4, 24);
+  for (Eigen::Index j = 0; j < batch.cols(); ++j) batch.col(j) = qs[static_cast<std::size_t>(j)];
+  Eigen::VectorXd batchClearance(batch.cols());
+  Eigen::Matrix<bool, Eigen::Dynamic, 1> batchValid(batch.cols());
   gAllocations = 0;
   gCounting = true;
   int free = 0;
@@ -630,6 +736,9 @@ TEST(Kinematics, CollisionTestsDoNotAllocate) {
     free += annulus.isValid(q) ? 1 : 0;
     sum += std::max(annulus.clearance(q), -1e3);
   }
+  annulus.clearanceBatch(batch, batchClearance, 1);  // the passes over several configurations
+  annulus.isValidBatch(batch, batchValid, 1);
+  sum += batchClearance.cwiseMax(-1e3).sum() + static_cast<double>(batchValid.count());
   const MotionCheck blocked = certifiedMotionCheck(annulus, a, b);
   const MotionCheck short1 = certifiedMotionCheck(annulus, a, c);
   gCounting = false;

@@ -85,15 +85,6 @@ Eigen::Matrix<T, Eigen::Dynamic, 1> configurationBatch(const Checker& checker, c
   return out;
 }
 
-/** configurationBatch for a per-configuration call: out[i] = perConfiguration(row i). */
-template <class T, class PerConfiguration>
-Eigen::Matrix<T, Eigen::Dynamic, 1> mapConfigurations(const Checker& checker, const RowMatrixXd& qs,
-                                                      PerConfiguration perConfiguration) {
-  return configurationBatch<T>(checker, qs, [&](Eigen::Matrix<T, Eigen::Dynamic, 1>& out) {
-    for (Eigen::Index i = 0; i < qs.rows(); ++i) out[i] = perConfiguration(qs.row(i).transpose());
-  });
-}
-
 /** None -> the default scene; Scene; dict (the JSON schema); str or os.PathLike -> a file. */
 Scene toScene(const pybind11::object& o);
 

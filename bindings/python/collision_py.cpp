@@ -189,16 +189,22 @@ void bindCollision(py::module_& m) {
       .def("closest", &Checker::closest, "q"_a, "The closest sphere and obstacle (C++ closest).")
       .def(
           "is_valid_batch",
-          [](const Checker& c, const RowMatrixXd& qs) {
-            return mapConfigurations<bool>(c, qs, [&c](const auto& q) { return c.isValid(q); });
+          [](const Checker& c, const RowMatrixXd& qs, int threads) {
+            return configurationBatch<bool>(c, qs, [&](BoolVector& out) { c.isValidBatch(qs.transpose(), out, threads); });
           },
-          "qs"_a, "(N,) bool: is_valid for every row of an (N, dof) array; releases the GIL.")
+          "qs"_a, "threads"_a = 0,
+          "(N,) bool: is_valid of every row of an (N, dof) array (C++ isValidBatch), on `threads` threads "
+          "(0 = all cores) from 512 rows; releases the GIL.")
       .def(
           "clearance_batch",
-          [](const Checker& c, const RowMatrixXd& qs) {
-            return mapConfigurations<double>(c, qs, [&c](const auto& q) { return c.clearance(q); });
+          [](const Checker& c, const RowMatrixXd& qs, int threads) {
+            return configurationBatch<double>(
+                c, qs, [&](Eigen::VectorXd& out) { c.clearanceBatch(qs.transpose(), out, threads); });
           },
-          "qs"_a, "(N,) float: clearance for every row of an (N, dof) array; releases the GIL.")
+          "qs"_a, "threads"_a = 0,
+          "(N,) float: clearance of every row of an (N, dof) array (C++ clearanceBatch: the annulus test takes "
+          "several rows per pass, equal to clearance to 1e-9 mm), on `threads` threads (0 = all cores) from 512 "
+          "rows; releases the GIL.")
       .def(
           "check_motion",
           [](const Checker& c, const Eigen::VectorXd& a, const Eigen::VectorXd& b, double floor) {

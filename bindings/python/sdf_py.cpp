@@ -58,19 +58,5 @@ void bindSdf(py::module_& m) {
                                                : py::make_tuple(0, 0, 0);
                              })
       .def("sphere_obstacle_clearance", &SdfChecker::sphereObstacleClearance, "x"_a,
-           "The per-sphere obstacle term for a centre x (mm), before the cavity terms.")
-      .def(
-          "clearance_batch",
-          [](const SdfChecker& c, const RowMatrixXd& qs, int threads) {
-            return configurationBatch<double>(
-                c, qs, [&](Eigen::VectorXd& out) { c.clearanceBatch(qs.transpose(), out, threads); });
-          },
-          "qs"_a, "threads"_a = 0, "(N,) float: clearance of every row, on `threads` threads (0 = all cores).")
-      .def(
-          "is_valid_batch",
-          [](const SdfChecker& c, const RowMatrixXd& qs, int threads) {
-            return configurationBatch<bool>(
-                c, qs, [&](BoolVector& out) { c.isValidBatch(qs.transpose(), out, threads); });
-          },
-          "qs"_a, "threads"_a = 0, "(N,) bool: is_valid of every row, on `threads` threads (0 = all cores).");
+           "The per-sphere obstacle term for a centre x (mm), before the cavity terms.");
 }

@@ -522,9 +522,9 @@ class Checker:
         """
         Signed clearance, mm; -inf outside the limits (C++ clearance).
         """
-    def clearance_batch(self, qs: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+    def clearance_batch(self, qs: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], threads: typing.SupportsInt | typing.SupportsIndex = 0) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
-        (N,) float: clearance for every row of an (N, dof) array; releases the GIL.
+        (N,) float: clearance of every row of an (N, dof) array (C++ clearanceBatch: the annulus test takes several rows per pass, equal to clearance to 1e-9 mm), on `threads` threads (0 = all cores) from 512 rows; releases the GIL.
         """
     def closest(self, q: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> Contact:
         """
@@ -534,9 +534,9 @@ class Checker:
         """
         True iff q is within the limits and clearance(q) >= 0 (C++ isValid).
         """
-    def is_valid_batch(self, qs: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.bool], "[m, 1]"]:
+    def is_valid_batch(self, qs: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], threads: typing.SupportsInt | typing.SupportsIndex = 0) -> typing.Annotated[numpy.typing.NDArray[numpy.bool], "[m, 1]"]:
         """
-        (N,) bool: is_valid for every row of an (N, dof) array; releases the GIL.
+        (N,) bool: is_valid of every row of an (N, dof) array (C++ isValidBatch), on `threads` threads (0 = all cores) from 512 rows; releases the GIL.
         """
     @property
     def body(self) -> BodyModel:
@@ -1098,14 +1098,6 @@ class SdfChecker(Checker):
     """
     def __init__(self, body: BodyModel, scene: Scene, *, cell: typing.SupportsFloat | typing.SupportsIndex = 3.0, band: typing.SupportsFloat | typing.SupportsIndex = 160.0, cache_dir: str = '', disk_cache: bool = True, threads: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
         ...
-    def clearance_batch(self, qs: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], threads: typing.SupportsInt | typing.SupportsIndex = 0) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        """
-        (N,) float: clearance of every row, on `threads` threads (0 = all cores).
-        """
-    def is_valid_batch(self, qs: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], threads: typing.SupportsInt | typing.SupportsIndex = 0) -> typing.Annotated[numpy.typing.NDArray[numpy.bool], "[m, 1]"]:
-        """
-        (N,) bool: is_valid of every row, on `threads` threads (0 = all cores).
-        """
     def sphere_obstacle_clearance(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> float:
         """
         The per-sphere obstacle term for a centre x (mm), before the cavity terms.

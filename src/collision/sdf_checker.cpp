@@ -7,7 +7,6 @@
 #include <cstdlib>
 #include <stdexcept>
 #include <limits>
-#include <thread>
 #include <vector>
 
 namespace ccplan {
@@ -17,8 +16,6 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 /** \brief Slack for the double-precision evaluation of the interpolant (its value is below a
  *  few hundred mm, so its rounding is below 1e-12 mm). */
 constexpr double kEvalSlack = 1e-9;
-/** \brief Below this many configurations a batch runs on the calling thread only. */
-constexpr Eigen::Index kMinParallelBatch = 512;
 }  // namespace
 
 SdfChecker::SdfChecker(BodyModel body, const Scene& scene, SdfOptions options)
@@ -317,35 +314,6 @@ Contact SdfChecker::closest(const Eigen::Ref<const Eigen::VectorXd>& q) const {
     c.arcLength = body().grid().arcLengths()[static_cast<std::size_t>(obstacleSphere)];
   }
   return c;
-}
-
-namespace {
-template <typename Each>
-void splitColumns(Eigen::Index n, int threads, Each each) {
-  int t = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  if (n < kMinParallelBatch) t = 1;
-  t = static_cast<int>(std::min<Eigen::Index>(t, std::max<Eigen::Index>(n, 1)));
-  const Eigen::Index chunk = (n + t - 1) / t;
-  std::vector<std::thread> pool;
-  for (int k = 1; k < t; ++k)
-    pool.emplace_back([&, k] {
-      for (Eigen::Index i = k * chunk; i < std::min(n, (k + 1) * chunk); ++i) each(i);
-    });
-  for (Eigen::Index i = 0; i < std::min(n, chunk); ++i) each(i);
-  for (std::thread& th : pool) th.join();
-}
-}  // namespace
-
-void SdfChecker::clearanceBatch(const Eigen::Ref<const Eigen::MatrixXd>& qs, Eigen::Ref<Eigen::VectorXd> out,
-                                int threads) const {
-  if (out.size() != qs.cols()) throw std::invalid_argument("clearanceBatch: out must have one entry per column");
-  splitColumns(qs.cols(), threads, [&](Eigen::Index i) { out[i] = clearance(qs.col(i)); });
-}
-
-void SdfChecker::isValidBatch(const Eigen::Ref<const Eigen::MatrixXd>& qs,
-                              Eigen::Ref<Eigen::Matrix<bool, Eigen::Dynamic, 1>> out, int threads) const {
-  if (out.size() != qs.cols()) throw std::invalid_argument("isValidBatch: out must have one entry per column");
-  splitColumns(qs.cols(), threads, [&](Eigen::Index i) { out[i] = isValid(qs.col(i)); });
 }
 
 SdfOptions sdfOptionsFromName(const std::string& name) {

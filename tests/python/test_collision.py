@@ -120,10 +120,16 @@ def test_batch_equals_single(checker, rng):
     clear = checker.clearance_batch(qs)
     assert valid.dtype == bool and valid.shape == (len(qs),) and clear.shape == (len(qs),)
     assert 0 < valid.sum() < len(qs)
+    # The annulus test takes several rows per pass: the single calls' values to rounding.
     for q, v, c in zip(qs, valid, clear):
-        assert v == checker.is_valid(q)
-        assert c == checker.clearance(q)
-    np.testing.assert_array_equal(valid, clear >= 0)
+        one = checker.clearance(q)
+        assert c == pytest.approx(one, abs=1e-9)
+        if abs(one) > 1e-9:
+            assert v == checker.is_valid(q)
+    np.testing.assert_array_equal(valid[np.abs(clear) > 1e-9], (clear >= 0)[np.abs(clear) > 1e-9])
+    # On two threads (the batch is split from 512 rows) the same values.
+    big = random_configs(rng, 1200)
+    np.testing.assert_array_equal(checker.clearance_batch(big, threads=2), checker.clearance_batch(big, threads=1))
     # Any float array (Fortran order, float32, a list) is accepted.
     np.testing.assert_array_equal(checker.is_valid_batch(np.asfortranarray(qs)), valid)
     np.testing.assert_array_equal(checker.is_valid_batch(qs[:3].tolist()), valid[:3])

@@ -84,7 +84,49 @@ class AnnulusChecker final : public Checker {
     return c;
   }
 
+ protected:
+  /** kLanes configurations per kernel pass (BackboneGrid::planarDistanceRangeLanes: the
+   *  single calls' extremes to rounding); a group with a configuration outside the limits or
+   *  a straight bend, and the last columns, take single calls. */
+  void clearanceColumns(const Eigen::Ref<const Eigen::MatrixXd>& qs, Eigen::Index begin, Eigen::Index end,
+                        double* out) const override {
+    forColumns(qs, begin, end, out, [this](double lo, double hi) { return clearanceOf(lo, hi); },
+               [this](const auto& q) { return clearance(q); });
+  }
+  void isValidColumns(const Eigen::Ref<const Eigen::MatrixXd>& qs, Eigen::Index begin, Eigen::Index end,
+                      bool* out) const override {
+    forColumns(qs, begin, end, out, [this](double lo, double hi) { return lo >= rMin2_ && hi <= rMax2_; },
+               [this](const auto& q) { return isValid(q); });
+  }
+
  private:
+  /** Configurations per kernel pass: one AVX register per value. 8 (AVX-512) measured 0.8x
+   *  as fast per configuration: its 16 point chains no longer fit the registers. */
+  static constexpr int kLanes = 4;
+
+  template <class T, class FromRange, class Single>
+  void forColumns(const Eigen::Ref<const Eigen::MatrixXd>& qs, Eigen::Index begin, Eigen::Index end, T* out,
+                  FromRange fromRange, Single single) const {
+    constexpr int N = kLanes;
+    const double ox = cavity_.center.x(), oy = cavity_.center.y();
+    Eigen::Index i = begin;
+    for (; i + N <= end; i += N) {
+      const double* q[N];
+      bool inside = true;
+      for (int l = 0; l < N; ++l) {
+        inside = inside && robot().inBounds(qs.col(i + l));
+        q[l] = qs.col(i + l).data();
+      }
+      double lo[N], hi[N];
+      if (inside && body().grid().planarDistanceRangeLanes<N>(q, ox, oy, lo, hi)) {
+        for (int l = 0; l < N; ++l) out[i - begin + l] = fromRange(lo[l], hi[l]);
+      } else {
+        for (int l = 0; l < N; ++l) out[i - begin + l] = single(qs.col(i + l));
+      }
+    }
+    for (; i < end; ++i) out[i - begin] = single(qs.col(i));
+  }
+
   double clearanceOf(double lo2, double hi2) const { return std::min(std::sqrt(lo2) - rMin_, rMax_ - std::sqrt(hi2)); }
 
   Cavity cavity_;

@@ -54,6 +54,34 @@ class Checker {
    *  (0 for the exact annulus; the FCL shell polygon's sagitta). Always conservative. */
   virtual double representationError() const { return 0.0; }
 
+  /** \brief clearance() of every column of a dof x N matrix into out (size N), split over
+   *  `threads` threads (0 = hardware concurrency) when N is at least kMinParallelBatch; with
+   *  one thread it runs in the calling thread and allocates nothing. A checker that evaluates
+   *  several configurations in one pass (annulus: 4) does so here; its
+   *  values are then the single calls' to rounding (annulus: within 1e-9 mm, as accurate and
+   *  as certified as they are), else bit for bit. Throws std::invalid_argument when out's
+   *  size is not N. */
+  void clearanceBatch(const Eigen::Ref<const Eigen::MatrixXd>& qs, Eigen::Ref<Eigen::VectorXd> out,
+                      int threads = 0) const;
+  /** \brief isValid() of every column, as clearanceBatch. */
+  void isValidBatch(const Eigen::Ref<const Eigen::MatrixXd>& qs, Eigen::Ref<Eigen::Matrix<bool, Eigen::Dynamic, 1>> out,
+                    int threads = 0) const;
+  /** \brief The least batch that clearanceBatch splits over threads. */
+  static constexpr Eigen::Index kMinParallelBatch = 512;
+
+ protected:
+  /** \brief clearance() of columns [begin, end) of qs into out[0 .. end - begin): what a
+   *  checker overrides to evaluate configurations together (default: one call each). */
+  virtual void clearanceColumns(const Eigen::Ref<const Eigen::MatrixXd>& qs, Eigen::Index begin, Eigen::Index end,
+                                double* out) const {
+    for (Eigen::Index i = begin; i < end; ++i) out[i - begin] = clearance(qs.col(i));
+  }
+  /** \brief isValid() of columns [begin, end), as clearanceColumns. */
+  virtual void isValidColumns(const Eigen::Ref<const Eigen::MatrixXd>& qs, Eigen::Index begin, Eigen::Index end,
+                              bool* out) const {
+    for (Eigen::Index i = begin; i < end; ++i) out[i - begin] = isValid(qs.col(i));
+  }
+
  private:
   BodyModel body_;
 };

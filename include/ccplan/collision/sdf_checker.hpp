@@ -48,14 +48,6 @@ class SdfChecker final : public Checker {
   double clearance(const Eigen::Ref<const Eigen::VectorXd>& q) const override;
   Contact closest(const Eigen::Ref<const Eigen::VectorXd>& q) const override;
 
-  /** \brief clearance() of every column of a dof x N matrix into out (size N), split over
-   *  `threads` threads (0 = hardware concurrency) when N is large enough to pay for them. */
-  void clearanceBatch(const Eigen::Ref<const Eigen::MatrixXd>& qs, Eigen::Ref<Eigen::VectorXd> out,
-                      int threads = 0) const;
-  /** \brief isValid() of every column, as clearanceBatch. */
-  void isValidBatch(const Eigen::Ref<const Eigen::MatrixXd>& qs, Eigen::Ref<Eigen::Matrix<bool, Eigen::Dynamic, 1>> out,
-                    int threads = 0) const;
-
   /** \brief The per-sphere obstacle clearance G(x) above for a centre x (+inf without
    *  obstacles): what clearance() takes the minimum of. */
   double sphereObstacleClearance(const Eigen::Vector3d& x) const;

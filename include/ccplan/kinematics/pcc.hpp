@@ -16,6 +16,15 @@
 
 #include "ccplan/kinematics/robot.hpp"
 
+/** Inline every call inside the function (GCC, Clang): a kernel whose Eigen expressions stay
+ *  out-of-line passes its registers through memory, and a large one exceeds the inliner's
+ *  budget. */
+#if defined(__GNUC__)
+#define CCPLAN_FLATTEN __attribute__((flatten))
+#else
+#define CCPLAN_FLATTEN
+#endif
+
 namespace ccplan {
 
 /** \brief (x, y, z, yaw, pitch, roll): position in mm, intrinsic Z-Y-X Euler angles in rad,
@@ -113,9 +122,14 @@ EIGEN_ALWAYS_INLINE void sinCosSmall(const Eigen::Array<double, N, 1>& x, Eigen:
                                      Eigen::Array<double, N, 1>& c) {
   using namespace series;
   using A = Eigen::Array<double, N, 1>;
+  // One small expression per statement, the same operations in the same order: a large one
+  // stays an out-of-line Eigen assignment for N = 8 even in an inlined caller.
   const A x2 = x * x, x4 = x2 * x2, x8 = x4 * x4;
-  const A ps = (s3 + x2 * s5) + x4 * (s7 + x2 * s9) + x8 * ((s11 + x2 * s13) + x4 * (s15 + x2 * s17));
-  const A pc = (c2 + x2 * c4) + x4 * (c6 + x2 * c8) + x8 * ((c10 + x2 * c12) + x4 * (c14 + x2 * c16));
+  const A s35 = s3 + x2 * s5, s79 = s7 + x2 * s9, s1113 = s11 + x2 * s13, s1517 = s15 + x2 * s17;
+  const A c24 = c2 + x2 * c4, c68 = c6 + x2 * c8, c1012 = c10 + x2 * c12, c1416 = c14 + x2 * c16;
+  const A sHi = s1113 + x4 * s1517, cHi = c1012 + x4 * c1416;
+  const A sLo = s35 + x4 * s79, cLo = c24 + x4 * c68;
+  const A ps = sLo + x8 * sHi, pc = cLo + x8 * cHi;
   s = x + (x * x2) * ps;
   c = 1.0 + x2 * pc;
 }
@@ -124,9 +138,11 @@ EIGEN_ALWAYS_INLINE void sinCosSmall(const Eigen::Array<double, N, 1>& x, Eigen:
  *  suffice there (truncation below 3e-18 relative, under half an ulp). */
 constexpr double kTinyAngle = 0.1;
 
-EIGEN_ALWAYS_INLINE void sinCosTiny(const Eigen::Array2d& x, Eigen::Array2d& s, Eigen::Array2d& c) {
+template <int N>
+EIGEN_ALWAYS_INLINE void sinCosTiny(const Eigen::Array<double, N, 1>& x, Eigen::Array<double, N, 1>& s,
+                                    Eigen::Array<double, N, 1>& c) {
   using namespace series;
-  const Eigen::Array2d x2 = x * x;
+  const Eigen::Array<double, N, 1> x2 = x * x;
   s = x + x * x2 * (s3 + x2 * (s5 + x2 * (s7 + x2 * s9)));
   c = 1.0 + x2 * (c2 + x2 * (c4 + x2 * (c6 + x2 * (c8 + x2 * c10))));
 }
@@ -154,11 +170,13 @@ EIGEN_ALWAYS_INLINE void sinCos(const Eigen::Array<double, N, 1>& x, Eigen::Arra
   // (-1)^(e xor h). v - 2 round(v / 2) is -1, 0 or 1 for an integer v (the same rounding trick
   // as n's: no floor, which baseline x86-64 lacks as an instruction), so its square is v mod 2.
   // Each product is by 0, 1 or -1 and each sum has a zero term: exactly the table's values.
-  const auto mod2 = [&](const A& v) {
-    const A d = v - 2.0 * (((0.5 * v) + kRound) - kRound);
-    return A(d * d);
-  };
-  const A e = mod2(n), h = mod2(0.5 * (n - e));
+  const A halfN = ((0.5 * n) + kRound) - kRound;
+  const A dn = n - 2.0 * halfN;
+  const A e = dn * dn;
+  const A m = 0.5 * (n - e);
+  const A halfM = ((0.5 * m) + kRound) - kRound;
+  const A dm = m - 2.0 * halfM;
+  const A h = dm * dm;
   const A sinOf = (1.0 - e) * sr + e * cr, cosOf = (1.0 - e) * cr + e * sr;
   s = sinOf * (1.0 - 2.0 * h);
   c = cosOf * (1.0 - 2.0 * (e + h - 2.0 * e * h));
@@ -513,7 +531,7 @@ class BackboneGrid {
       const Array2d h(0.5 * q[2 * i] / bendIntervals_[i], 0.5 * q[2 * k] / bendIntervals_[k]);
       Array2d sv, cv;
       if (h[0] <= detail::kTinyAngle && h[1] <= detail::kTinyAngle) {
-        detail::sinCosTiny(h, sv, cv);
+        detail::sinCosTiny<2>(h, sv, cv);
       } else {
         detail::sinCos(h, sv, cv);
       }
@@ -625,7 +643,185 @@ class BackboneGrid {
     hi2 = std::max(hi[0], hi[1]);
   }
 
+  /** \brief planarDistanceRange of N configurations at once (N = 4 or 8; the annulus checker
+   *  takes 4): configuration l is lane l of every register, and each lane goes through
+   *  planarDistanceRange's operations in its order. The results are the single call's to
+   *  rounding: equal bit for bit unless the compiler fuses a multiply and an add (FMA) in one
+   *  and not in the other, and within 1e-9 mm of the closed-form points either way
+   *  (tests/test_kinematics.cpp). A single call is one long dependency chain (q -> frames ->
+   *  points) that leaves most of the core idle; N chains share its instructions, so N
+   *  configurations cost a fraction of N calls (Checker::clearanceBatch). q[l] points to
+   *  configuration l (dof() values, valid as for planarDistanceRange). Returns false, with
+   *  nothing written, where the lanes would take different paths: a straight bend (theta <
+   *  kStraightTheta) or |phi| > 1e5 in any lane, or bends longer than the recurrence's; the
+   *  caller then makes single calls. No allocation. */
+  template <int N>
+  CCPLAN_FLATTEN bool planarDistanceRangeLanes(const double* const* q, double ox, double oy, double* lo2,
+                                              double* hi2) const {
+    using L = Eigen::Array<double, N, 1>;
+    if (longestBend_ > 4 * kMaxChainGroups) return false;
+    const std::size_t n = bendIntervals_.size();
+    // A straight bend takes the single call's other branch, and past 1e5 rad its sinCos takes
+    // libm for all its lanes together: the caller's single calls then.
+    for (int l = 0; l < N; ++l)
+      for (std::size_t i = 0; i < n; ++i)
+        if (q[l][2 * i] < kStraightTheta || !(std::abs(q[l][2 * i + 1]) <= 1e5)) return false;
+    // Rows x and y of the frame's columns (r0, r1, r2), the position relative to O.
+    L r0x = L::Ones(), r0y = L::Zero(), r1x = L::Zero(), r1y = L::Ones(), r2x = L::Zero(), r2y = L::Zero();
+    L px = L::Constant(-ox), py = L::Constant(-oy);
+    L lo = L::Constant(ox * ox + oy * oy), hi = lo;
+    // The trigonometry of the current segment pair (i, k), as planarDistanceRange takes it.
+    LaneTrig<N> pair[2];
+    for (std::size_t i = 0; i < n; ++i) {
+      if (i % 2 == 0) laneTrig<N>(q, i, std::min(i + 1, n - 1), pair);
+      const LaneTrig<N>& g = pair[i % 2];
+      const Segment& seg = robot_.segments()[i];
+      const int nb = bendIntervals_[i];
+      const L sp = g.sinPhi, cp = g.cosPhi;
+      const L exx = r0x * cp + r1x * sp, exy = r0y * cp + r1y * sp;
+      const L eyx = r1x * cp - r0x * sp, eyy = r1y * cp - r0y * sp;
+      const L ezx = r2x, ezy = r2y;
+      const L s = g.sinHalf, c = g.cosHalf;
+      const L twoRadius = L::Constant(2.0 * seg.bendingLength) / g.theta;
+      const L ax = twoRadius * exx, ay = twoRadius * exy, bx = twoRadius * ezx, by = twoRadius * ezy;
+      const L endx = px + s * (ax * s + bx * c), endy = py + s * (ay * s + by * c);
+      const L s1 = g.sinH, c1 = g.cosH;
+      const L c2 = 1.0 - 2.0 * s1 * s1, s2 = 2.0 * s1 * c1;
+      const L c3 = c2 * c1 - s2 * s1, s3 = s2 * c1 + c2 * s1;
+      const L c4 = 1.0 - 2.0 * s2 * s2, s4 = 2.0 * s2 * c2;
+      const L u1 = s1 * s1, w1 = s1 * c1, u2 = s2 * s2, w2 = s2 * c2, u3 = s3 * s3, w3 = s3 * c3;
+      const L u4 = s4 * s4, w4 = s4 * c4, zero = L::Zero();
+      // Points j .. j + 3 (x_m) and j - 4 .. j - 1 (x0_m), from j = 1: the single call's four
+      // chains, one register per chain and coordinate.
+      L x_0 = px + ax * u1 + bx * w1, y_0 = py + ay * u1 + by * w1;
+      L x_1 = px + ax * u2 + bx * w2, y_1 = py + ay * u2 + by * w2;
+      L x_2 = px + ax * u3 + bx * w3, y_2 = py + ay * u3 + by * w3;
+      L x_3 = px + ax * u4 + bx * w4, y_3 = py + ay * u4 + by * w4;
+      L x0_0 = px + ax * u3 + bx * (-w3), y0_0 = py + ay * u3 + by * (-w3);
+      L x0_1 = px + ax * u2 + bx * (-w2), y0_1 = py + ay * u2 + by * (-w2);
+      L x0_2 = px + ax * u1 + bx * (-w1), y0_2 = py + ay * u1 + by * (-w1);
+      L x0_3 = px + ax * zero + bx * zero, y0_3 = py + ay * zero + by * zero;
+      const L v = 2.0 * s4 * s4, twoCos = 2.0 * (1.0 - v);
+      const L kx = v * (2.0 * px + ax), ky = v * (2.0 * py + ay);
+      int j = 1;
+      for (; nb - j >= 4; j += 4) {
+        addLanes<N>(x_0, y_0, lo, hi);
+        addLanes<N>(x_1, y_1, lo, hi);
+        addLanes<N>(x_2, y_2, lo, hi);
+        addLanes<N>(x_3, y_3, lo, hi);
+        stepChain<N>(twoCos, kx, x_0, x0_0);
+        stepChain<N>(twoCos, ky, y_0, y0_0);
+        stepChain<N>(twoCos, kx, x_1, x0_1);
+        stepChain<N>(twoCos, ky, y_1, y0_1);
+        stepChain<N>(twoCos, kx, x_2, x0_2);
+        stepChain<N>(twoCos, ky, y_2, y0_2);
+        stepChain<N>(twoCos, kx, x_3, x0_3);
+        stepChain<N>(twoCos, ky, y_3, y0_3);
+      }
+      const int rest = nb - j + 1;
+      addLanes<N>(x_0, y_0, lo, hi);
+      if (rest >= 2) addLanes<N>(x_1, y_1, lo, hi);
+      if (rest >= 3) addLanes<N>(x_2, y_2, lo, hi);
+      if (rest >= 4) addLanes<N>(x_3, y_3, lo, hi);
+      // Frame at the end of the bend, rows x and y.
+      const L ct = 1.0 - 2.0 * s * s, st = 2.0 * s * c;
+      px = endx;
+      py = endy;
+      const L nxx = exx * ct - ezx * st, nxy = exy * ct - ezy * st;
+      const L nzx = exx * st + ezx * ct, nzy = exy * st + ezy * ct;
+      r0x = nxx * cp - eyx * sp;
+      r0y = nxy * cp - eyy * sp;
+      r1x = nxx * sp + eyx * cp;
+      r1y = nxy * sp + eyy * cp;
+      r2x = nzx;
+      r2y = nzy;
+      const int nr = rigidIntervals_[i];
+      if (nr > 0) {
+        const double t = seg.rigidLength / nr;
+        for (int jr = 1; jr <= nr; ++jr) addLanes<N>(px + nzx * (t * jr), py + nzy * (t * jr), lo, hi);
+        px += nzx * seg.rigidLength;
+        py += nzy * seg.rigidLength;
+      }
+    }
+    for (int l = 0; l < N; ++l) {
+      lo2[l] = lo[l];
+      hi2[l] = hi[l];
+    }
+    return true;
+  }
+
  private:
+  /** One segment's angles for planarDistanceRangeLanes, configuration l in lane l. */
+  template <int N>
+  struct LaneTrig {
+    Eigen::Array<double, N, 1> theta, sinPhi, cosPhi, sinHalf, cosHalf, sinH, cosH;
+  };
+
+  /** The trigonometry of segments i and k (k = i for the last of an odd count) as
+   *  planarDistanceRange computes it: sinCos of phi and theta / 2, and of the step h, by the
+   *  series wherever that configuration's call takes it (both steps <= kTinyAngle). */
+  template <int N>
+  EIGEN_ALWAYS_INLINE void laneTrig(const double* const* q, std::size_t i, std::size_t k, LaneTrig<N>* out) const {
+    using L = Eigen::Array<double, N, 1>;
+    // N lanes per call (one register for N = 8 with AVX-512, 4 with AVX): wider arrays leave
+    // Eigen's unrolling budget and run as loops.
+    const std::size_t seg[2] = {i, k};
+    L h[2];
+    for (int m = 0; m < 2; ++m) {
+      L phi;
+      for (int l = 0; l < N; ++l) {
+        out[m].theta[l] = q[l][2 * seg[m]];
+        phi[l] = q[l][2 * seg[m] + 1];
+      }
+      detail::sinCos<N>(phi, out[m].sinPhi, out[m].cosPhi);
+      detail::sinCos<N>(L(0.5 * out[m].theta), out[m].sinHalf, out[m].cosHalf);
+      h[m] = 0.5 * out[m].theta / static_cast<double>(bendIntervals_[seg[m]]);
+    }
+    const auto tiny = (h[0] <= detail::kTinyAngle) && (h[1] <= detail::kTinyAngle);
+    for (int m = 0; m < 2; ++m) {
+      if (tiny.all()) {
+        detail::sinCosTiny<N>(h[m], out[m].sinH, out[m].cosH);
+      } else {
+        detail::sinCos<N>(h[m], out[m].sinH, out[m].cosH);
+        if (tiny.any()) {
+          L st, ct;
+          detail::sinCosTiny<N>(h[m], st, ct);
+          for (int l = 0; l < N; ++l)
+            if (tiny[l]) {
+              out[m].sinH[l] = st[l];
+              out[m].cosH[l] = ct[l];
+            }
+        }
+      }
+    }
+  }
+
+  template <int N>
+  EIGEN_ALWAYS_INLINE static void addLanes(const Eigen::Array<double, N, 1>& x, const Eigen::Array<double, N, 1>& y,
+                                           Eigen::Array<double, N, 1>& lo, Eigen::Array<double, N, 1>& hi) {
+    const Eigen::Array<double, N, 1> d2 = x * x + y * y;
+    // Eigen's 8-lane min / max start from _mm512_undefined_pd, which GCC 12 then reports as
+    // used uninitialized (GCC bug 105593); in halves of four the same values, as fast.
+    if constexpr (N % 4 == 0 && N > 4) {
+      for (int h = 0; h < N; h += 4) {
+        lo.template segment<4>(h) = lo.template segment<4>(h).min(d2.template segment<4>(h));
+        hi.template segment<4>(h) = hi.template segment<4>(h).max(d2.template segment<4>(h));
+      }
+    } else {
+      lo = lo.min(d2);
+      hi = hi.max(d2);
+    }
+  }
+
+  /** x_{j+4} = 2 cos(8 h) x_j - x_{j-4} + k, as planarDistanceRange's chains. */
+  template <int N>
+  EIGEN_ALWAYS_INLINE static void stepChain(const Eigen::Array<double, N, 1>& twoCos, const Eigen::Array<double, N, 1>& k,
+                                            Eigen::Array<double, N, 1>& x, Eigen::Array<double, N, 1>& x0) {
+    const Eigen::Array<double, N, 1> next = twoCos * x + (k - x0);
+    x0 = x;
+    x = next;
+  }
+
   static constexpr double kStraightTheta = 1e-100;
   /** Most 4-point groups along one bend for planarDistanceRange's recurrence. */
   static constexpr int kMaxChainGroups = 64;
