@@ -828,9 +828,12 @@ TEST(StreamPrograms, PlanStreamsToTheEmulatorProgramOverAPty) {
   std::string dev(device);
   while (!dev.empty() && (dev.back() == '\n' || dev.back() == '\r')) dev.pop_back();
   ASSERT_EQ(dev.rfind("/dev/", 0), 0u) << dev;
-  // Example 2 (a small change): a 1 s trajectory, sent every 10 ms.
-  const std::string cmd = bin + "/ccplan plan --goal 1.40,2.20,1.00,3.80 --period 0.01 --stream " + dev + " --out " + out +
-                          " > " + out + ".txt 2>&1";
+  // Example 2 (a small change): a 1 s trajectory, sent every 10 ms. The acknowledgement
+  // timeout is 1 s, not the default 50 ms: the emulator is an ordinary process, which a loaded
+  // 2-core CI machine (ctest -j2) once kept from answering for 58 ms; the timeout itself is
+  // tested in-process (StreamFaults.SilentControllerTriggersAckTimeoutAndHold).
+  const std::string cmd = bin + "/ccplan plan --goal 1.40,2.20,1.00,3.80 --period 0.01 --ack-timeout 100 --stream " + dev +
+                          " --out " + out + " > " + out + ".txt 2>&1";
   const int rc = std::system(cmd.c_str());
   pclose(emu);
   std::ifstream text(out + ".txt");

@@ -172,6 +172,9 @@ void addPlanCommands(CLI::App& app, int& exitCode) {
     c->add_option("--stream", a->stream, "after planning, stream the trajectory to this serial device (or udp:HOST:PORT)");
     c->add_option("--baud", a->streamArgs.baud, "--stream: serial baud rate")->capture_default_str();
     c->add_flag("--check-start", a->streamArgs.checkStart, "--stream: first check the cables are at the start");
+    c->add_option("--ack-timeout", a->streamArgs.ackTimeout,
+                  "--stream: stop when a frame is unacknowledged for this many periods (0: never)")
+        ->capture_default_str();
     c->add_flag("--no-view", a->noView, "with --out: do not write view.html (the interactive 3-D view)");
     c->callback([a, duration, range, period, blend, &exitCode] {
       if (duration->count() > 0) a->duration = duration->as<double>();
