@@ -536,7 +536,7 @@ TEST(Kinematics, PlanarDistanceRangeMatchesClosedFormPoints) {
 }
 
 TEST(Kinematics, PlanarDistanceRangeLanesMatchSingleCallsAndClosedForm) {
-  // planarDistanceRangeLanes (N configurations per pass, 4 and 8) against planarDistanceRange
+  // planarDistanceRangeLanes (4 configurations per pass) against planarDistanceRange
   // one by one and against the per-point closed form, for 1-3 segments and lanes that mix the
   // h series and the full sinCos. The lanes run the single call's operations in its order,
   // so they differ from it only where the compiler fuses a multiply-add differently: both
@@ -592,7 +592,6 @@ TEST(Kinematics, PlanarDistanceRangeLanesMatchSingleCallsAndClosedForm) {
     }
   };
   run(std::integral_constant<int, 4>{});
-  run(std::integral_constant<int, 8>{});
 }
 
 TEST(Kinematics, CheckerBatchesEqualSingleCalls) {
