@@ -100,8 +100,9 @@ class AnnulusChecker final : public Checker {
   }
 
  private:
-  /** Configurations per kernel pass: one AVX register per value. 8 (AVX-512) measured 0.8x
-   *  as fast per configuration: its 16 point chains no longer fit the registers. */
+  /** Configurations per kernel pass: one AVX register per value (the kernel is compiled for
+   *  4 in src/kinematics/pcc_lanes.cpp). 8 (AVX-512) measured 0.8x as fast per configuration:
+   *  its 16 point chains no longer fit the registers. */
   static constexpr int kLanes = 4;
 
   template <class T, class FromRange, class Single>
