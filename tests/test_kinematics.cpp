@@ -9,7 +9,6 @@
 #include <limits>
 #include <new>
 #include <random>
-#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -548,50 +547,47 @@ TEST(Kinematics, PlanarDistanceRangeLanesMatchSingleCallsAndClosedForm) {
   struct Case { Robot robot; double spacing; };
   const std::vector<Case> cases = {{Robot::prototype(), 10.0}, {Robot::prototype(), 3.0},
                                    {oneSegmentRobot(), 10.0},  {threeSegmentRobot(), 7.0}};
-  const auto run = [&](auto lanes) {
-    constexpr int N = decltype(lanes)::value;
-    for (const Case& c : cases) {
-      const BackboneGrid grid(c.robot, c.spacing);
-      std::mt19937 rng(37);
-      int taken = 0, refused = 0;
-      for (int k = 0; k < count; ++k) {
-        std::vector<Eigen::VectorXd> qs;
-        // hardConfig's special values in some lanes only, so that lanes differ.
-        for (int l = 0; l < N; ++l)
-          qs.push_back(k % 3 == 0 ? hardConfig(c.robot, rng, k * N + l) : randomConfig(c.robot, rng));
-        const double* ptr[N];
-        for (int l = 0; l < N; ++l) ptr[l] = qs[static_cast<std::size_t>(l)].data();
-        double lo[N], hi[N];
-        std::fill(lo, lo + N, -7.0);
-        std::fill(hi, hi + N, -7.0);
-        bool expectTaken = true;
-        for (const auto& q : qs)
-          for (Eigen::Index i = 0; i < q.size(); i += 2)
-            if (q[i] < 1e-100 || std::abs(q[i + 1]) > 1e5) expectTaken = false;
-        const bool ok = grid.planarDistanceRangeLanes<N>(ptr, o.x(), o.y(), lo, hi);
-        ASSERT_EQ(ok, expectTaken) << "k = " << k;
-        if (!ok) {
-          ++refused;
-          for (int l = 0; l < N; ++l) ASSERT_TRUE(lo[l] == -7.0 && hi[l] == -7.0);
-          continue;
-        }
-        ++taken;
-        for (int l = 0; l < N; ++l) {
-          const Eigen::VectorXd& q = qs[static_cast<std::size_t>(l)];
-          double lo1 = 0.0, hi1 = 0.0;
-          grid.planarDistanceRange(q, o.x(), o.y(), lo1, hi1);
-          const auto [loRef, hiRef] = planarRangeReference(grid, q, o);
-          ASSERT_NEAR(std::sqrt(lo[l]), loRef, 1e-9) << "lane " << l << " q = " << q.transpose();
-          ASSERT_NEAR(std::sqrt(hi[l]), hiRef, 1e-9) << "lane " << l << " q = " << q.transpose();
-          ASSERT_NEAR(std::sqrt(lo[l]), std::sqrt(lo1), 1e-9) << "lane " << l << " q = " << q.transpose();
-          ASSERT_NEAR(std::sqrt(hi[l]), std::sqrt(hi1), 1e-9) << "lane " << l << " q = " << q.transpose();
-        }
+  constexpr int N = 4;
+  for (const Case& c : cases) {
+    const BackboneGrid grid(c.robot, c.spacing);
+    std::mt19937 rng(37);
+    int taken = 0, refused = 0;
+    for (int k = 0; k < count; ++k) {
+      std::vector<Eigen::VectorXd> qs;
+      // hardConfig's special values in some lanes only, so that lanes differ.
+      for (int l = 0; l < N; ++l)
+        qs.push_back(k % 3 == 0 ? hardConfig(c.robot, rng, k * N + l) : randomConfig(c.robot, rng));
+      const double* ptr[N];
+      for (int l = 0; l < N; ++l) ptr[l] = qs[static_cast<std::size_t>(l)].data();
+      double lo[N], hi[N];
+      std::fill(lo, lo + N, -7.0);
+      std::fill(hi, hi + N, -7.0);
+      bool expectTaken = true;
+      for (const auto& q : qs)
+        for (Eigen::Index i = 0; i < q.size(); i += 2)
+          if (q[i] < 1e-100 || std::abs(q[i + 1]) > 1e5) expectTaken = false;
+      const bool ok = grid.planarDistanceRangeLanes<N>(ptr, o.x(), o.y(), lo, hi);
+      ASSERT_EQ(ok, expectTaken) << "k = " << k;
+      if (!ok) {
+        ++refused;
+        for (int l = 0; l < N; ++l) ASSERT_TRUE(lo[l] == -7.0 && hi[l] == -7.0);
+        continue;
       }
-      EXPECT_GT(taken, count / 2);
-      EXPECT_GT(refused, 0);
+      ++taken;
+      for (int l = 0; l < N; ++l) {
+        const Eigen::VectorXd& q = qs[static_cast<std::size_t>(l)];
+        double lo1 = 0.0, hi1 = 0.0;
+        grid.planarDistanceRange(q, o.x(), o.y(), lo1, hi1);
+        const auto [loRef, hiRef] = planarRangeReference(grid, q, o);
+        ASSERT_NEAR(std::sqrt(lo[l]), loRef, 1e-9) << "lane " << l << " q = " << q.transpose();
+        ASSERT_NEAR(std::sqrt(hi[l]), hiRef, 1e-9) << "lane " << l << " q = " << q.transpose();
+        ASSERT_NEAR(std::sqrt(lo[l]), std::sqrt(lo1), 1e-9) << "lane " << l << " q = " << q.transpose();
+        ASSERT_NEAR(std::sqrt(hi[l]), std::sqrt(hi1), 1e-9) << "lane " << l << " q = " << q.transpose();
+      }
     }
-  };
-  run(std::integral_constant<int, 4>{});
+    EXPECT_GT(taken, count / 2);
+    EXPECT_GT(refused, 0);
+  }
 }
 
 TEST(Kinematics, CheckerBatchesEqualSingleCalls) {

@@ -662,7 +662,7 @@ class BackboneGrid {
   template <int N>
   EIGEN_ALWAYS_INLINE void laneTrig(const double* const* q, std::size_t i, std::size_t k, LaneTrig<N>* out) const {
     using L = Eigen::Array<double, N, 1>;
-    // N lanes per call (one register for N = 8 with AVX-512, 4 with AVX): wider arrays leave
+    // N lanes per call (one AVX register for N = 4), not 2 N: wider arrays leave
     // Eigen's unrolling budget and run as loops.
     const std::size_t seg[2] = {i, k};
     L h[2];
