@@ -2,6 +2,7 @@
 
 import os
 import pathlib
+import signal
 
 import numpy as np
 import pytest
@@ -63,3 +64,17 @@ def checker():
 @pytest.fixture
 def rng():
     return np.random.default_rng(12345)
+
+
+@pytest.fixture
+def ctrl_c():
+    """Ctrl-C as an interactive Python has it, for the tests that send themselves SIGINT.
+
+    Python installs its KeyboardInterrupt handler only if SIGINT is not ignored when it starts,
+    and a shell starts background jobs with SIGINT ignored: run so, those tests waited for a
+    signal that never came. The handler is restored afterwards."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)

@@ -3,7 +3,6 @@ seed for seed, on this machine's threads and through executors (threads, process
 Dask cluster); and pickle round trips of what crosses a process boundary."""
 
 import concurrent.futures
-import math
 import multiprocessing
 import os
 import pickle
@@ -103,13 +102,13 @@ def test_bad_input_is_that_problems_status():
     assert "nope" in results[2].message and "annulus" in results[4].message
 
 
-def test_ctrl_c_stops_the_whole_batch():
-    # The wall of test_hardening's Ctrl-C test: no path exists, and with an infinite limit only
-    # the interrupt ends a plan. Two threads, four problems: the two running end, the two
-    # waiting are not started.
+def test_ctrl_c_stops_the_whole_batch(ctrl_c):
+    # The wall of test_hardening's Ctrl-C test: no path exists, and within the limit (60 s: a
+    # missed Ctrl-C fails as "timeout" instead of hanging) only the interrupt ends a plan. Two
+    # threads, four problems: the two running end, the two waiting are not started.
     scene = {"cavity": {"center": [-150, 0], "shell_radius": 250, "conductor_radius": 50, "danger_threshold": 10},
              "obstacles": [{"type": "box", "size": [2000, 2, 2000], "pose": {"xyz": [0, 0, 1100]}}]}
-    dicts = [dict(start=EXAMPLE1_START, goal=EXAMPLE1_GOAL, scene=scene, checker="fcl", seed=s, time_limit=math.inf)
+    dicts = [dict(start=EXAMPLE1_START, goal=EXAMPLE1_GOAL, scene=scene, checker="fcl", seed=s, time_limit=60.0)
              for s in range(4)]
     timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
     timer.start()

@@ -66,16 +66,18 @@ def test_reproducible_flag():
     assert not r.reproducible and r.metrics["reproducible"] is False
 
 
-def test_ctrl_c_interrupts_plan_with_a_status():
+def test_ctrl_c_interrupts_plan_with_a_status(ctrl_c):
     # A thin wall on the plane y = 0 above z = 100 mm: Example 1's start and goal lie on its two
-    # sides (both free) and no path exists; with an infinite limit only Ctrl-C ends the run.
+    # sides (both free) and no path exists; within the limit only Ctrl-C ends the run. The limit
+    # (60 s, far beyond the 5 s allowed below) makes a missed Ctrl-C a failure ("timeout"), not a
+    # hang; tests/test_hardening.cpp interrupts a run without any limit.
     scene = {"cavity": {"center": [-150, 0], "shell_radius": 250, "conductor_radius": 50, "danger_threshold": 10},
              "obstacles": [{"type": "box", "size": [2000, 2, 2000], "pose": {"xyz": [0, 0, 1100]}}]}
     timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
     timer.start()
     t0 = time.monotonic()
     try:
-        r = ccplan.plan(EXAMPLE1_START, EXAMPLE1_GOAL, scene=scene, checker="fcl", time_limit=math.inf)
+        r = ccplan.plan(EXAMPLE1_START, EXAMPLE1_GOAL, scene=scene, checker="fcl", time_limit=60.0)
     finally:
         timer.cancel()
     assert r.status == "interrupted", r.message
