@@ -18,6 +18,14 @@ EXAMPLE1_START = np.array([1.57, 2.36, 1.10, 3.93])
 EXAMPLE1_GOAL = np.array([1.57, 3.93, 1.10, 2.36])
 EXAMPLE2_GOAL = np.array([1.40, 2.20, 1.00, 3.80])
 
+# The Ctrl-C tests' problem: a thin wall on the plane y = 0 above z = 100 mm, Example 1's start
+# and goal on its two sides (both free), so no path exists and within the limit only Ctrl-C ends
+# a plan. The limit (60 s, far beyond the 5 s those tests allow) makes a missed Ctrl-C a failure
+# ("timeout") instead of a hang; tests/test_hardening.cpp interrupts a run without any limit.
+WALL_SCENE = {"cavity": {"center": [-150, 0], "shell_radius": 250, "conductor_radius": 50, "danger_threshold": 10},
+              "obstacles": [{"type": "box", "size": [2000, 2, 2000], "pose": {"xyz": [0, 0, 1100]}}]}
+CTRL_C_TIME_LIMIT = 60.0
+
 
 def motion_delta(a, b):
     """b - a along the straight C-space motion: theta linear, phi the shorter arc."""

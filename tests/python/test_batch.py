@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 import ccplan
-from conftest import EXAMPLE1_GOAL, EXAMPLE1_START, EXAMPLE2_GOAL, REPO, dense_path_free, random_configs
+from conftest import (CTRL_C_TIME_LIMIT, EXAMPLE1_GOAL, EXAMPLE1_START, EXAMPLE2_GOAL, REPO, WALL_SCENE, dense_path_free,
+                      random_configs)
 
 INSULATORS = REPO / "scenes" / "gis550_insulators.json"
 # Generous: a timeout would differ between runs on a loaded machine.
@@ -103,12 +104,10 @@ def test_bad_input_is_that_problems_status():
 
 
 def test_ctrl_c_stops_the_whole_batch(ctrl_c):
-    # The wall of test_hardening's Ctrl-C test: no path exists, and within the limit (60 s: a
-    # missed Ctrl-C fails as "timeout" instead of hanging) only the interrupt ends a plan. Two
+    # No path exists through WALL_SCENE: only the interrupt ends a plan within its limit. Two
     # threads, four problems: the two running end, the two waiting are not started.
-    scene = {"cavity": {"center": [-150, 0], "shell_radius": 250, "conductor_radius": 50, "danger_threshold": 10},
-             "obstacles": [{"type": "box", "size": [2000, 2, 2000], "pose": {"xyz": [0, 0, 1100]}}]}
-    dicts = [dict(start=EXAMPLE1_START, goal=EXAMPLE1_GOAL, scene=scene, checker="fcl", seed=s, time_limit=60.0)
+    dicts = [dict(start=EXAMPLE1_START, goal=EXAMPLE1_GOAL, scene=WALL_SCENE, checker="fcl", seed=s,
+                  time_limit=CTRL_C_TIME_LIMIT)
              for s in range(4)]
     timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
     timer.start()

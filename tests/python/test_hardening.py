@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import ccplan
-from conftest import EXAMPLE1_GOAL, EXAMPLE1_START, EXAMPLE2_GOAL
+from conftest import CTRL_C_TIME_LIMIT, EXAMPLE1_GOAL, EXAMPLE1_START, EXAMPLE2_GOAL, WALL_SCENE
 
 # Free by the checker (clearance 0.028 mm) but below the certified motion floor of 0.1 mm.
 BELOW_FLOOR = np.array([1.6018878173828126, 3.638560180664063, 1.166741943359375, 2.18498779296875])
@@ -67,17 +67,12 @@ def test_reproducible_flag():
 
 
 def test_ctrl_c_interrupts_plan_with_a_status(ctrl_c):
-    # A thin wall on the plane y = 0 above z = 100 mm: Example 1's start and goal lie on its two
-    # sides (both free) and no path exists; within the limit only Ctrl-C ends the run. The limit
-    # (60 s, far beyond the 5 s allowed below) makes a missed Ctrl-C a failure ("timeout"), not a
-    # hang; tests/test_hardening.cpp interrupts a run without any limit.
-    scene = {"cavity": {"center": [-150, 0], "shell_radius": 250, "conductor_radius": 50, "danger_threshold": 10},
-             "obstacles": [{"type": "box", "size": [2000, 2, 2000], "pose": {"xyz": [0, 0, 1100]}}]}
+    # No path exists through WALL_SCENE: only Ctrl-C ends the run within its limit.
     timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
     timer.start()
     t0 = time.monotonic()
     try:
-        r = ccplan.plan(EXAMPLE1_START, EXAMPLE1_GOAL, scene=scene, checker="fcl", time_limit=60.0)
+        r = ccplan.plan(EXAMPLE1_START, EXAMPLE1_GOAL, scene=WALL_SCENE, checker="fcl", time_limit=CTRL_C_TIME_LIMIT)
     finally:
         timer.cancel()
     assert r.status == "interrupted", r.message
