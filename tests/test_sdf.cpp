@@ -334,6 +334,41 @@ TEST(Sdf, ExactWithinTheMarginOfContactAndFreeAsTheExactTest) {
   }
 }
 
+TEST(Sdf, NearContactValueIsTheDefinitionsWhetherOrNotItQueries) {
+  // Below the margin, G = min(t, 2 m - phi(I)) (docs/sdf.md, step 4). The checker skips the
+  // exact query where I - e(x) - r, with e(x) the interpolation error at x's own place in its
+  // cell, already reaches 2 m - phi; the value must stay the definition's. Points at random and
+  // near grid nodes (where e(x) is smallest), against the exact distance.
+  const BodyModel body(Robot::prototype());
+  const SdfChecker sdf(body, insulators(), options(sharedDir()));
+  const ObstacleDistance exact(insulators());
+  const DistanceGrid& g = *sdf.grid();
+  const double r = body.sphereRadius() + insulators().cavity->dangerThreshold;
+  const double m = SdfChecker::kExactMargin;
+  std::mt19937 rng(16);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const Eigen::AlignedBox3d& b = exact.bounds();
+  const double reach = Robot::prototype().totalLength();
+  int nearZone = 0, capped = 0;
+  const int n = test::randomCount(100000);
+  for (int i = 0; i < n; ++i) {
+    Eigen::Vector3d x = b.min() + (b.max() - b.min()).cwiseProduct(Eigen::Vector3d(u(rng), u(rng), u(rng)));
+    if (i % 2 == 1) {  // a node, moved by up to a tenth of a cell
+      const Eigen::Vector3d node = ((x - g.origin()) / g.cell()).array().round().matrix() * g.cell() + g.origin();
+      x = node + 0.1 * g.cell() * Eigen::Vector3d(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5);
+    }
+    if (x.norm() > reach) continue;
+    const double f = sdf.rescaledLevel(x);
+    if (!(f < m)) continue;  // outside the grid, or G = phi there
+    ++nearZone;
+    const double t = exact.distance(x, 1e9) - r, cap = 2.0 * m - f;
+    if (t > cap + 1e-6) ++capped;
+    ASSERT_NEAR(sdf.sphereObstacleClearance(x), std::min(t, cap), 1e-9) << x.transpose();
+  }
+  EXPECT_GT(nearZone, n / 100);
+  EXPECT_GT(capped, nearZone / 20);  // the zone where a query may be skipped is exercised
+}
+
 TEST(Sdf, ClearanceIsOneLipschitzInTheCentres) {
   // Pairs of nearby configurations: |c(a) - c(b)| <= the largest centre displacement.
   const BodyModel body(Robot::prototype());

@@ -74,6 +74,7 @@ SdfChecker::SdfChecker(BodyModel body, const Scene& scene, SdfOptions options)
   // I(x) >= min(d(x), band) - h sqrt(3)/2 - u, and I < r - error - u proves d < r (band > r).
   const double ulp = grid_->maxAbs() * std::ldexp(1.0, -23);
   rejectLevel_ = options_.band > inflate_ ? inflate_ - error_ - ulp - kEvalSlack : -kInf;
+  ulp_ = options_.band > inflate_ ? ulp + kEvalSlack : kInf;
   // phi(I) = Psi(I) - Psi(offset), Psi' = 1 / max(1, slope bound of the level): phi o I is
   // 1-Lipschitz and phi(v + offset) <= v for v >= 0 (docs/sdf.md).
   const std::vector<double>& slope = grid_->levelSlope();
@@ -148,9 +149,27 @@ __attribute__((always_inline)) inline double SdfChecker::blockBound(const Eigen:
                       static_cast<std::size_t>(i)];
 }
 
+double SdfChecker::localError(const Eigen::Vector3d& x) const {
+  // level()'s cell and weights at x: sum_v w_v |v - x|^2 = h^2 sum_k t_k (1 - t_k), so the
+  // Jensen steps of docs/sdf.md (step 1 and the other side in step 4) bound I(x) - d(x) and
+  // min(d(x), band) - u - I(x) by h sqrt(that) here, not only by h sqrt(3) / 2 (its largest
+  // value, at a cell's centre). Not Lipschitz at the nodes, so it decides queries only.
+  const double u = (x.x() - gx_) * invCell_, v = (x.y() - gy_) * invCell_, w = (x.z() - gz_) * invCell_;
+  if (!(u >= 0.0 && u <= maxU_ && v >= 0.0 && v <= maxV_ && w >= 0.0 && w <= maxW_)) return error_;
+  const double tx = u - std::min(static_cast<int>(u), ix_), ty = v - std::min(static_cast<int>(v), iy_),
+               tz = w - std::min(static_cast<int>(w), iz_);
+  const double spread = tx * (1.0 - tx) + ty * (1.0 - ty) + tz * (1.0 - tz);
+  return std::min(error_, grid_->cell() * std::sqrt(std::max(spread, 0.0)) + kEvalSlack);
+}
+
 double SdfChecker::levelBound(double level) const {
   const double f = phi(level);
   return f >= kExactMargin ? f : std::min(level - offset_, kExactMargin);
+}
+
+double SdfChecker::rescaledLevel(const Eigen::Vector3d& x) const {
+  const double lv = grid_ ? level(x) : std::numeric_limits<double>::quiet_NaN();
+  return lv == lv ? phi(lv) : lv;
 }
 
 double SdfChecker::sphereObstacleClearance(const Eigen::Vector3d& x) const {
@@ -161,6 +180,8 @@ double SdfChecker::sphereObstacleClearance(const Eigen::Vector3d& x) const {
   if (f >= kExactMargin) return f;
   // G = min(t, 2 m - phi): equal to phi where phi = m, and to t within m of contact.
   const double cap = 2.0 * kExactMargin - f;
+  // t >= I - e(x) - r: when that reaches the cap, G = min(t, cap) = cap without a query.
+  if (lv - localError(x) - inflate_ >= cap) return cap;
   return obstacles_->distance(x, inflate_ + cap) - inflate_;
 }
 
@@ -229,9 +250,16 @@ double SdfChecker::clearance(const Eigen::Ref<const Eigen::VectorXd>& q) const {
     }
     // G = min(t, cap), cap = 2 m - phi, and t >= o = I - error - r.
     const double cap = 2.0 * kExactMargin - f;
-    bound = std::min(lv - offset_, cap);
-    near[numNear++] = {i, bound, cap};
     best = std::min(best, cap);
+    // t >= o = I - e(x) - r, with e(x) the error at x (localError); o >= cap settles
+    // G = min(t, cap) = cap without an exact query.
+    const double o = lv - localError(centres[i]) - inflate_;
+    if (o >= cap) {
+      bound = cap;
+      continue;
+    }
+    bound = std::min(o, cap);
+    near[numNear++] = {i, bound, cap};
   }
   for (;;) {
     std::size_t next = numNear;
@@ -270,6 +298,10 @@ bool SdfChecker::isValid(const Eigen::Ref<const Eigen::VectorXd>& q) const {
           bound = phi(lv);  // t >= o >= 0
         } else if (lv < rejectLevel_) {
           return false;  // d < r without an exact query
+        } else if (const double e = localError(p); lv - e - inflate_ >= 0.0) {
+          bound = 0.0;  // t >= I - e(x) - r >= 0, so G >= min(t, cap) >= 0
+        } else if (lv < inflate_ - e - ulp_) {
+          return false;  // I >= min(d, band) - e(x) - u, and band > r: d < r
         } else {
           // Within reach of contact (or outside the grid) the exact distance decides.
           if (obstacles_->distance(p, inflate_) < inflate_) return false;

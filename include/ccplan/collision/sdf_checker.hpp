@@ -52,6 +52,11 @@ class SdfChecker final : public Checker {
    *  obstacles): what clearance() takes the minimum of. */
   double sphereObstacleClearance(const Eigen::Vector3d& x) const;
 
+  /** \brief phi(I(x)), the field's rescaled, 1-Lipschitz value at a centre (NaN outside the
+   *  grid or without obstacles): G(x) where it is at least kExactMargin, and G(x) = min(t(x),
+   *  2 kExactMargin - phi(I(x))) below. For inspection and tests; clearance() does not call it. */
+  double rescaledLevel(const Eigen::Vector3d& x) const;
+
   const Scene& scene() const { return scene_; }
   const SdfOptions& options() const { return options_; }
   /** \brief Null for a scene without obstacles. */
@@ -71,6 +76,9 @@ class SdfChecker final : public Checker {
   double phi(double level) const;
   /** \brief A lower bound of G at any centre whose I is at least this level. */
   double levelBound(double level) const;
+  /** \brief The interpolation error bound at x (<= error_): h sqrt(sum_k t_k (1 - t_k)) with
+   *  t the weights of level(x), plus rounding; error_ outside the grid. */
+  double localError(const Eigen::Vector3d& x) const;
   /** \brief A lower bound of G over x's grid block (-inf outside the grid). */
   double blockBound(const Eigen::Vector3d& x) const;
 
@@ -89,6 +97,7 @@ class SdfChecker final : public Checker {
   std::ptrdiff_t nx_ = 0, nxy_ = 0;
   int ix_ = 0, iy_ = 0, iz_ = 0;  // largest cell index per axis
   double error_ = 0.0, offset_ = 0.0, rejectLevel_ = 0.0, maxLipschitz_ = 1.0;
+  double ulp_ = 0.0;  // u (one float ulp of the largest sample) plus rounding; inf when band <= r
   /** \brief phi on level bin b: base + level * invSlope. */
   struct LevelBin {
     double base, invSlope;
