@@ -309,7 +309,7 @@ TEST(IRRTConnect, ParametersAreOmplParams) {
   IRRTConnect planner(si);
   EXPECT_EQ(planner.getName(), "IRRTConnect");
   for (const char* name : {"delta", "t1", "t2", "multipliers", "step_prior", "greedy_step", "greedy_connect",
-                           "largest_first", "try_direct", "balance", "prune", "range"})
+                           "largest_first", "try_direct", "lazy", "balance", "prune", "range"})
     EXPECT_TRUE(planner.params().hasParam(name)) << name;
   EXPECT_TRUE(planner.params().setParam("delta", "0.25"));
   EXPECT_DOUBLE_EQ(planner.getDelta(), 0.25);

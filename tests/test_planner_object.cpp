@@ -431,6 +431,8 @@ TEST(PlannerObject, SteadyStateReusedSolveAllocationsAreBounded) {
       most = std::max(most, gAllocations.load());
     }
     std::printf("example %d: at most %ld allocations per reused solve\n", example, most);
-    EXPECT_LE(most, example == 1 ? 112 : 55) << "example " << example;
+    // Example 1: lazy edges (IRRTOptions::lazy) refuted now and then are cut with their
+    // subtrees, which the trees regrow (122 at most here; the bound was 112 before lazy).
+    EXPECT_LE(most, example == 1 ? 130 : 55) << "example " << example;
   }
 }

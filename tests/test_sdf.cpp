@@ -10,6 +10,7 @@
 
 #include "support/alloc_counter.hpp"
 #include "ccplan/collision/make_checker.hpp"
+#include "ccplan/planning/ompl/irrt_connect.hpp"
 #include "ccplan/planning/ompl/setup.hpp"
 #include "ccplan/planning/plan.hpp"
 #include "ccplan/planning/planner.hpp"
@@ -603,6 +604,38 @@ TEST(Sdf, Example1InTheInsulatorSceneIsSafeByTheDenseFclRecheck) {
     ASSERT_TRUE(test::densePathFree(fcl, r.path)) << "seed " << seed;
   }
   EXPECT_EQ(solved, seeds);
+}
+
+TEST(Sdf, LazyEdgesOnThePathAreCertifiedAndRefutedOnesCut) {
+  // IRRT-Connect's lazy edges (the default): an edge passes its end and eighths by isValid
+  // and is certified only on a path joining the trees. In the insulator scene some fail
+  // then and are cut; every returned path is still free by FCL's dense re-check, and the
+  // search with lazy edges off is certified the same way.
+  const BodyModel body(Robot::prototype());
+  auto sdf = std::make_shared<SdfChecker>(body, insulators(), options(sharedDir()));
+  const FclChecker fcl(body, insulators());
+  PlanProblem p;
+  p.start = test::example1Start();
+  p.goal = test::example1Goal();
+  p.checker = sdf;
+  const int seeds = test::randomCount(20);
+  std::size_t refuted = 0;
+  for (const bool lazy : {true, false}) {
+    for (int seed = 0; seed < seeds; ++seed) {
+      PlanOptions o;
+      o.seed = static_cast<std::uint32_t>(seed);
+      o.irrt.lazy = lazy;
+      auto setup = ompl_setup::makeSimpleSetup(p, o);
+      ASSERT_EQ(setup->solve(5.0), ompl::base::PlannerStatus::EXACT_SOLUTION) << "seed " << seed;
+      const auto* irrt = dynamic_cast<const IRRTConnect*>(setup->getPlanner().get());
+      ASSERT_NE(irrt, nullptr);
+      if (!lazy) EXPECT_EQ(irrt->stats().refutedEdges, 0u);
+      refuted += irrt->stats().refutedEdges;
+      ASSERT_TRUE(test::densePathFree(fcl, test::solutionWaypoints(*setup))) << "seed " << seed << " lazy " << lazy;
+    }
+  }
+  std::printf("%zu edges refuted in %d lazy plans\n", refuted, seeds);
+  EXPECT_GT(refuted, 0u);  // the cut is exercised
 }
 
 TEST(Sdf, PlannersClearanceCacheLeavesThePathsAsTheyAre) {

@@ -96,7 +96,7 @@ std::string describe(const IRRTOptions& s) {
   std::ostringstream os;
   os << "D" << s.delta << " T" << s.t1 << "/" << s.t2 << " m" << multipliersText(s.multipliers)
      << (s.largestFirst ? " largest-first" : " increasing") << (s.greedyConnect ? " greedy-connect" : " plain-connect")
-     << (s.tryDirect ? " direct" : "") << (s.balance ? "" : " no-balance") << (s.prune ? "" : " no-prune") << (s.stepPrior ? "" : " no-prior");
+     << (s.tryDirect ? " direct" : "") << (s.balance ? "" : " no-balance") << (s.prune ? "" : " no-prune") << (s.stepPrior ? "" : " no-prior") << (s.lazy ? " lazy" : "");
   return os.str();
 }
 
@@ -119,7 +119,7 @@ int main(int argc, char** argv) {
   std::vector<double> deltas{1.4, 2.0, 3.0};
   std::vector<double> t1s{5.0}, t2s{1.0};
   std::vector<std::string> multiplierSets{"0.5,1,1.5,2", "1,2", "2"};
-  std::vector<int> orders{0, 1}, connects{1, 0}, balances{1, 0}, prunes{1}, directs{1, 0};
+  std::vector<int> orders{0, 1}, connects{1, 0}, balances{1, 0}, prunes{1}, directs{1, 0}, lazies{0};
   app.add_option("--pairs", pairs, "random start/goal pairs per random part of the suite");
   app.add_option("--seeds", seeds, "planner seeds per problem");
   app.add_flag("--no-3d", no3d, "leave out the 3-D scene's part");
@@ -134,6 +134,7 @@ int main(int argc, char** argv) {
   app.add_option("--balance", balances, "balance values")->delimiter(',');
   app.add_option("--prune", prunes, "prune values")->delimiter(',');
   app.add_option("--direct", directs, "tryDirect values")->delimiter(',');
+  app.add_option("--lazy", lazies, "lazy values")->delimiter(',');
   app.add_flag("--recheck-all", recheckAll, "densely re-check every candidate's paths (slow), not only the named ones");
   app.add_option("--list-suite", listSuite, "print the problem suite with N random pairs per part and exit");
   CLI11_PARSE(app, argc, argv);
@@ -177,7 +178,8 @@ int main(int argc, char** argv) {
             for (int connect : connects)
               for (int balance : balances)
                 for (int prune : prunes)
-                  for (int direct : directs) {
+                  for (int direct : directs)
+                  for (int lazy : lazies) {
                   if (t2 > t1) continue;
                   Config c;
                   IRRTOptions& s = c.options.irrt;
@@ -190,6 +192,7 @@ int main(int argc, char** argv) {
                   s.balance = balance != 0;
                   s.prune = prune != 0;
                   s.tryDirect = direct != 0;
+                  s.lazy = lazy != 0;
                   c.label = describe(s);
                   c.recheck = recheckAll;
                   configs.push_back(c);

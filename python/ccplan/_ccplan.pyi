@@ -787,6 +787,14 @@ class IRRTOptions:
     def largest_first(self, arg0: bool) -> None:
         ...
     @property
+    def lazy(self) -> bool:
+        """
+        defer each tree edge's certified check until it lies on a path joining the trees (not in the paper); the returned path is certified as always
+        """
+    @lazy.setter
+    def lazy(self, arg0: bool) -> None:
+        ...
+    @property
     def multipliers(self) -> list[float]:
         """
         greedy step multiples of eps, increasing

@@ -15,8 +15,9 @@ namespace ccplan {
  *  that solve every run with paths no longer than stock RRTConnect's, the least geometric
  *  mean over the suite's parts of the median solve time relative to RRTConnect at its best
  *  range for that part (docs/planning.md, "Choosing the defaults", has the command and the
- *  table). They take long steps, fall back to one shorter one, and test the straight motion
- *  first; the paper's four changes stay switchable. */
+ *  table). They take long steps, fall back to one shorter one, test the straight motion
+ *  first and defer each tree edge's certification to the paths that join the trees (lazy);
+ *  the paper's four changes stay switchable. */
 struct IRRTOptions {
   double delta = 3.0;        ///< Delta, rad: base step (C-space distance)
   double t1 = 5.0;           ///< T1, rad: D_q at or above this gives eps = 2 Delta
@@ -36,6 +37,12 @@ struct IRRTOptions {
   /** Before growing any tree, test the straight motion start -> goal and return it when it is
    *  free (what pruning would reduce any path to; not in the paper). */
   bool tryDirect = true;
+  /** Defer each tree edge's certified motion check (not in the paper): an edge joins its tree
+   *  when its end and its eighths pass the validity test, and it is certified only when it
+   *  lies on a path joining the trees; a refuted edge is cut from its tree with the subtree
+   *  below it, and the search goes on. The returned path is certified edge by edge as
+   *  always. */
+  bool lazy = true;
 
   /** \brief The paper's IRRT-Connect (all four changes as Table 1 states them). */
   static IRRTOptions paper() {
@@ -45,7 +52,7 @@ struct IRRTOptions {
     s.t2 = 1.0;
     s.multipliers = {0.5, 1.0, 1.5, 2.0};
     s.stepPrior = s.greedyStep = s.greedyConnect = s.balance = s.prune = true;
-    s.largestFirst = s.tryDirect = false;
+    s.largestFirst = s.tryDirect = s.lazy = false;
     return s;
   }
 };

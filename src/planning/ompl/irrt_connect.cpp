@@ -59,12 +59,13 @@ IRRTConnect::IRRTConnect(const ob::SpaceInformationPtr& si, const IRRTOptions& o
   Planner::declareParam<bool>("greedy_connect", this, &IRRTConnect::setGreedyConnect, &IRRTConnect::getGreedyConnect,
                               "0,1");
   Planner::declareParam<bool>("try_direct", this, &IRRTConnect::setTryDirect, &IRRTConnect::getTryDirect, "0,1");
+  Planner::declareParam<bool>("lazy", this, &IRRTConnect::setLazy, &IRRTConnect::getLazy, "0,1");
   Planner::declareParam<bool>("largest_first", this, &IRRTConnect::setLargestFirst, &IRRTConnect::getLargestFirst,
                               "0,1");
 }
 
 IRRTConnect::~IRRTConnect() {
-  for (ob::State* s : {candidate_, best_, sample_, grown_})
+  for (ob::State* s : {candidate_, best_, sample_, grown_, probe_})
     if (s) si_->freeState(s);
 }
 
@@ -110,6 +111,7 @@ void IRRTConnect::setup() {
 
 void IRRTConnect::clear() {
   og::RRTConnect::clear();
+  deferred_.clear();
   stats_ = IRRTStats{};
   rawPath_.clear();
 }
@@ -118,6 +120,61 @@ bool IRRTConnect::validEdge(bool startTree, const ob::State* from, const ob::Sta
   // As in RRTConnect: checkMotion assumes its first state valid, so the goal tree (grown
   // backwards) checks the new state first and the motion from it.
   return startTree ? si_->checkMotion(from, to) : (si_->isValid(to) && si_->checkMotion(to, from));
+}
+
+bool IRRTConnect::probedEdge(const ob::State* from, const ob::State* to) {
+  // The points a long certified motion check probes first (motion/certified_motion.hpp): the
+  // end, then the eighths in bisection order; here by the validity test alone.
+  if (!si_->isValid(to)) return false;
+  for (double t : {0.5, 0.25, 0.75, 0.125, 0.375, 0.625, 0.875}) {
+    si_->getStateSpace()->interpolate(from, to, t, probe_);
+    if (!si_->isValid(probe_)) return false;
+  }
+  return true;
+}
+
+void IRRTConnect::cutSubtree(TreeData& tree, Motion* m) {
+  listed_.clear();
+  cut_.clear();
+  tree->list(listed_);
+  for (Motion* x : listed_)
+    for (const Motion* y = x; y; y = y->parent)
+      if (y == m) {
+        cut_.push_back(x);
+        break;
+      }
+  for (Motion* x : cut_) {
+    tree->remove(x);
+    deferred_.erase(std::remove(deferred_.begin(), deferred_.end(), x), deferred_.end());
+  }
+  for (Motion* x : cut_) {
+    if (x->state) si_->freeState(x->state);
+    delete x;
+  }
+}
+
+bool IRRTConnect::certifyPath(Motion* startMotion, Motion* goalMotion) {
+  for (int side = 0; side < 2; ++side) {
+    // Root to leaf: an edge nearer the root is shared by more of the tree.
+    chain_.clear();
+    for (Motion* m = side == 0 ? startMotion : goalMotion; m->parent; m = m->parent) chain_.push_back(m);
+    for (auto it = chain_.rbegin(); it != chain_.rend(); ++it) {
+      Motion* m = *it;
+      const auto d = std::find(deferred_.begin(), deferred_.end(), m);
+      if (d == deferred_.end()) continue;
+      // The direction validEdge checks: away from the root in the start tree, towards it in
+      // the goal tree (grown backwards).
+      const bool free = side == 0 ? si_->checkMotion(m->parent->state, m->state)
+                                  : si_->checkMotion(m->state, m->parent->state);
+      if (!free) {
+        ++stats_.refutedEdges;
+        cutSubtree(side == 0 ? tStart_ : tGoal_, m);
+        return false;
+      }
+      deferred_.erase(d);
+    }
+  }
+  return true;
 }
 
 og::RRTConnect::GrowState IRRTConnect::growGreedy(TreeData& tree, TreeGrowingInfo& tgi, Motion* rmotion, double eps,
@@ -137,7 +194,7 @@ og::RRTConnect::GrowState IRRTConnect::growGreedy(TreeData& tree, TreeGrowingInf
         si_->getStateSpace()->interpolate(nmotion->state, rmotion->state, step / d, best_);
         target = best_;
       }
-      if (validEdge(tgi.start, nmotion->state, target)) {
+      if (options_.lazy ? probedEdge(nmotion->state, target) : validEdge(tgi.start, nmotion->state, target)) {
         if (reach) si_->copyState(best_, target);
         any = true;
         reached = reach;
@@ -156,7 +213,7 @@ og::RRTConnect::GrowState IRRTConnect::growGreedy(TreeData& tree, TreeGrowingInf
         si_->getStateSpace()->interpolate(nmotion->state, rmotion->state, step / d, candidate_);
         target = candidate_;
       }
-      if (!validEdge(tgi.start, prev, target)) break;
+      if (!(options_.lazy ? probedEdge(prev, target) : validEdge(tgi.start, prev, target))) break;
       // Swap instead of copying: best_ holds the last accepted candidate.
       if (reach)
         si_->copyState(best_, target);
@@ -177,6 +234,7 @@ og::RRTConnect::GrowState IRRTConnect::growGreedy(TreeData& tree, TreeGrowingInf
   motion->root = nmotion->root;
   tgi.xmotion = motion;
   tree->add(motion);
+  if (options_.lazy) deferred_.push_back(motion);
   return reached ? REACHED : ADVANCED;
 }
 
@@ -294,6 +352,13 @@ ob::PlannerStatus IRRTConnect::solve(const ob::PlannerTerminationCondition& ptc)
     sample_ = si_->allocState();
     grown_ = si_->allocState();
   }
+  if (!probe_) {
+    probe_ = si_->allocState();
+    // Room for the trees of a typical solve, so that a reused planner rarely grows them.
+    for (auto* v : {&chain_, &listed_, &cut_}) v->reserve(64);
+    deferred_.reserve(64);
+  }
+  deferred_.clear();
   TreeGrowingInfo tgi{};
   tgi.xstate = grown_;
   Motion sample;
@@ -334,6 +399,12 @@ ob::PlannerStatus IRRTConnect::solve(const ob::PlannerTerminationCondition& ptc)
       Motion* startMotion = startTree ? tgi.xmotion : addedMotion;
       Motion* goalMotion = startTree ? addedMotion : tgi.xmotion;
       if (gsc == REACHED && goal->isStartGoalPairValid(startMotion->root, goalMotion->root)) {
+        // lazy: the path's deferred edges are certified now; a refuted one is cut from its
+        // tree (with what grew from it) and the search goes on.
+        if (options_.lazy && !certifyPath(startMotion, goalMotion)) {
+          if (options_.balance) startTree = tStart_->size() <= tGoal_->size();
+          continue;
+        }
         // Both trees hold the meeting state; step one back on one side to avoid a duplicate.
         if (startMotion->parent)
           startMotion = startMotion->parent;

@@ -27,6 +27,7 @@ struct IRRTStats {
   std::size_t iterations = 0;  ///< loop iterations (one sample each)
   std::size_t rawPathNodes = 0;     ///< waypoints of the path the trees gave
   std::size_t prunedPathNodes = 0;  ///< after pruning (== raw when pruning is off)
+  std::size_t refutedEdges = 0;     ///< lazy: deferred edges whose certified check failed
 };
 
 class IRRTConnect : public ompl::geometric::RRTConnect {
@@ -66,6 +67,8 @@ class IRRTConnect : public ompl::geometric::RRTConnect {
   bool getLargestFirst() const { return options_.largestFirst; }
   void setTryDirect(bool v) { options_.tryDirect = v; }
   bool getTryDirect() const { return options_.tryDirect; }
+  void setLazy(bool v) { options_.lazy = v; }
+  bool getLazy() const { return options_.lazy; }
   /** \brief Multipliers as text "0.5,1,1.5,2" (for OMPL parameter files). */
   void setMultipliers(std::string text);
   std::string getMultipliers() const;
@@ -79,6 +82,13 @@ class IRRTConnect : public ompl::geometric::RRTConnect {
   GrowState growGreedy(TreeData& tree, TreeGrowingInfo& tgi, Motion* rmotion, double eps,
                        const std::vector<double>& multiples);
   bool validEdge(bool startTree, const ompl::base::State* from, const ompl::base::State* to) const;
+  /** \brief lazy: the validity test at the end and the eighths of from -> to. */
+  bool probedEdge(const ompl::base::State* from, const ompl::base::State* to);
+  /** \brief lazy: certifies the deferred edges on the path through the two meeting motions,
+   *  root to leaf; at the first refuted one cuts it and returns false. */
+  bool certifyPath(Motion* startMotion, Motion* goalMotion);
+  /** \brief Removes m and every motion below it from the tree, and frees them. */
+  void cutSubtree(TreeData& tree, Motion* m);
 
   IRRTOptions options_;
   IRRTStats stats_;
@@ -90,7 +100,12 @@ class IRRTConnect : public ompl::geometric::RRTConnect {
   ompl::base::State* best_{nullptr};
   ompl::base::State* sample_{nullptr};
   ompl::base::State* grown_{nullptr};
+  ompl::base::State* probe_{nullptr};
   std::vector<double> extendMult_, connectMult_;  ///< solve()'s greedy candidates (change 2)
+  // lazy: the tree motions whose edge is not certified yet, and scratch lists of cutSubtree;
+  // members, so that a reused planner keeps their storage.
+  std::vector<const Motion*> deferred_;
+  std::vector<Motion*> chain_, listed_, cut_;
 };
 
 }  // namespace ccplan
