@@ -60,6 +60,15 @@ const Scene& insulators() {
   return s;
 }
 
+/** The paper's Example 1, planned with a ready checker (the insulator scene's, here). */
+PlanProblem example1With(const CheckerPtr& checker) {
+  PlanProblem p;
+  p.start = test::example1Start();
+  p.goal = test::example1Goal();
+  p.checker = checker;
+  return p;
+}
+
 Eigen::VectorXd randomConfig(std::mt19937& rng) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   Eigen::VectorXd q(4);
@@ -589,10 +598,7 @@ TEST(Sdf, Example1InTheInsulatorSceneIsSafeByTheDenseFclRecheck) {
   const BodyModel body(Robot::prototype());
   auto sdf = std::make_shared<SdfChecker>(body, insulators(), options(sharedDir()));
   const FclChecker fcl(body, insulators());
-  PlanProblem p;
-  p.start = test::example1Start();
-  p.goal = test::example1Goal();
-  p.checker = sdf;
+  const PlanProblem p = example1With(sdf);
   const int seeds = test::randomCount(100);
   int solved = 0;
   for (int seed = 0; seed < seeds; ++seed) {
@@ -614,10 +620,7 @@ TEST(Sdf, LazyEdgesOnThePathAreCertifiedAndRefutedOnesCut) {
   const BodyModel body(Robot::prototype());
   auto sdf = std::make_shared<SdfChecker>(body, insulators(), options(sharedDir()));
   const FclChecker fcl(body, insulators());
-  PlanProblem p;
-  p.start = test::example1Start();
-  p.goal = test::example1Goal();
-  p.checker = sdf;
+  const PlanProblem p = example1With(sdf);
   const int seeds = test::randomCount(20);
   std::size_t refuted = 0;
   for (const bool lazy : {true, false}) {
@@ -643,10 +646,7 @@ TEST(Sdf, PlannersClearanceCacheLeavesThePathsAsTheyAre) {
   // the same problem, which has none: the same waypoints, bit for bit.
   const BodyModel body(Robot::prototype());
   auto sdf = std::make_shared<SdfChecker>(body, insulators(), options(sharedDir()));
-  PlanProblem p;
-  p.start = test::example1Start();
-  p.goal = test::example1Goal();
-  p.checker = sdf;
+  const PlanProblem p = example1With(sdf);
   Planner planner(sdf);
   for (std::uint32_t seed = 0; seed < 3; ++seed) {
     const PlanResult r = planner.solve(p.start, *p.goal, seed);
