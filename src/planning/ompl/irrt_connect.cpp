@@ -134,20 +134,24 @@ bool IRRTConnect::probedEdge(const ob::State* from, const ob::State* to) {
 }
 
 void IRRTConnect::cutSubtree(TreeData& tree, Motion* m) {
+  // The tree is rebuilt from the motions that stay, not edited by remove(): OMPL's GNAT finds
+  // the element to remove by a nearest-neighbour query, which may name another motion at the
+  // same state and leave this one in the tree after it is freed.
   listed_.clear();
   cut_.clear();
   tree->list(listed_);
-  for (Motion* x : listed_)
-    for (const Motion* y = x; y; y = y->parent)
-      if (y == m) {
-        cut_.push_back(x);
-        break;
-      }
+  auto below = [m](const Motion* x) {
+    for (; x; x = x->parent)
+      if (x == m) return true;
+    return false;
+  };
+  const auto firstCut = std::stable_partition(listed_.begin(), listed_.end(), [&](Motion* x) { return !below(x); });
+  cut_.assign(firstCut, listed_.end());
+  listed_.erase(firstCut, listed_.end());
+  tree->clear();
+  tree->add(listed_);
   for (Motion* x : cut_) {
-    tree->remove(x);
     deferred_.erase(std::remove(deferred_.begin(), deferred_.end(), x), deferred_.end());
-  }
-  for (Motion* x : cut_) {
     if (x->state) si_->freeState(x->state);
     delete x;
   }
