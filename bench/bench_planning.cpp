@@ -40,7 +40,7 @@ const std::vector<Variant>& variants() {
       {"irrt_no_greedy_step", [](PlanOptions& o) { o.planner = "irrt"; o.irrt.greedyStep = false; }},
       {"irrt_no_balance", [](PlanOptions& o) { o.planner = "irrt"; o.irrt.balance = false; }},
       {"irrt_no_prune", [](PlanOptions& o) { o.planner = "irrt"; o.irrt.prune = false; }},
-      {"irrt_lazy", [](PlanOptions& o) { o.planner = "irrt"; o.irrt.lazy = true; }},
+      {"irrt_eager", [](PlanOptions& o) { o.planner = "irrt"; o.irrt.lazy = false; }},
   };
   return v;
 }

@@ -632,7 +632,9 @@ TEST(Sdf, LazyEdgesOnThePathAreCertifiedAndRefutedOnesCut) {
       ASSERT_EQ(setup->solve(5.0), ompl::base::PlannerStatus::EXACT_SOLUTION) << "seed " << seed;
       const auto* irrt = dynamic_cast<const IRRTConnect*>(setup->getPlanner().get());
       ASSERT_NE(irrt, nullptr);
-      if (!lazy) EXPECT_EQ(irrt->stats().refutedEdges, 0u);
+      if (!lazy) {
+        EXPECT_EQ(irrt->stats().refutedEdges, 0u);
+      }
       refuted += irrt->stats().refutedEdges;
       ASSERT_TRUE(test::densePathFree(fcl, test::solutionWaypoints(*setup))) << "seed " << seed << " lazy " << lazy;
     }

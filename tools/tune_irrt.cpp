@@ -119,7 +119,7 @@ int main(int argc, char** argv) {
   std::vector<double> deltas{1.4, 2.0, 3.0};
   std::vector<double> t1s{5.0}, t2s{1.0};
   std::vector<std::string> multiplierSets{"0.5,1,1.5,2", "1,2", "2"};
-  std::vector<int> orders{0, 1}, connects{1, 0}, balances{1, 0}, prunes{1}, directs{1, 0}, lazies{0};
+  std::vector<int> orders{0, 1}, connects{1, 0}, balances{1, 0}, prunes{1}, directs{1, 0}, lazies{1};
   app.add_option("--pairs", pairs, "random start/goal pairs per random part of the suite");
   app.add_option("--seeds", seeds, "planner seeds per problem");
   app.add_flag("--no-3d", no3d, "leave out the 3-D scene's part");

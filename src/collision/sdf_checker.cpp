@@ -73,8 +73,8 @@ SdfChecker::SdfChecker(BodyModel body, const Scene& scene, SdfOptions options)
   // The other side: s_v >= min(d(v), band) - u (u: one float ulp of the largest sample), so
   // I(x) >= min(d(x), band) - h sqrt(3)/2 - u, and I < r - error - u proves d < r (band > r).
   const double ulp = grid_->maxAbs() * std::ldexp(1.0, -23);
-  rejectLevel_ = options_.band > inflate_ ? inflate_ - error_ - ulp - kEvalSlack : -kInf;
   ulp_ = options_.band > inflate_ ? ulp + kEvalSlack : kInf;
+  rejectLevel_ = inflate_ - error_ - ulp_;
   // phi(I) = Psi(I) - Psi(offset), Psi' = 1 / max(1, slope bound of the level): phi o I is
   // 1-Lipschitz and phi(v + offset) <= v for v >= 0 (docs/sdf.md).
   const std::vector<double>& slope = grid_->levelSlope();

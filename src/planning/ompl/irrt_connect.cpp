@@ -116,7 +116,8 @@ void IRRTConnect::clear() {
   rawPath_.clear();
 }
 
-bool IRRTConnect::validEdge(bool startTree, const ob::State* from, const ob::State* to) const {
+bool IRRTConnect::acceptEdge(bool startTree, const ob::State* from, const ob::State* to) {
+  if (options_.lazy) return probedEdge(from, to);  // certified later, on a joining path
   // As in RRTConnect: checkMotion assumes its first state valid, so the goal tree (grown
   // backwards) checks the new state first and the motion from it.
   return startTree ? si_->checkMotion(from, to) : (si_->isValid(to) && si_->checkMotion(to, from));
@@ -166,7 +167,7 @@ bool IRRTConnect::certifyPath(Motion* startMotion, Motion* goalMotion) {
       Motion* m = *it;
       const auto d = std::find(deferred_.begin(), deferred_.end(), m);
       if (d == deferred_.end()) continue;
-      // The direction validEdge checks: away from the root in the start tree, towards it in
+      // The direction acceptEdge checks eagerly: away from the root in the start tree, towards it in
       // the goal tree (grown backwards).
       const bool free = side == 0 ? si_->checkMotion(m->parent->state, m->state)
                                   : si_->checkMotion(m->state, m->parent->state);
@@ -198,7 +199,7 @@ og::RRTConnect::GrowState IRRTConnect::growGreedy(TreeData& tree, TreeGrowingInf
         si_->getStateSpace()->interpolate(nmotion->state, rmotion->state, step / d, best_);
         target = best_;
       }
-      if (options_.lazy ? probedEdge(nmotion->state, target) : validEdge(tgi.start, nmotion->state, target)) {
+      if (acceptEdge(tgi.start, nmotion->state, target)) {
         if (reach) si_->copyState(best_, target);
         any = true;
         reached = reach;
@@ -217,7 +218,7 @@ og::RRTConnect::GrowState IRRTConnect::growGreedy(TreeData& tree, TreeGrowingInf
         si_->getStateSpace()->interpolate(nmotion->state, rmotion->state, step / d, candidate_);
         target = candidate_;
       }
-      if (!(options_.lazy ? probedEdge(prev, target) : validEdge(tgi.start, prev, target))) break;
+      if (!acceptEdge(tgi.start, prev, target)) break;
       // Swap instead of copying: best_ holds the last accepted candidate.
       if (reach)
         si_->copyState(best_, target);

@@ -81,7 +81,9 @@ class IRRTConnect : public ompl::geometric::RRTConnect {
  private:
   GrowState growGreedy(TreeData& tree, TreeGrowingInfo& tgi, Motion* rmotion, double eps,
                        const std::vector<double>& multiples);
-  bool validEdge(bool startTree, const ompl::base::State* from, const ompl::base::State* to) const;
+  /** \brief Whether the edge from -> to may join the tree: its certified motion check, or
+   *  with lazy edges only probedEdge (the check follows in certifyPath). */
+  bool acceptEdge(bool startTree, const ompl::base::State* from, const ompl::base::State* to);
   /** \brief lazy: the validity test at the end and the eighths of from -> to. */
   bool probedEdge(const ompl::base::State* from, const ompl::base::State* to);
   /** \brief lazy: certifies the deferred edges on the path through the two meeting motions,
