@@ -7,7 +7,9 @@
 // work). Counters are means per plan: iterations (the planner's own samples: those OMPL's
 // set-up draws are subtracted while plan() counts them, see bench_util.hpp), tree/leaf/path
 // nodes, solve_ms (the time plan() itself reports: solve + pruning), clearance_evals (clearance
-// evaluations inside the certified motion checks), solved (fraction).
+// evaluations inside the certified motion checks), validity_checks (validity tests: samples,
+// ends, lazy edges' probes where the checker's validity test is the cheaper one), solved
+// (fraction).
 // BM_PlannerReused: the same problems solved on one Planner built before the timing (seed i
 // per iteration), back to back: the warm figure. BM_PlannerReusedCold: Example 1 the same way
 // with the caches evicted before every solve (a 96 MB sweep, not timed). bench_peers' competitor ccplan_planner runs
@@ -55,7 +57,7 @@ void runPlans(benchmark::State& state, const CheckerPtr& checker, const bench::E
   PlanOptions options;
   variant.apply(options);
   double iterations = 0, treeNodes = 0, leafNodes = 0, rawNodes = 0, pathNodes = 0, solveS = 0, solved = 0,
-         evaluations = 0;
+         evaluations = 0, validity = 0;
   std::uint32_t seed = 0;
   for (auto _ : state) {
     options.seed = seed++;
@@ -68,6 +70,7 @@ void runPlans(benchmark::State& state, const CheckerPtr& checker, const bench::E
     pathNodes += static_cast<double>(m.pathNodes);
     solveS += m.planTimeS;
     evaluations += static_cast<double>(m.clearanceEvaluations);
+    validity += static_cast<double>(m.validityChecks);
     solved += r.solved() ? 1.0 : 0.0;
     if (r.status != PlanStatus::Solved && r.status != PlanStatus::Timeout) {
       state.SkipWithError(r.message.c_str());
@@ -82,6 +85,7 @@ void runPlans(benchmark::State& state, const CheckerPtr& checker, const bench::E
   state.counters["path_nodes"] = avg(pathNodes);
   state.counters["solve_ms"] = avg(solveS * 1e3);
   state.counters["clearance_evals"] = avg(evaluations);
+  state.counters["validity_checks"] = avg(validity);
   state.counters["solved"] = avg(solved);
 }
 
@@ -95,7 +99,7 @@ void evictCaches() {
 
 void runReused(benchmark::State& state, const CheckerPtr& checker, const bench::Example& example, bool cold) {
   Planner planner(checker);
-  double evaluations = 0, solved = 0;
+  double evaluations = 0, validity = 0, solved = 0;
   std::uint32_t seed = 0;
   for (auto _ : state) {
     if (cold) {
@@ -105,6 +109,7 @@ void runReused(benchmark::State& state, const CheckerPtr& checker, const bench::
     }
     const PlanResult r = planner.solve(example.start, example.goal, seed++);
     evaluations += static_cast<double>(r.metrics.clearanceEvaluations);
+    validity += static_cast<double>(r.metrics.validityChecks);
     solved += r.solved() ? 1.0 : 0.0;
     if (r.status != PlanStatus::Solved && r.status != PlanStatus::Timeout) {
       state.SkipWithError(r.message.c_str());
@@ -112,6 +117,7 @@ void runReused(benchmark::State& state, const CheckerPtr& checker, const bench::
     }
   }
   state.counters["clearance_evals"] = benchmark::Counter(evaluations, benchmark::Counter::kAvgIterations);
+  state.counters["validity_checks"] = benchmark::Counter(validity, benchmark::Counter::kAvgIterations);
   state.counters["solved"] = benchmark::Counter(solved, benchmark::Counter::kAvgIterations);
 }
 

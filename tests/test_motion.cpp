@@ -153,6 +153,43 @@ TEST(CertifiedMotion, KnownEndClearancesChangeOnlyTheCount) {
   EXPECT_LT(static_cast<double>(known), 0.9 * static_cast<double>(plain));
 }
 
+TEST(CertifiedMotion, ProbedThenCertifiedIsTheWholeCheck) {
+  // MotionDepth::probeLong stops a long motion after its probes; certifying it afterwards from
+  // the probes it kept gives the whole check's outcome, bit for bit, and the two spend its
+  // evaluations between them. A short motion is certified (or refused) at once.
+  const auto checker = test::defaultAnnulus();
+  const Robot& robot = checker->robot();
+  std::mt19937 rng(12);
+  const int count = test::randomCount(3000);
+  int probedFree = 0, probedRefuted = 0, atOnce = 0;
+  for (int n = 0; n < count; ++n) {
+    const Eigen::VectorXd a = randomConfig(robot, rng);
+    const Eigen::VectorXd b = n % 4 == 0 ? randomConfig(robot, rng) : randomNear(robot, a, 0.3 + 0.4 * (n % 5), rng);
+    const MotionCheck whole = certifiedMotionCheck(*checker, a, b);
+    MotionEnds ends;
+    const MotionCheck probed = certifiedMotionCheck(*checker, a, b, 0.1, ends, MotionDepth::probeLong);
+    if (!probed.probedOnly) {
+      ASSERT_EQ(probed.valid, whole.valid) << "motion " << n;
+      ASSERT_EQ(probed.lastValidFraction, whole.lastValidFraction) << "motion " << n;
+      ASSERT_EQ(probed.evaluations, whole.evaluations) << "motion " << n;
+      ++atOnce;
+      continue;
+    }
+    ASSERT_FALSE(probed.valid);
+    for (double c : ends.probes) ASSERT_GE(c, 0.1) << "motion " << n;
+    const MotionCheck certified = certifiedMotionCheck(*checker, a, b, 0.1, ends);
+    ASSERT_EQ(certified.valid, whole.valid) << "motion " << n;
+    ASSERT_EQ(certified.lastValidFraction, whole.lastValidFraction) << "motion " << n;
+    ASSERT_EQ(probed.evaluations + certified.evaluations, whole.evaluations) << "motion " << n;
+    (whole.valid ? probedFree : probedRefuted) += 1;
+  }
+  // Every kind occurred: long motions free at the probes that the march accepts or refutes,
+  // and motions decided at once.
+  EXPECT_GT(probedFree, count / 50);
+  EXPECT_GT(probedRefuted, 0);
+  EXPECT_GT(atOnce, count / 10);
+}
+
 TEST(ClearanceCache, ReturnsOnlyWhatWasStoredForTheSameBits) {
   const std::size_t dof = 4;
   ClearanceCache cache(dof, 3);  // 8 slots: most of the 200 configurations below collide

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdio>
 #include <future>
 #include <thread>
 
@@ -14,7 +15,9 @@
 #include "ccplan/planning/ompl/irrt_connect.hpp"
 #include "ccplan/kinematics/pcc.hpp"
 #include "ccplan/planning/ompl/adapters.hpp"
+#include "ccplan/planning/ompl/setup.hpp"
 #include "../bench/problem_suite.hpp"
+#include "support/ompl_paths.hpp"
 #include "support/scenarios.hpp"
 #include "support/test_util.hpp"
 
@@ -299,6 +302,48 @@ TEST(IRRTOptions, DefaultsSolveTheSuiteCertified) {
         EXPECT_GE(r.path.size(), 3u) << "the straight motion collides";
       }
     }
+}
+
+TEST(IRRTConnect, LazyEdgesInTheAnnulusAreProbedByTheMarchAndCertifiedFromThere) {
+  // In the default scene (the annulus: its validity test costs a clearance) a lazy long edge
+  // is probed by its certified march's first evaluations and certified from them when a
+  // joining path uses it. Every path is densely free, some edges are refuted (the cut is
+  // exercised), and the lazy search evaluates no more than the eager one (probing every edge
+  // by validity tests at its end and eighths, as for sdf, spent 17 % more on Example 1).
+  bench::SuiteOptions so;
+  so.randomPairs = static_cast<std::size_t>(test::randomCount(10));
+  so.include3d = false;
+  const auto suite = bench::problemSuite(so);
+  const int seeds = test::randomCount(20);
+  std::size_t refuted = 0, evaluations[2] = {0, 0};
+  for (const bench::SuiteProblem& sp : suite)
+    for (const bool lazy : {true, false})
+      for (int seed = 0; seed < seeds; ++seed) {
+        PlanProblem p = problem(sp.start, sp.goal);
+        p.checker = sp.checker;
+        PlanOptions o;
+        o.seed = static_cast<std::uint32_t>(seed);
+        o.irrt.lazy = lazy;
+        auto setup = ompl_setup::makeSimpleSetup(p, o);
+        ASSERT_EQ(setup->solve(5.0), ompl::base::PlannerStatus::EXACT_SOLUTION) << sp.name << " seed " << seed;
+        const auto* irrt = dynamic_cast<const IRRTConnect*>(setup->getPlanner().get());
+        ASSERT_NE(irrt, nullptr);
+        if (lazy)
+          refuted += irrt->stats().refutedEdges;
+        else
+          EXPECT_EQ(irrt->stats().refutedEdges, 0u);
+        ASSERT_TRUE(test::densePathFree(*sp.checker, test::solutionWaypoints(*setup)))
+            << sp.name << " seed " << seed << " lazy " << lazy;
+        // plan() solves the same (it adds a clearance cache, which changes no outcome) and counts.
+        const PlanResult r = plan(p, o);
+        ASSERT_TRUE(r.solved()) << sp.name << " seed " << seed;
+        // The annulus's validity test is a clearance evaluation: count both.
+        evaluations[lazy ? 1 : 0] += r.metrics.clearanceEvaluations + r.metrics.validityChecks;
+      }
+  std::printf("%zu edges refuted; clearance evaluations and validity tests eager %zu, lazy %zu\n", refuted,
+              evaluations[0], evaluations[1]);
+  EXPECT_GT(refuted, 0u);
+  EXPECT_LE(evaluations[1], evaluations[0]);
 }
 
 TEST(IRRTConnect, ParametersAreOmplParams) {

@@ -57,6 +57,8 @@ class AnnulusChecker final : public Checker {
     return lo >= rMin2_ && hi <= rMax2_;
   }
 
+  bool validityGivesClearance() const override { return true; }
+
   Contact closest(const Eigen::Ref<const Eigen::VectorXd>& q) const override {
     Contact c;
     if (!robot().inBounds(q)) {

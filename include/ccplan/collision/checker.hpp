@@ -48,6 +48,10 @@ class Checker {
     clearanceOut = std::numeric_limits<double>::quiet_NaN();
     return isValid(q);
   }
+  /** \brief Whether isValidWithClearance gives the clearance (the validity test then costs
+   *  what a clearance does); false where the validity test is the cheaper one (it may stop
+   *  at the first sphere it proves free or colliding), which a lazy planner probes with. */
+  virtual bool validityGivesClearance() const { return false; }
   /** \brief The closest sphere and obstacle, for messages. */
   virtual Contact closest(const Eigen::Ref<const Eigen::VectorXd>& q) const = 0;
   /** \brief How far, in mm, this checker's geometry may lie inside the true free space

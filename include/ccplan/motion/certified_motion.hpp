@@ -144,25 +144,47 @@ struct MotionCheck {
   bool valid = false;
   double lastValidFraction = 0.0;  ///< every t in [0, this] is certified free (clearance >= floor)
   std::size_t evaluations = 0;     ///< clearance evaluations spent
+  /** Only with MotionDepth::probeLong: a long motion whose end and probes all reached the
+   *  floor and that was not marched (valid is false: not certified yet). */
+  bool probedOnly = false;
 };
 
-/** \brief The clearances at the two ends of a motion, when already known (NaN: not known).
- *  In: each must be bit for bit checker.clearance() at that end (a planner's cache of earlier
- *  evaluations at the same configuration). Out: also those the check evaluated. */
+/** \brief Interior probes of a long motion: the eighths t = (i + 1) / 8, i = 0..6. */
+constexpr int kMotionProbes = 7;
+
+/** \brief The clearances at the two ends of a motion, and at its probes, when already known
+ *  (NaN: not known). In: each must be bit for bit checker.clearance() at that configuration (a
+ *  planner's cache of earlier evaluations at the same configuration; probes as an earlier check
+ *  of the same a -> b gave them). Out: also those the check evaluated. */
 struct MotionEnds {
   double start = std::numeric_limits<double>::quiet_NaN();
   double end = std::numeric_limits<double>::quiet_NaN();
+  double probes[kMotionProbes] = {
+      std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(),
+      std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(),
+      std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(),
+      std::numeric_limits<double>::quiet_NaN()};
 };
 
+/** \brief How far a certified motion check goes: the whole check, or, for a motion long enough
+ *  to be probed first, only its probes (the march's own clearance evaluations, kept in
+ *  MotionEnds), so that a lazy planner certifies it later, if a path uses it, from there: the
+ *  two together spend what one whole check does. */
+enum class MotionDepth { certify, probeLong };
+
 /** \brief Certified check of the straight motion a -> b (see the file comment), with the
- *  clearances at its ends that are known already (ends). The outcome (valid and
+ *  clearances at its ends and probes that are known already (ends). The outcome (valid and
  *  lastValidFraction) is that of the check without them; what they save is evaluations: a
- *  known start is not evaluated again, and a known end clearance c_b >= floor certifies the
- *  last (c_b - floor) / speed of the motion (the same Lipschitz bound, from the other end), so
- *  the march stops where it reaches that interval. a and b must be within the joint limits
- *  (theta between them then is too). No heap allocation for robots of up to 8 segments. */
+ *  known start or probe is not evaluated again, and a known end clearance c_b >= floor
+ *  certifies the last (c_b - floor) / speed of the motion (the same Lipschitz bound, from the
+ *  other end), so the march stops where it reaches that interval. With depth probeLong a
+ *  motion that is probed (more than kProbeRatio steps of its start clearance long) ends after
+ *  its probes: probedOnly when they all reach the floor. a and b must be within the joint
+ *  limits (theta between them then is too). No heap allocation for robots of up to 8
+ *  segments. */
 inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref<const Eigen::VectorXd>& a,
-                                        const Eigen::Ref<const Eigen::VectorXd>& b, double floor, MotionEnds& ends) {
+                                        const Eigen::Ref<const Eigen::VectorXd>& b, double floor, MotionEnds& ends,
+                                        MotionDepth depth = MotionDepth::certify) {
   using Buffer = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 16, 1>;
   validateClearanceFloor(floor);
   MotionCheck out;
@@ -212,18 +234,23 @@ inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref
   // 1 (annulus 157, sdf in the insulator scene 831, against 173 and 1025 for the end, the
   // middle and the quarters beyond 8 steps; 4 or 16 parts and ratios 1-16 measured too).
   constexpr double kProbeRatio = 4.0;
-  constexpr int kParts = 8;
+  constexpr int kParts = kMotionProbes + 1;
   const auto probeT = [](int i) { return static_cast<double>(i + 1) / kParts; };  // probe i's t
-  double probeC[kParts - 1];
+  const double* probeC = ends.probes;
   int probes = 0;
   if (speed / c0 > kProbeRatio) {
     if (!(clearanceAt(1.0) >= floor)) return out;
-    probes = kParts - 1;
+    probes = kMotionProbes;
     for (int step = kParts / 2; step >= 1; step /= 2)
       for (int j = step; j < kParts; j += 2 * step) {
-        probeC[j - 1] = clearanceAt(probeT(j - 1));
-        if (!(probeC[j - 1] >= floor)) return out;
+        double& c = ends.probes[j - 1];
+        if (std::isnan(c)) c = clearanceAt(probeT(j - 1));
+        if (!(c >= floor)) return out;
       }
+    if (depth == MotionDepth::probeLong) {
+      out.probedOnly = true;
+      return out;
+    }
   }
   const double tStop = tEnd();
   // March: from a clearance c every configuration within c / speed along the motion is free;

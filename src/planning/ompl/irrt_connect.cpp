@@ -107,6 +107,10 @@ void IRRTConnect::setup() {
   og::RRTConnect::setup();
   checkOptions(options_);
   setRange(options_.delta);
+  // lazy: where the validity test costs what a clearance does (annulus), a long edge is probed
+  // by the certified march's own first evaluations; elsewhere by the cheaper validity test.
+  const auto* certified = dynamic_cast<const CertifiedMotionValidator*>(si_->getMotionValidator().get());
+  certified_ = certified && certified->checker()->validityGivesClearance() ? certified : nullptr;
 }
 
 void IRRTConnect::clear() {
@@ -116,11 +120,21 @@ void IRRTConnect::clear() {
   rawPath_.clear();
 }
 
-bool IRRTConnect::acceptEdge(bool startTree, const ob::State* from, const ob::State* to) {
-  if (options_.lazy) return probedEdge(from, to);  // certified later, on a joining path
+IRRTConnect::Edge IRRTConnect::acceptEdge(bool startTree, const ob::State* from, const ob::State* to,
+                                          MotionEnds& probes) {
   // As in RRTConnect: checkMotion assumes its first state valid, so the goal tree (grown
   // backwards) checks the new state first and the motion from it.
-  return startTree ? si_->checkMotion(from, to) : (si_->isValid(to) && si_->checkMotion(to, from));
+  const ob::State* a = startTree ? from : to;
+  const ob::State* b = startTree ? to : from;
+  if (options_.lazy && certified_) {
+    // A short edge is certified now (its march is no longer than its probes would be); a long
+    // one is probed as its march would start, and certified from there if a path uses it.
+    const MotionCheck m = certified_->checkMotion(a, b, probes, MotionDepth::probeLong);
+    return m.valid ? Edge::certified : m.probedOnly ? Edge::deferred : Edge::refused;
+  }
+  if (options_.lazy) return probedEdge(from, to) ? Edge::deferred : Edge::refused;
+  const bool free = startTree ? si_->checkMotion(a, b) : (si_->isValid(a) && si_->checkMotion(a, b));
+  return free ? Edge::certified : Edge::refused;
 }
 
 bool IRRTConnect::probedEdge(const ob::State* from, const ob::State* to) {
@@ -151,8 +165,12 @@ void IRRTConnect::cutSubtree(TreeData& tree, Motion* m) {
   listed_.erase(firstCut, listed_.end());
   tree->clear();
   tree->add(listed_);
+  deferred_.erase(std::remove_if(deferred_.begin(), deferred_.end(),
+                                 [this](const Deferred& d) {
+                                   return std::find(cut_.begin(), cut_.end(), d.motion) != cut_.end();
+                                 }),
+                  deferred_.end());
   for (Motion* x : cut_) {
-    deferred_.erase(std::remove(deferred_.begin(), deferred_.end(), x), deferred_.end());
     if (x->state) si_->freeState(x->state);
     delete x;
   }
@@ -165,12 +183,14 @@ bool IRRTConnect::certifyPath(Motion* startMotion, Motion* goalMotion) {
     for (Motion* m = side == 0 ? startMotion : goalMotion; m->parent; m = m->parent) chain_.push_back(m);
     for (auto it = chain_.rbegin(); it != chain_.rend(); ++it) {
       Motion* m = *it;
-      const auto d = std::find(deferred_.begin(), deferred_.end(), m);
+      const auto d = std::find_if(deferred_.begin(), deferred_.end(), [m](const Deferred& x) { return x.motion == m; });
       if (d == deferred_.end()) continue;
-      // The direction acceptEdge checks eagerly: away from the root in the start tree, towards it in
+      // The direction acceptEdge checks: away from the root in the start tree, towards it in
       // the goal tree (grown backwards).
-      const bool free = side == 0 ? si_->checkMotion(m->parent->state, m->state)
-                                  : si_->checkMotion(m->state, m->parent->state);
+      const ob::State* a = side == 0 ? m->parent->state : m->state;
+      const ob::State* b = side == 0 ? m->state : m->parent->state;
+      const bool free = certified_ ? certified_->checkMotion(a, b, d->probes, MotionDepth::certify).valid
+                                   : si_->checkMotion(a, b);
       if (!free) {
         ++stats_.refutedEdges;
         cutSubtree(side == 0 ? tStart_ : tGoal_, m);
@@ -187,6 +207,10 @@ og::RRTConnect::GrowState IRRTConnect::growGreedy(TreeData& tree, TreeGrowingInf
   Motion* nmotion = tree->nearest(rmotion);
   const double d = si_->distance(nmotion->state, rmotion->state);
   bool any = false, reached = false;
+  // lazy: whether the new edge waits for certification, and its probes when they are those of
+  // the whole edge nmotion -> best_.
+  bool deferEdge = false;
+  MotionEnds edgeProbes;
   if (options_.largestFirst) {
     // Largest multiple first; the first whose whole motion from the tree is free wins. All
     // multiples at or beyond the sample are one candidate: the sample itself.
@@ -199,10 +223,14 @@ og::RRTConnect::GrowState IRRTConnect::growGreedy(TreeData& tree, TreeGrowingInf
         si_->getStateSpace()->interpolate(nmotion->state, rmotion->state, step / d, best_);
         target = best_;
       }
-      if (acceptEdge(tgi.start, nmotion->state, target)) {
+      MotionEnds probes;
+      const Edge e = acceptEdge(tgi.start, nmotion->state, target, probes);
+      if (e != Edge::refused) {
         if (reach) si_->copyState(best_, target);
         any = true;
         reached = reach;
+        deferEdge = e == Edge::deferred;
+        edgeProbes = probes;
         break;
       }
     }
@@ -218,7 +246,12 @@ og::RRTConnect::GrowState IRRTConnect::growGreedy(TreeData& tree, TreeGrowingInf
         si_->getStateSpace()->interpolate(nmotion->state, rmotion->state, step / d, candidate_);
         target = candidate_;
       }
-      if (!acceptEdge(tgi.start, prev, target)) break;
+      MotionEnds probes;
+      const Edge e = acceptEdge(tgi.start, prev, target, probes);
+      if (e == Edge::refused) break;
+      // The probes of a piece are those of the whole edge only when it is the first piece.
+      edgeProbes = any ? MotionEnds{} : probes;
+      deferEdge = deferEdge || e == Edge::deferred;
       // Swap instead of copying: best_ holds the last accepted candidate.
       if (reach)
         si_->copyState(best_, target);
@@ -239,7 +272,7 @@ og::RRTConnect::GrowState IRRTConnect::growGreedy(TreeData& tree, TreeGrowingInf
   motion->root = nmotion->root;
   tgi.xmotion = motion;
   tree->add(motion);
-  if (options_.lazy) deferred_.push_back(motion);
+  if (deferEdge) deferred_.push_back({motion, edgeProbes});
   return reached ? REACHED : ADVANCED;
 }
 

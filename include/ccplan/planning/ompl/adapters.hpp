@@ -261,21 +261,34 @@ class CertifiedMotionValidator : public ompl::base::MotionValidator {
     return m.valid;
   }
 
+  /** \brief The certified check of s1 -> s2 to the given depth, with the probe clearances
+   *  in ends (in and out; its start and end come from the cache): what a lazy planner uses to
+   *  probe a long edge now and certify it later without evaluating its probes again. */
+  MotionCheck checkMotion(const ompl::base::State* s1, const ompl::base::State* s2, MotionEnds& ends,
+                          MotionDepth depth) const {
+    return run(s1, s2, ends, depth);
+  }
+
   double floor() const { return floor_; }
+  const CheckerPtr& checker() const { return checker_; }
   /** \brief Reads and stores the clearances at motion ends in cache (null: none). Only for
    *  planners that check in the planning thread (see ClearanceCache). */
   void setCache(std::shared_ptr<ClearanceCache> cache) { cache_ = std::move(cache); }
 
  private:
   MotionCheck run(const ompl::base::State* s1, const ompl::base::State* s2) const {
+    MotionEnds ends;
+    return run(s1, s2, ends, MotionDepth::certify);
+  }
+  MotionCheck run(const ompl::base::State* s1, const ompl::base::State* s2, MotionEnds& ends,
+                  MotionDepth depth) const {
     const std::size_t dof = checker_->robot().dof();
     const auto a = ConfigSpace::view(s1, dof), b = ConfigSpace::view(s2, dof);
-    MotionEnds ends;
     if (cache_) {
-      ends.start = cache_->find(a.data());
-      ends.end = cache_->find(b.data());
+      if (std::isnan(ends.start)) ends.start = cache_->find(a.data());
+      if (std::isnan(ends.end)) ends.end = cache_->find(b.data());
     }
-    const MotionCheck m = certifiedMotionCheck(*checker_, a, b, floor_, ends);
+    const MotionCheck m = certifiedMotionCheck(*checker_, a, b, floor_, ends, depth);
     if (cache_) {
       cache_->store(a.data(), ends.start);
       cache_->store(b.data(), ends.end);
@@ -286,7 +299,7 @@ class CertifiedMotionValidator : public ompl::base::MotionValidator {
     }
     if (m.valid)
       ++valid_;
-    else
+    else if (!m.probedOnly)  // neither yet: its certification counts
       ++invalid_;
     return m;
   }

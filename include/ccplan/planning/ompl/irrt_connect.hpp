@@ -17,6 +17,7 @@
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 
 #include "ccplan/planning/irrt_options.hpp"
+#include "ccplan/planning/ompl/adapters.hpp"
 
 namespace ccplan {
 
@@ -81,10 +82,14 @@ class IRRTConnect : public ompl::geometric::RRTConnect {
  private:
   GrowState growGreedy(TreeData& tree, TreeGrowingInfo& tgi, Motion* rmotion, double eps,
                        const std::vector<double>& multiples);
-  /** \brief Whether the edge from -> to may join the tree: its certified motion check, or
-   *  with lazy edges only probedEdge (the check follows in certifyPath). */
-  bool acceptEdge(bool startTree, const ompl::base::State* from, const ompl::base::State* to);
-  /** \brief lazy: the validity test at the end and the eighths of from -> to. */
+  enum class Edge { refused, certified, deferred };
+  /** \brief Whether the edge from -> to may join the tree: its certified motion check. With
+   *  lazy edges the check of a deferred edge follows in certifyPath: with certified_, a short
+   *  edge is certified now and a long one only probed (the probe clearances are left in
+   *  probes); without, every edge is probed by probedEdge. */
+  Edge acceptEdge(bool startTree, const ompl::base::State* from, const ompl::base::State* to, MotionEnds& probes);
+  /** \brief lazy, without certified_: the validity test at the end and the eighths of
+   *  from -> to. */
   bool probedEdge(const ompl::base::State* from, const ompl::base::State* to);
   /** \brief lazy: certifies the deferred edges on the path through the two meeting motions,
    *  root to leaf; at the first refuted one cuts it and returns false. */
@@ -104,9 +109,18 @@ class IRRTConnect : public ompl::geometric::RRTConnect {
   ompl::base::State* grown_{nullptr};
   ompl::base::State* probe_{nullptr};
   std::vector<double> extendMult_, connectMult_;  ///< solve()'s greedy candidates (change 2)
-  // lazy: the tree motions whose edge is not certified yet, and scratch lists of cutSubtree;
-  // members, so that a reused planner keeps their storage.
-  std::vector<const Motion*> deferred_;
+  /** lazy: a tree motion whose edge is not certified yet, and the clearances its probes gave
+   *  (in the direction the edge is checked). */
+  struct Deferred {
+    const Motion* motion;
+    MotionEnds probes;
+  };
+  /** ccplan's certified motion validator, when the space information has it and its checker's
+   *  validity test gives the clearance (setup()): lazy edges are then probed by clearances. */
+  const CertifiedMotionValidator* certified_{nullptr};
+  // lazy: the deferred edges, and scratch lists of cutSubtree; members, so that a reused
+  // planner keeps their storage.
+  std::vector<Deferred> deferred_;
   std::vector<Motion*> chain_, listed_, cut_;
 };
 
