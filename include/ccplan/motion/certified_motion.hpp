@@ -28,6 +28,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <iterator>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -70,10 +71,15 @@ inline double configDistance(const Eigen::Ref<const Eigen::VectorXd>& a, const E
 }
 
 namespace detail {
-/** max of (1 - cos t)/t on [0, t]: f rises to 0.7246 at t = 2.3311 and falls after. */
+/** max of (1 - cos t)/t on [0, t]: f rises to 0.7246 at t = 2.3311 and falls after. As
+ *  2 sin^2(t/2) / t by the inlined sinCos: a motion check needs it per segment, and two libm
+ *  calls per segment were 5 % of a plan's time. */
 inline double radialFactor(double t) {
   const double tc = std::min(std::abs(t), 2.3311223704144226);
-  return tc < 1e-12 ? 0.5 * tc : (1.0 - std::cos(tc)) / tc;
+  if (tc < 1e-12) return 0.5 * tc;
+  double s, c;
+  sinCos(0.5 * tc, s, c);
+  return 2.0 * s * s / tc;
 }
 }  // namespace detail
 
@@ -91,7 +97,9 @@ inline void pointSpeedGains(const Robot& robot, ThetaUpper&& thetaUpper, Out&& o
     const double th = std::abs(static_cast<double>(thetaUpper(i)));
     const auto j = static_cast<Eigen::Index>(2 * i);
     out[j] = 0.5 * s.bendingLength + distal;
-    out[j + 1] = s.bendingLength * detail::radialFactor(th) + 2.0 * std::sin(0.5 * std::min(th, kPi)) * distal;
+    double sinHalf, cosHalf;
+    detail::sinCos(0.5 * std::min(th, kPi), sinHalf, cosHalf);
+    out[j + 1] = s.bendingLength * detail::radialFactor(th) + 2.0 * sinHalf * distal;
     distal -= s.rigidLength;
   }
 }
@@ -159,11 +167,8 @@ constexpr int kMotionProbes = 7;
 struct MotionEnds {
   double start = std::numeric_limits<double>::quiet_NaN();
   double end = std::numeric_limits<double>::quiet_NaN();
-  double probes[kMotionProbes] = {
-      std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(),
-      std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(),
-      std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(),
-      std::numeric_limits<double>::quiet_NaN()};
+  double probes[kMotionProbes];  ///< at t = (i + 1) / 8
+  MotionEnds() { std::fill(std::begin(probes), std::end(probes), std::numeric_limits<double>::quiet_NaN()); }
 };
 
 /** \brief How far a certified motion check goes: the whole check, or, for a motion long enough
