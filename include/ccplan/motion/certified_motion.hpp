@@ -71,15 +71,18 @@ inline double configDistance(const Eigen::Ref<const Eigen::VectorXd>& a, const E
 }
 
 namespace detail {
-/** max of (1 - cos t)/t on [0, t]: f rises to 0.7246 at t = 2.3311 and falls after. As
- *  2 sin^2(t/2) / t by the inlined sinCos: a motion check needs it per segment, and two libm
- *  calls per segment were 5 % of a plan's time. */
-inline double radialFactor(double t) {
-  const double tc = std::min(std::abs(t), 2.3311223704144226);
-  if (tc < 1e-12) return 0.5 * tc;
-  double s, c;
-  sinCos(0.5 * tc, s, c);
-  return 2.0 * s * s / tc;
+/** Where f(t) = (1 - cos t)/t has its maximum on t >= 0, and that maximum. */
+constexpr double kRadialArgMax = 2.3311223704144226;
+inline const double kRadialMax = (1.0 - std::cos(kRadialArgMax)) / kRadialArgMax;
+
+/** max of f(t) = (1 - cos t)/t on [0, |t|], given sinHalf = sin(|t|/2) (f rises to 0.7246 at
+ *  t = 2.3311 and falls after): 2 sin^2(t/2) / t up to there. Taking the sine the caller has
+ *  already saves a sin and a cos per segment of every motion check (libm's were 5 % of a
+ *  plan's time). */
+inline double radialFactor(double t, double sinHalf) {
+  const double ta = std::abs(t);
+  if (ta >= kRadialArgMax) return kRadialMax;
+  return ta < 1e-12 ? 0.5 * ta : 2.0 * sinHalf * sinHalf / ta;
 }
 }  // namespace detail
 
@@ -97,9 +100,10 @@ inline void pointSpeedGains(const Robot& robot, ThetaUpper&& thetaUpper, Out&& o
     const double th = std::abs(static_cast<double>(thetaUpper(i)));
     const auto j = static_cast<Eigen::Index>(2 * i);
     out[j] = 0.5 * s.bendingLength + distal;
+    // One sine serves both terms: th >= kRadialArgMax needs none in radialFactor.
     double sinHalf, cosHalf;
     detail::sinCos(0.5 * std::min(th, kPi), sinHalf, cosHalf);
-    out[j + 1] = s.bendingLength * detail::radialFactor(th) + 2.0 * sinHalf * distal;
+    out[j + 1] = s.bendingLength * detail::radialFactor(th, sinHalf) + 2.0 * sinHalf * distal;
     distal -= s.rigidLength;
   }
 }
