@@ -37,11 +37,12 @@ struct IRRTOptions {
   /** Before growing any tree, test the straight motion start -> goal and return it when it is
    *  free (what pruning would reduce any path to; not in the paper). */
   bool tryDirect = true;
-  /** Defer each tree edge's certified motion check (not in the paper): an edge joins its tree
-   *  when its end and its eighths pass the validity test, and it is certified only when it
-   *  lies on a path joining the trees; a refuted edge is cut from its tree with the subtree
-   *  below it, and the search goes on. The returned path is certified edge by edge as
-   *  always. */
+  /** Defer each long tree edge's certified motion check (not in the paper): an edge joins its
+   *  tree when its end and its eighths pass (the certified march's own first clearances where
+   *  the checker's validity test costs one, else the cheaper validity test), and it is
+   *  certified only when it lies on a path joining the trees; a refuted edge is cut from its
+   *  tree with the subtree below it, and the search goes on. The returned path is certified
+   *  edge by edge as always. */
   bool lazy = true;
 
   /** \brief The paper's IRRT-Connect (all four changes as Table 1 states them). */
