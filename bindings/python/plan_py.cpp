@@ -109,8 +109,8 @@ void bindPlan(py::module_& m) {
       .def_readwrite("try_direct", &IRRTOptions::tryDirect,
                      "test the straight motion start -> goal first and return it when free (not in the paper)")
       .def_readwrite("lazy", &IRRTOptions::lazy,
-                     "defer each tree edge's certified check until it lies on a path joining the trees (not in the "
-                     "paper); the returned path is certified as always")
+                     "defer each long tree edge's certified check (after probes at its end and eighths) until it "
+                     "lies on a path joining the trees (not in the paper); the returned path is certified as always")
       .def_readwrite("balance", &IRRTOptions::balance)
       .def_readwrite("prune", &IRRTOptions::prune, "change 4: pruning (plan's and Planner's prune= write it)")
       .def_static("paper", &IRRTOptions::paper,

@@ -789,7 +789,7 @@ class IRRTOptions:
     @property
     def lazy(self) -> bool:
         """
-        defer each tree edge's certified check until it lies on a path joining the trees (not in the paper); the returned path is certified as always
+        defer each long tree edge's certified check (after probes at its end and eighths) until it lies on a path joining the trees (not in the paper); the returned path is certified as always
         """
     @lazy.setter
     def lazy(self, arg0: bool) -> None:
