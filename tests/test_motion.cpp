@@ -153,6 +153,28 @@ TEST(CertifiedMotion, KnownEndClearancesChangeOnlyTheCount) {
   EXPECT_LT(static_cast<double>(known), 0.9 * static_cast<double>(plain));
 }
 
+TEST(MotionBound, RadialFactorIsTheRunningMaximumOfItsFunction) {
+  // radialFactor(t, sin(t/2)) = max of (1 - cos s)/s over s in [0, t], from the sine the gains
+  // already have; its constant past the maximum is not below the maximum. The reference is the
+  // definition in long double (its cancellation near 0 stays below 1e-12 relative here).
+  const auto f = [](double s) {
+    const long double x = s;
+    return s < 1e-12 ? 0.5 * s : static_cast<double>((1.0L - std::cos(x)) / x);
+  };
+  EXPECT_GE(detail::kRadialMax, f(detail::kRadialArgMax));
+  EXPECT_GE(detail::kRadialMax, f(detail::kRadialArgMax * (1.0 + 1e-9)));
+  EXPECT_GE(detail::kRadialMax, f(detail::kRadialArgMax * (1.0 - 1e-9)));
+  double runningMax = 0.0;
+  for (int k = 0; k <= 4000; ++k) {
+    const double t = kPi * k / 4000.0;
+    runningMax = std::max(runningMax, f(t));
+    const double r = detail::radialFactor(t, std::sin(0.5 * t));
+    ASSERT_GE(r, runningMax * (1.0 - 1e-12)) << "t " << t;
+    ASSERT_LE(r, detail::kRadialMax) << "t " << t;
+    ASSERT_EQ(detail::radialFactor(-t, std::sin(0.5 * t)), r) << "t " << t;
+  }
+}
+
 TEST(CertifiedMotion, ProbedThenCertifiedIsTheWholeCheck) {
   // MotionDepth::probeLong stops a long motion after its probes; certifying it afterwards from
   // the probes it kept gives the whole check's outcome, bit for bit, and the two spend its

@@ -71,9 +71,12 @@ inline double configDistance(const Eigen::Ref<const Eigen::VectorXd>& a, const E
 }
 
 namespace detail {
-/** Where f(t) = (1 - cos t)/t has its maximum on t >= 0, and that maximum. */
+/** Where f(t) = (1 - cos t)/t has its maximum on t >= 0, and that maximum rounded up (a
+ *  literal, not a computed constant: a dynamic initializer could be read as 0 by a static
+ *  initializer elsewhere, and a bound of 0 would certify anything; tests/test_motion.cpp checks
+ *  it against f). */
 constexpr double kRadialArgMax = 2.3311223704144226;
-inline const double kRadialMax = (1.0 - std::cos(kRadialArgMax)) / kRadialArgMax;
+constexpr double kRadialMax = 0.7246113537767086;
 
 /** max of f(t) = (1 - cos t)/t on [0, |t|], given sinHalf = sin(|t|/2) (f rises to 0.7246 at
  *  t = 2.3311 and falls after): 2 sin^2(t/2) / t up to there. Taking the sine the caller has
