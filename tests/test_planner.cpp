@@ -342,7 +342,11 @@ TEST(IRRTConnect, LazyEdgesInTheAnnulusAreProbedByTheMarchAndCertifiedFromThere)
       }
   std::printf("%zu edges refuted; clearance evaluations and validity tests eager %zu, lazy %zu\n", refuted,
               evaluations[0], evaluations[1]);
-  EXPECT_GT(refuted, 0u);
+  // Refuted edges are rare here (4 in the 240 lazy plans of the default sample, none in the
+  // first 2 pairs x 4 seeds a sanitizer run takes), so the cut is asserted at full scale only.
+  if (seeds >= 20) {
+    EXPECT_GT(refuted, 0u);
+  }
   EXPECT_LE(evaluations[1], evaluations[0]);
 }
 
