@@ -2,6 +2,7 @@
 // dense finite differences, accepted motions re-checked densely, the paper's examples.
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 
 #include <ompl/base/ScopedState.h>
@@ -111,6 +112,50 @@ TEST(CertifiedMotion, AcceptedMotionsAreDenselyFree) {
   }
   EXPECT_EQ(accepted, wanted);
   EXPECT_GT(rejected, wanted / 20);  // the sample did contain motions near obstacles
+}
+
+TEST(CertifiedMotion, LookAheadAcceptsWhatIsClearAndSpendsLessThanAPlainMarch) {
+  // The march's look-ahead steps (motion/certified_motion.hpp) against a plain march written
+  // here from the bound alone (step c / speed from the start until the end, no probes, no
+  // look-ahead), on long motions (1 to 2.5 rad per joint) whose configurations all stay above
+  // twice the floor (the least clearance of a dense sample every 0.02 of t, less the bound's
+  // travel over 0.01): both must accept, since no evaluated point can fall below the floor, and
+  // the check must spend fewer evaluations. Measured on this sample: 0.86 of the plain count
+  // (0.84 at CCPLAN_TEST_SCALE=0.2), and 0.93 (0.90) with the look-ahead off (kAheadGuess = 0),
+  // which fails the bound below; the probes, which a long motion pays first, keep it high. The
+  // soundness of what it accepts is AcceptedMotionsAreDenselyFree's.
+  const auto checker = test::defaultAnnulus();
+  const Robot& robot = checker->robot();
+  constexpr double floor = 0.1;
+  std::mt19937 rng(21);
+  const int wanted = test::randomCount(400);
+  int clear = 0, tries = 0;
+  std::size_t plainCount = 0, checkCount = 0;
+  Eigen::VectorXd d(robot.dof());
+  while (clear < wanted && tries < 100 * wanted) {
+    ++tries;
+    const Eigen::VectorXd a = randomConfig(robot, rng);
+    const Eigen::VectorXd b = randomNear(robot, a, 1.0 + 0.5 * (tries % 4), rng);
+    motionDelta(a, b, d);
+    const double speed = pointSpeedBound(robot, a, d);
+    double least = std::numeric_limits<double>::infinity();
+    for (int k = 0; k <= 50; ++k) least = std::min(least, checker->clearance(interpolateMotion(a, b, k / 50.0)));
+    if (!(least - 0.01 * speed >= 2.0 * floor)) continue;
+    ++clear;
+    const MotionCheck m = certifiedMotionCheck(*checker, a, b, floor);
+    ASSERT_TRUE(m.valid) << "motion " << tries << " stays above " << least - 0.01 * speed << " mm";
+    std::size_t plain = 1;
+    for (double t = 0.0, c = checker->clearance(a); t < 1.0; ++plain) {
+      t = std::min(1.0, t + c / speed);
+      c = t >= 1.0 ? checker->clearance(b) : checker->clearance(interpolateMotion(a, b, t));
+      ASSERT_GE(c, floor);
+    }
+    plainCount += plain;
+    checkCount += m.evaluations;
+  }
+  ASSERT_EQ(clear, wanted);
+  EXPECT_LT(static_cast<double>(checkCount), 0.88 * static_cast<double>(plainCount))
+      << checkCount << " evaluations against a plain march's " << plainCount;
 }
 
 TEST(CertifiedMotion, KnownEndClearancesChangeOnlyTheCount) {

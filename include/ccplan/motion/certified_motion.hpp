@@ -21,8 +21,11 @@
  *
  *  The check. clearance() is 1-Lipschitz in the sphere centres (collision/checker.hpp), so from a
  *  configuration with clearance c every configuration within c / (sum_j L_j |dq_j|) of it
- *  along the motion is free. The check steps by that much and calls clearance below a floor
- *  (default 0.1 mm) a collision, so it ends after at most (bound / floor) evaluations. Long
+ *  along the motion is free, on both sides. The check calls clearance below a floor (default
+ *  0.1 mm) at any evaluated configuration a collision. It steps by c / bound, or looks ahead to
+ *  where a slightly lower clearance would certify back to what is already certified (about
+ *  twice as far); a plain step advances by at least floor / bound and at most one look-ahead
+ *  waits between two of them, so it ends after at most about 2 bound / floor evaluations. Long
  *  motions are probed first (end, then the eighths); the march reuses the probes' values. */
 
 #include <algorithm>
@@ -164,8 +167,18 @@ struct MotionCheck {
   bool probedOnly = false;
 };
 
+/** \brief The certified march's look-ahead guess: it evaluates where a clearance of this
+ *  fraction of the frontier's would certify back to the frontier (motion/certified_motion.hpp,
+ *  the march). 0.6, 0.75 and 0.9 measured: 0.75 spends the fewest evaluations per plan of
+ *  Example 1 (docs/planning.md). */
+constexpr double kAheadGuess = 0.75;
+
 /** \brief Interior probes of a long motion: the eighths t = (i + 1) / 8, i = 0..6. */
 constexpr int kMotionProbes = 7;
+
+/** \brief A motion is long, and probed first, when its point-speed bound exceeds this many times
+ *  its start clearance (more than this many plain steps of the march). */
+constexpr double kMotionProbeRatio = 4.0;
 
 /** \brief The clearances at the two ends of a motion, and at its probes, when already known
  *  (NaN: not known). In: each must be bit for bit checker.clearance() at that configuration (a
@@ -190,7 +203,7 @@ enum class MotionDepth { certify, probeLong };
  *  known start or probe is not evaluated again, and a known end clearance c_b >= floor
  *  certifies the last (c_b - floor) / speed of the motion (the same Lipschitz bound, from the
  *  other end), so the march stops where it reaches that interval. With depth probeLong a
- *  motion that is probed (more than kProbeRatio steps of its start clearance long) ends after
+ *  motion that is probed (more than kMotionProbeRatio steps of its start clearance long) ends after
  *  its probes: probedOnly when they all reach the floor. a and b must be within the joint
  *  limits (theta between them then is too). No heap allocation for robots of up to 8
  *  segments. */
@@ -237,7 +250,7 @@ inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref
   // it, tEnd() = 1: the march evaluates the end itself).
   const auto tEnd = [&] { return ends.end >= floor ? 1.0 - (ends.end - floor) / speed : 1.0; };
   if (out.lastValidFraction >= tEnd()) return accept();
-  // A motion more than kProbeRatio steps of c0 long is first probed at its end, then at its
+  // A motion more than kMotionProbeRatio steps of c0 long is first probed at its end, then at its
   // eighths in bisection order (1/2, 1/4, 3/4, 1/8, ...): most colliding motions are rejected
   // there in a few evaluations (pruning and the greedy step try long ones), and the march
   // below goes on from the probes of a free one. Accepting still needs the march, so soundness
@@ -245,12 +258,11 @@ inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref
   // lastValidFraction. Ratio and eighths: the fewest clearance evaluations per plan of Example
   // 1 (annulus 157, sdf in the insulator scene 831, against 173 and 1025 for the end, the
   // middle and the quarters beyond 8 steps; 4 or 16 parts and ratios 1-16 measured too).
-  constexpr double kProbeRatio = 4.0;
   constexpr int kParts = kMotionProbes + 1;
   const auto probeT = [](int i) { return static_cast<double>(i + 1) / kParts; };  // probe i's t
   const double* probeC = ends.probes;
   int probes = 0;
-  if (speed / c0 > kProbeRatio) {
+  if (speed / c0 > kMotionProbeRatio) {
     if (!(clearanceAt(1.0) >= floor)) return out;
     probes = kMotionProbes;
     for (int step = kParts / 2; step >= 1; step /= 2)
@@ -265,14 +277,28 @@ inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref
     }
   }
   const double tStop = tEnd();
-  // March: from a clearance c every configuration within c / speed along the motion is free;
-  // evaluate next where the clearance may have fallen to 0 (or at the end). A probe whose
-  // certified interval (the same bound, both ways) the march has reached is where it goes on
-  // from, instead of evaluating again.
+  // March: from a clearance c every configuration within c / speed along the motion is free,
+  // and within (c - floor) / speed its clearance is at least the floor (Lipschitz, both ways).
+  // Two kinds of step:
+  // - look ahead: evaluate where a clearance of kAheadGuess c would certify back to the
+  //   frontier (the safe interval's end), beyond the plain step; where the clearance does not
+  //   drop that fast along the motion (most of it) the step is about twice the plain one. A
+  //   look-ahead point that does not reach the frontier waits (pending) until the march reaches
+  //   its interval, as a probe does; the march takes plain steps meanwhile. When the guess would
+  //   reach the next probe's interval, the look-ahead goes to the middle of the gap to it, which
+  //   one point can close.
+  // - plain: to t + c / speed, where the clearance may have fallen to 0: with c >= floor there
+  //   every point between is free (the last floor / speed only >= 0), and the march moves on by
+  //   at least floor / speed, so it ends.
+  // A known point (probe or pending) whose certified interval the frontier has reached is where
+  // the march goes on from, instead of evaluating again. Every evaluated point must reach the
+  // floor. Nothing here reads ends.end, so a known end changes only the count (tStop).
   double t = 0.0, c = c0, safe = out.lastValidFraction;
   int next = 0;
+  double aheadT = -1.0, aheadC = 0.0;  // the pending look-ahead point (aheadT < 0: none)
+  const auto backOf = [&](double tp, double cp) { return tp - (cp - floor) / speed; };
   for (;;) {
-    while (next < probes && probeT(next) - (probeC[next] - floor) / speed <= safe) {
+    while (next < probes && backOf(probeT(next), probeC[next]) <= safe) {
       const double probeSafe = probeT(next) + (probeC[next] - floor) / speed;
       if (probeT(next) > t && probeSafe > safe) {
         t = probeT(next);
@@ -281,8 +307,32 @@ inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref
       }
       ++next;
     }
+    if (aheadT >= 0.0 && backOf(aheadT, aheadC) <= safe) {
+      const double aheadSafe = aheadT + (aheadC - floor) / speed;
+      if (aheadT > t && aheadSafe > safe) {
+        t = aheadT;
+        c = aheadC;
+        safe = aheadSafe;
+      }
+      aheadT = -1.0;
+      continue;  // a probe may be reached from there
+    }
     if (safe >= tStop) return accept();
     out.lastValidFraction = safe;
+    if (aheadT < 0.0) {
+      const double reach = (kAheadGuess * c - floor) / speed;
+      const double back = next < probes ? backOf(probeT(next), probeC[next]) : 2.0;
+      double lookT = safe + reach;
+      if (lookT + reach >= back) lookT = 0.5 * (safe + back);
+      lookT = std::min(1.0, lookT);
+      if (lookT > t + c / speed) {
+        const double cl = clearanceAt(lookT);
+        if (!(cl >= floor)) return out;
+        aheadT = lookT;
+        aheadC = cl;
+        continue;
+      }
+    }
     t = std::min(1.0, t + c / speed);
     c = clearanceAt(t);
     if (!(c >= floor)) return out;
