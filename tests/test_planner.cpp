@@ -385,6 +385,12 @@ TEST(IRRTConnect, PruningKeepsTheFarthestVisibleWaypoint) {
   ASSERT_EQ(pruned.size(), 2u);
   EXPECT_EQ(pruned.front(), path.front());
   EXPECT_EQ(pruned.back(), path.back());
+  // Told that start -> goal was refused (the planner's direct attempt), pruning does not take
+  // it even where it is free: start, the farthest waypoint before the goal, the goal.
+  const auto told = IRRTConnect::prunePath(si, path, true);
+  ASSERT_EQ(told.size(), 3u);
+  EXPECT_EQ(told[1], path[4]);
+  EXPECT_EQ(told[2], path.back());
   // A wall at 0.22 < theta1 < 0.28 below phi1 = 0.6: from the start the scan (from the goal
   // backwards) first sees waypoint 3, which then sees the goal.
   const double zig[6][2] = {{0, 0}, {0.1, 0.2}, {0.2, 0.8}, {0.3, 1.2}, {0.4, 0.4}, {0.5, 0.0}};

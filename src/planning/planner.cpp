@@ -164,8 +164,22 @@ PlanResult Planner::Impl::solve(const Eigen::VectorXd& start, const Eigen::Vecto
                   : Clock::time_point::max();
   std::atomic<bool> interrupted{false};
   const std::function<bool()>& interrupt = options.interrupt;
+  // The clock is read at the first call and then every stride-th call, the stride chosen so
+  // that the calls skipped take at most a quarter of the time left (from the mean time per
+  // call since the last read; at most 16): a reused annulus solve asks about once a
+  // microsecond, and a clock read was 2.5 % of it.
+  Clock::time_point lastRead = t0;
+  unsigned sinceRead = 0, stride = 1;
   const ob::PlannerTerminationCondition ptc([&] {
-    if (hasDeadline && Clock::now() >= deadline) return true;
+    if (hasDeadline && ++sinceRead >= stride) {
+      const Clock::time_point now = Clock::now();
+      if (now >= deadline) return true;
+      const auto perCall = (now - lastRead) / sinceRead;
+      const auto skip = perCall.count() > 0 ? (deadline - now) / (4 * perCall) : 16;
+      stride = static_cast<unsigned>(std::clamp<decltype(skip)>(skip, 1, 16));
+      lastRead = now;
+      sinceRead = 0;
+    }
     if (interrupt && (interrupted.load(std::memory_order_relaxed) || interrupt())) {
       interrupted = true;
       return true;

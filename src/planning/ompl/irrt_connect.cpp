@@ -277,7 +277,7 @@ og::RRTConnect::GrowState IRRTConnect::growGreedy(TreeData& tree, TreeGrowingInf
 }
 
 std::vector<const ob::State*> IRRTConnect::prunePath(const ob::SpaceInformationPtr& si,
-                                                     const std::vector<const ob::State*>& path) {
+                                                     const std::vector<const ob::State*>& path, bool directRefused) {
   if (path.size() <= 2) return path;
   std::vector<const ob::State*> out{path.front()};
   std::size_t fixed = 0;
@@ -286,7 +286,7 @@ std::vector<const ob::State*> IRRTConnect::prunePath(const ob::SpaceInformationP
     // waypoint always is (it is a tree edge), so this ends.
     std::size_t next = fixed + 1;
     for (std::size_t j = path.size() - 1; j > fixed + 1; --j)
-      if (si->checkMotion(path[fixed], path[j])) {
+      if (!(directRefused && fixed == 0 && j == path.size() - 1) && si->checkMotion(path[fixed], path[j])) {
         next = j;
         break;
       }
@@ -369,7 +369,10 @@ ob::PlannerStatus IRRTConnect::solve(const ob::PlannerTerminationCondition& ptc)
     rawPath_.clear();
     for (const ob::State* s : states)
       rawPath_.emplace_back(Eigen::Map<const Eigen::VectorXd>(s->as<ob::RealVectorStateSpace::StateType>()->values, dim));
-    if (options_.prune) states = prunePath(si_, states);  // change 4
+    // change 4; the first motion it would check, start -> goal, is the refused direct one when
+    // the path runs between the same two states.
+    if (options_.prune)
+      states = prunePath(si_, states, states.front() == directRefused_.first && states.back() == directRefused_.second);
     stats_.prunedPathNodes = states.size();
     auto path = std::make_shared<og::PathGeometric>(si_);
     for (const ob::State* s : states) path->append(s);
@@ -377,11 +380,14 @@ ob::PlannerStatus IRRTConnect::solve(const ob::PlannerTerminationCondition& ptc)
   };
 
   // The straight motion first: when it is free, no path is shorter and pruning would end there.
+  directRefused_ = {nullptr, nullptr};
   if (options_.tryDirect && roots.size() == 1 && goals.size() == 1 &&
-      goal->isStartGoalPairValid(roots.front()->state, goals.front()->state) &&
-      si_->checkMotion(roots.front()->state, goals.front()->state)) {
-    finish({roots.front()->state, goals.front()->state});
-    return ob::PlannerStatus::EXACT_SOLUTION;
+      goal->isStartGoalPairValid(roots.front()->state, goals.front()->state)) {
+    if (si_->checkMotion(roots.front()->state, goals.front()->state)) {
+      finish({roots.front()->state, goals.front()->state});
+      return ob::PlannerStatus::EXACT_SOLUTION;
+    }
+    directRefused_ = {roots.front()->state, goals.front()->state};
   }
 
   if (!sample_) {

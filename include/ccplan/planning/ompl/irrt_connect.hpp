@@ -75,9 +75,12 @@ class IRRTConnect : public ompl::geometric::RRTConnect {
   std::string getMultipliers() const;
 
   /** \brief Pruning (change 4) on any path of states: fixed = first; find the last waypoint
-   *  connected to fixed by a valid motion, make it fixed, repeat until the goal. */
+   *  connected to fixed by a valid motion, make it fixed, repeat until the goal.
+   *  directRefused: the motion from the first state to the last is known to collide (the
+   *  planner tried it first), so it is not checked again. */
   static std::vector<const ompl::base::State*> prunePath(const ompl::base::SpaceInformationPtr& si,
-                                                        const std::vector<const ompl::base::State*>& path);
+                                                        const std::vector<const ompl::base::State*>& path,
+                                                        bool directRefused = false);
 
  private:
   GrowState growGreedy(TreeData& tree, TreeGrowingInfo& tgi, Motion* rmotion, double eps,
@@ -121,6 +124,8 @@ class IRRTConnect : public ompl::geometric::RRTConnect {
   // lazy: the deferred edges, and scratch lists of cutSubtree; members, so that a reused
   // planner keeps their storage.
   std::vector<Deferred> deferred_;
+  /** The start and goal states whose straight motion this solve tried first and refused. */
+  std::pair<const ompl::base::State*, const ompl::base::State*> directRefused_{nullptr, nullptr};
   std::vector<Motion*> chain_, listed_, cut_;
 };
 
