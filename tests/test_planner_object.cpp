@@ -95,16 +95,34 @@ class CountingChecker final : public Checker {
 
 TEST(PlannerObject, CountingSamplerDrawsAsOmplsSampler) {
   // Every draw of every kind, bit for bit, over more than one regeneration of the generator's
-  // state, for a new sampler and for one re-seeded after drawing with another seed.
+  // state, for a new sampler, for one re-seeded after drawing with another seed, and for one
+  // re-seeded with its own seed (the generator's kept copy of that seed's state: once after a
+  // longer run of draws than the next one, once after a shorter one, so the copy is taken,
+  // reused and extended).
   const auto spacePtr = std::make_shared<ConfigSpace>(Robot::prototype());
   const ConfigSpace& space = *spacePtr;
   ompl::base::ScopedState<> mine(spacePtr), ref(spacePtr), near(spacePtr);
+  enum Mode { fresh, reseeded, sameLongFirst, sameShortFirst };
   for (std::uint32_t seed : {0u, 1u, 2u, 5489u, 123456789u, 4294967295u}) {
-    for (bool reseeded : {false, true}) {
-      CountingSampler sampler(&space, nullptr, reseeded ? seed + 1 : seed);
-      if (reseeded) {
+    for (Mode mode : {fresh, reseeded, sameLongFirst, sameShortFirst}) {
+      CountingSampler sampler(&space, nullptr, mode == reseeded ? seed + 1 : seed);
+      if (mode == reseeded) {
         for (int i = 0; i < 50; ++i) sampler.sampleGaussian(mine.get(), near.get(), 0.3);
         sampler.reseed(seed);
+      }
+      if (mode == sameLongFirst || mode == sameShortFirst) {
+        // Runs of draws within the first generation (under 624 words), each from the seed.
+        for (int run : mode == sameLongFirst ? std::vector<int>{60, 5, 20} : std::vector<int>{5, 60, 20}) {
+          OmplSampler check(&space, seed);
+          for (int i = 0; i < run; ++i) {
+            sampler.sampleUniform(mine.get());
+            check.sampleUniform(ref.get());
+            for (unsigned k = 0; k < space.getDimension(); ++k)
+              ASSERT_EQ(mine->as<ConfigSpace::StateType>()->values[k], ref->as<ConfigSpace::StateType>()->values[k])
+                  << "seed " << seed << " mode " << mode << " run of " << run << " draw " << i;
+          }
+          sampler.reseed(seed);
+        }
       }
       OmplSampler omplSampler(&space, seed);
       space.copyState(near.get(), mine.get());
@@ -121,7 +139,7 @@ TEST(PlannerObject, CountingSamplerDrawsAsOmplsSampler) {
         }
         for (unsigned k = 0; k < space.getDimension(); ++k)
           ASSERT_EQ(mine->as<ConfigSpace::StateType>()->values[k], ref->as<ConfigSpace::StateType>()->values[k])
-              << "seed " << seed << (reseeded ? " reseeded" : "") << " draw " << i << " value " << k;
+              << "seed " << seed << " mode " << mode << " draw " << i << " value " << k;
         space.copyState(near.get(), mine.get());
       }
     }
