@@ -2,7 +2,10 @@
 // against stock RRTConnect at its best range, on the fixed problem suite of
 // bench/problem_suite.hpp (the paper's Examples 1 and 2, random colliding pairs in the default
 // scene, random colliding pairs in the 3-D insulator scene). Every problem runs every seed under
-// every configuration in turn (interleaved), so the machine's load falls on all alike.
+// every configuration in turn (interleaved, in an order shuffled anew for every problem and
+// seed), so the machine's load falls on all alike, and no configuration always follows the
+// same one (in a fixed order the defaults' row, right after the RRTConnect rows, measured 0.10
+// slower than the same setting's grid row among the other IRRT-Connect rows).
 //
 // RRTConnect runs at each range of --ranges; its best range for a part is the one with the
 // least median time that solves every run. A candidate's score is the geometric mean, over the
@@ -26,6 +29,8 @@
 #include <iostream>
 #include <limits>
 #include <map>
+#include <random>
+#include <numeric>
 #include <sstream>
 #include <vector>
 
@@ -201,9 +206,13 @@ int main(int argc, char** argv) {
 
   // cells[config][part]
   std::vector<std::map<std::string, Cell>> cells(configs.size());
+  std::vector<std::size_t> order(configs.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::mt19937 shuffler(1);
   for (const bench::SuiteProblem& sp : suite)
-    for (int s = 0; s < seeds; ++s)
-      for (std::size_t k = 0; k < configs.size(); ++k) {
+    for (int s = 0; s < seeds; ++s) {
+      std::shuffle(order.begin(), order.end(), shuffler);
+      for (const std::size_t k : order) {
         PlanOptions o = configs[k].options;
         o.seed = static_cast<std::uint32_t>(s);
         const Run r = solveOnce(sp, o);
@@ -215,6 +224,7 @@ int main(int argc, char** argv) {
         cell.length.push_back(r.length);
         if (configs[k].recheck && !bench::densePathFree(*sp.checker, r.path)) ++cell.recheckFailures;
       }
+    }
 
   // RRTConnect's best range per part.
   std::map<std::string, std::size_t> best;
