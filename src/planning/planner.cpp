@@ -167,18 +167,32 @@ PlanResult Planner::Impl::solve(const Eigen::VectorXd& start, const Eigen::Vecto
   // The clock is read at the first call and then every stride-th call, the stride chosen so
   // that the calls skipped take at most a quarter of the time left (from the mean time per
   // call since the last read; at most 16): a reused annulus solve asks about once a
-  // microsecond, and a clock read was 2.5 % of it.
-  Clock::time_point lastRead = t0;
-  unsigned sinceRead = 0, stride = 1;
+  // microsecond, and a clock read was 2.5 % of it. Some planners (PRM) ask from several threads
+  // at once, so the state is atomic and every division is by a value this call computed; a
+  // race can only make a stride less apt. Once the deadline has passed, every call says so.
+  std::atomic<unsigned> sinceRead{0}, stride{1};
+  std::atomic<Clock::rep> lastRead{t0.time_since_epoch().count()};
+  std::atomic<bool> expired{false};
   const ob::PlannerTerminationCondition ptc([&] {
-    if (hasDeadline && ++sinceRead >= stride) {
-      const Clock::time_point now = Clock::now();
-      if (now >= deadline) return true;
-      const auto perCall = (now - lastRead) / sinceRead;
-      const auto skip = perCall.count() > 0 ? (deadline - now) / (4 * perCall) : 16;
-      stride = static_cast<unsigned>(std::clamp<decltype(skip)>(skip, 1, 16));
-      lastRead = now;
-      sinceRead = 0;
+    if (hasDeadline) {
+      if (expired.load(std::memory_order_relaxed)) return true;
+      // Plain loads and stores, not read-modify-writes: a lost count between threads only
+      // shifts a read, and a single thread pays no lock.
+      const unsigned since = sinceRead.load(std::memory_order_relaxed) + 1;
+      sinceRead.store(since, std::memory_order_relaxed);
+      if (since >= stride.load(std::memory_order_relaxed)) {
+        const Clock::time_point now = Clock::now();
+        if (now >= deadline) {
+          expired = true;
+          return true;
+        }
+        const Clock::rep nowCount = now.time_since_epoch().count();
+        const Clock::rep perCall = (nowCount - lastRead.load(std::memory_order_relaxed)) / static_cast<Clock::rep>(since);
+        lastRead.store(nowCount, std::memory_order_relaxed);
+        sinceRead.store(0, std::memory_order_relaxed);
+        const Clock::rep skip = perCall > 0 ? (deadline - now).count() / (4 * perCall) : 16;
+        stride.store(static_cast<unsigned>(std::clamp<Clock::rep>(skip, 1, 16)), std::memory_order_relaxed);
+      }
     }
     if (interrupt && (interrupted.load(std::memory_order_relaxed) || interrupt())) {
       interrupted = true;
