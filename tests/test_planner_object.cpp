@@ -96,9 +96,8 @@ class CountingChecker final : public Checker {
 TEST(PlannerObject, CountingSamplerDrawsAsOmplsSampler) {
   // Every draw of every kind, bit for bit, over more than one regeneration of the generator's
   // state, for a new sampler, for one re-seeded after drawing with another seed, and for one
-  // re-seeded with its own seed (the generator's kept copy of that seed's state: once after a
-  // longer run of draws than the next one, once after a shorter one, so the copy is taken,
-  // reused and extended).
+  // re-seeded with its own seed (the generator rewinds: once after a longer run of draws than
+  // the next one, once after a shorter one, so the rewound state is replayed and extended).
   const auto spacePtr = std::make_shared<ConfigSpace>(Robot::prototype());
   const ConfigSpace& space = *spacePtr;
   ompl::base::ScopedState<> mine(spacePtr), ref(spacePtr), near(spacePtr);

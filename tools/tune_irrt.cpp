@@ -29,8 +29,8 @@
 #include <iostream>
 #include <limits>
 #include <map>
-#include <random>
 #include <numeric>
+#include <random>
 #include <sstream>
 #include <vector>
 

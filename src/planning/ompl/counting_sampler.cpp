@@ -1,7 +1,6 @@
 // CountingSampler and its generator. Built with floating-point contraction off (CMakeLists.txt):
 // the draws must round as OMPL's own sampler's do, which multiplies and adds separately.
 #include <algorithm>
-#include <iterator>
 
 #include "ccplan/planning/ompl/adapters.hpp"
 
@@ -12,24 +11,13 @@ namespace ccplan {
 namespace detail {
 
 void Mt19937::seed(std::uint32_t seed) {
-  // The same seed again: keep what this seeding has become (if it regenerated more than the
-  // copy kept) and start from the copy. Only then is anything copied, so a sampler seeded
-  // anew every solve pays nothing for it.
-  if (seed == seed_ && firstGeneration_ && !(haveSaved_ && savedSeed_ == seed && savedReady_ >= ready_)) {
-    std::copy(std::begin(x_), std::end(x_), std::begin(saved_));
-    savedReady_ = ready_;
-    savedSeed_ = seed;
-    haveSaved_ = true;
-  }
-  if (haveSaved_ && savedSeed_ == seed) {
-    std::copy(std::begin(saved_), std::end(saved_), std::begin(x_));
-    ready_ = savedReady_;
-  } else {
-    x_[0] = seed;
-    for (std::uint32_t i = 1; i < kN; ++i) x_[i] = 1812433253u * (x_[i - 1] ^ (x_[i - 1] >> 30)) + i;
-    ready_ = 0;  // the seeded words are the generation before the first one returned
-  }
   next_ = 0;
+  // The same seed within the first generation: the words regenerated so far are the ones the
+  // sequence starts with, and the rest are still the seeding's, so rewinding is enough.
+  if (seed == seed_ && firstGeneration_) return;
+  x_[0] = seed;
+  for (std::uint32_t i = 1; i < kN; ++i) x_[i] = 1812433253u * (x_[i - 1] ^ (x_[i - 1] >> 30)) + i;
+  ready_ = 0;  // the seeded words are the generation before the first one returned
   seed_ = seed;
   firstGeneration_ = true;
 }

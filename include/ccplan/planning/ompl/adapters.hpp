@@ -315,11 +315,12 @@ namespace detail {
 /** \brief std::mt19937's sequence (the same seeding, the same outputs) with its state
  *  regenerated in blocks as it is drawn, instead of all 624 words at the first draw after
  *  each seeding: a short plan draws a few hundred words, and a reused planner seeds once per
- *  solve. Seeded again with the seed it has (a controller's planner solving with one seed),
- *  it keeps its state as far as the first generation was regenerated and starts from a copy of
- *  that next time: the seeding's 624 dependent steps and the regeneration were 4 % of a reused
- *  Example 1 solve. A UniformRandomBitGenerator, so the standard distributions draw from it as
- *  from std::mt19937. */
+ *  solve. Seeded again with the seed it has while still in the first generation (a
+ *  controller's planner solving short problems with one seed), it only rewinds: its state is
+ *  that seed's seeding with the first ready_ words regenerated, which is what the sequence
+ *  needs from its start. That skips the seeding's 624 dependent steps and the regeneration
+ *  (4 % of a reused Example 1 solve). A UniformRandomBitGenerator, so the standard
+ *  distributions draw from it as from std::mt19937. */
 class Mt19937 {
  public:
   using result_type = std::uint_fast32_t;  // std::mt19937's
@@ -348,11 +349,6 @@ class Mt19937 {
   std::size_t ready_ = 0;  ///< words [0, ready_) belong to the generation being returned
   std::uint32_t seed_ = 0;
   bool firstGeneration_ = false;  ///< x_ is seed_'s seeding with its first ready_ words regenerated
-  // seed_'s state as a previous seed(seed_) kept it: words [0, savedReady_) regenerated.
-  std::uint32_t saved_[kN];
-  std::size_t savedReady_ = 0;
-  std::uint32_t savedSeed_ = 0;
-  bool haveSaved_ = false;
 };
 
 }  // namespace detail
