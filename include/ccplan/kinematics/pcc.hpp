@@ -533,26 +533,29 @@ class BackboneGrid {
     }
     // Rows x and y of the frame's columns; the position relative to O.
     Array2d r0(1.0, 0.0), r1(0.0, 1.0), r2(0.0, 0.0), p(-ox, -oy);
-    // Two pairs of accumulators, one per point chain.
-    Array2d loA = Array2d::Constant(ox * ox + oy * oy), hiA = loA, loB = loA, hiB = loA;
+    // One pair of accumulators for all points: min and max take one cycle, so a second pair
+    // (one per chain, as before) gained no parallelism and cost two of the 16 vector
+    // registers, which the chains need (with it the kernel spilled; 957 -> 870 instructions
+    // per call of the prototype, with the next frame computed before the chains).
+    Array2d lo = Array2d::Constant(ox * ox + oy * oy), hi = lo;
     // Two points, their x in one pair of lanes and y in another.
-    const auto add = [](const Array2d& x, const Array2d& y, Array2d& lo, Array2d& hi) {
+    const auto add = [&lo, &hi](const Array2d& x, const Array2d& y) {
       const Array2d d2 = x * x + y * y;
       lo = lo.min(d2);
       hi = hi.max(d2);
     };
     // Lane 0 only (the other lane lies past the end of the bend).
-    const auto addFirst = [](const Array2d& x, const Array2d& y, Array2d& lo, Array2d& hi) {
+    const auto addFirst = [&lo, &hi](const Array2d& x, const Array2d& y) {
       const Array2d d2 = Array2d::Constant(x[0] * x[0] + y[0] * y[0]);
       lo = lo.min(d2);
       hi = hi.max(d2);
     };
     // The m points a + e (t j), j = 1..m, of a straight piece, two at a time; an odd m repeats
     // the last point, which leaves the extremes as they are.
-    const auto addLine = [&add](const Array2d& a, const Array2d& e, double t, int m, Array2d& lo, Array2d& hi) {
+    const auto addLine = [&add](const Array2d& a, const Array2d& e, double t, int m) {
       for (int j = 1; j <= m; j += 2) {
         const Array2d tj(t * j, t * std::min(j + 1, m));
-        add(a.x() + e.x() * tj, a.y() + e.y() * tj, lo, hi);
+        add(a.x() + e.x() * tj, a.y() + e.y() * tj);
       }
     };
     for (std::size_t i = 0; i < n; ++i) {
@@ -561,16 +564,22 @@ class BackboneGrid {
       const int nb = bendIntervals_[i];
       const double sp = sinPhi[i], cp = cosPhi[i];
       const Array2d ex = r0 * cp + r1 * sp, ey = r1 * cp - r0 * sp, ez = r2;
-      double c = 1.0, s = 0.0;  // cos and sin of theta / 2
-      Array2d end = p + ez * seg.bendingLength;
+      // The next frame first (R' = R Rz(phi) Ry(theta) Rz(-phi), rows x and y, from sin and
+      // cos of theta / 2), so that only it and the bend's start stay live across the chains.
+      const double s = theta < kStraightTheta ? 0.0 : sinHalf[i], c = theta < kStraightTheta ? 1.0 : cosHalf[i];
+      const double ct = 1.0 - 2.0 * s * s, st = 2.0 * s * c;
+      const Array2d newX = ex * ct - ez * st, newZ = ex * st + ez * ct;
+      r0 = newX * cp - ey * sp;
+      r1 = newX * sp + ey * cp;
+      r2 = newZ;
+      const Array2d start = p;
       if (theta < kStraightTheta) {
-        addLine(p, ez, seg.bendingLength / nb, nb, loA, hiA);
+        addLine(start, ez, seg.bendingLength / nb, nb);
+        p = start + ez * seg.bendingLength;
       } else {
-        s = sinHalf[i];
-        c = cosHalf[i];
         const double twoRadius = 2.0 * seg.bendingLength / theta;
         const Array2d A = twoRadius * ex, B = twoRadius * ez;
-        end = p + s * (A * s + B * c);
+        p = start + s * (A * s + B * c);
         // forEachPoint's half-angle form: point j is p + A u_j + B w_j with u_j = sin^2(j h),
         // w_j = sin(j h) cos(j h); point -j, its mirror on the circle, is p + A u_j - B w_j.
         const double s1 = sinH[i], c1 = cosH[i];
@@ -580,17 +589,17 @@ class BackboneGrid {
         const double u1 = s1 * s1, w1 = s1 * c1, u2 = s2 * s2, w2 = s2 * c2, u3 = s3 * s3, w3 = s3 * c3;
         const Array2d uA(u1, u2), wA(w1, w2), uB(u3, s4 * s4), wB(w3, s4 * c4);  // j = 1, 2 | 3, 4
         const Array2d uA0(u3, u2), wA0(-w3, -w2), uB0(u1, 0.0), wB0(-w1, 0.0);  // j = -3, -2 | -1, 0
-        Array2d xa = p.x() + A.x() * uA + B.x() * wA, ya = p.y() + A.y() * uA + B.y() * wA;
-        Array2d xb = p.x() + A.x() * uB + B.x() * wB, yb = p.y() + A.y() * uB + B.y() * wB;
-        Array2d xa0 = p.x() + A.x() * uA0 + B.x() * wA0, ya0 = p.y() + A.y() * uA0 + B.y() * wA0;
-        Array2d xb0 = p.x() + A.x() * uB0 + B.x() * wB0, yb0 = p.y() + A.y() * uB0 + B.y() * wB0;
+        Array2d xa = start.x() + A.x() * uA + B.x() * wA, ya = start.y() + A.y() * uA + B.y() * wA;
+        Array2d xb = start.x() + A.x() * uB + B.x() * wB, yb = start.y() + A.y() * uB + B.y() * wB;
+        Array2d xa0 = start.x() + A.x() * uA0 + B.x() * wA0, ya0 = start.y() + A.y() * uA0 + B.y() * wA0;
+        Array2d xb0 = start.x() + A.x() * uB0 + B.x() * wB0, yb0 = start.y() + A.y() * uB0 + B.y() * wB0;
         // 1 - cos(8 h) = 2 sin^2(4 h) without cancellation; 2 C = 2 p + A.
         const double v = 2.0 * s4 * s4, twoCos = 2.0 * (1.0 - v);
-        const Array2d k = v * (2.0 * p + A);
+        const Array2d k = v * (2.0 * start + A);
         int j = 1;  // the first point of the group in (xa, ya), (xb, yb)
         for (; nb - j >= 4; j += 4) {
-          add(xa, ya, loA, hiA);
-          add(xb, yb, loB, hiB);
+          add(xa, ya);
+          add(xb, yb);
           // k - x_{j-4} is ready a step early: one multiply and one add on each chain.
           const Array2d xa1 = twoCos * xa + (k.x() - xa0), ya1 = twoCos * ya + (k.y() - ya0);
           const Array2d xb1 = twoCos * xb + (k.x() - xb0), yb1 = twoCos * yb + (k.y() - yb0);
@@ -606,30 +615,22 @@ class BackboneGrid {
         // The last one to four points.
         const int rest = nb - j + 1;
         if (rest == 1) {
-          addFirst(xa, ya, loA, hiA);
+          addFirst(xa, ya);
         } else {
-          add(xa, ya, loA, hiA);
+          add(xa, ya);
         }
         if (rest == 3) {
-          addFirst(xb, yb, loB, hiB);
+          addFirst(xb, yb);
         } else if (rest == 4) {
-          add(xb, yb, loB, hiB);
+          add(xb, yb);
         }
       }
-      // Frame at the end of the bend: R' = R Rz(phi) Ry(theta) Rz(-phi), rows x and y.
-      const double ct = 1.0 - 2.0 * s * s, st = 2.0 * s * c;
-      p = end;
-      const Array2d newX = ex * ct - ez * st, newZ = ex * st + ez * ct;
-      r0 = newX * cp - ey * sp;
-      r1 = newX * sp + ey * cp;
-      r2 = newZ;
       const int nr = rigidIntervals_[i];
       if (nr > 0) {
-        addLine(p, newZ, seg.rigidLength / nr, nr, loB, hiB);
+        addLine(p, newZ, seg.rigidLength / nr, nr);
         p += newZ * seg.rigidLength;
       }
     }
-    const Array2d lo = loA.min(loB), hi = hiA.max(hiB);
     lo2 = std::min(lo[0], lo[1]);
     hi2 = std::max(hi[0], hi[1]);
   }
