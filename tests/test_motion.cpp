@@ -223,12 +223,13 @@ TEST(MotionBound, RadialFactorIsTheRunningMaximumOfItsFunction) {
 TEST(CertifiedMotion, ProbedThenCertifiedIsTheWholeCheck) {
   // MotionDepth::probeLong stops a long motion after its probes; certifying it afterwards from
   // the probes it kept gives the whole check's outcome, bit for bit, and the two spend its
-  // evaluations between them. A short motion is certified (or refused) at once.
+  // evaluations between them. A short motion is certified (or refused) at once. The probes
+  // that lie in the start's or the end's certified interval are left out, in both calls.
   const auto checker = test::defaultAnnulus();
   const Robot& robot = checker->robot();
   std::mt19937 rng(12);
   const int count = test::randomCount(3000);
-  int probedFree = 0, probedRefuted = 0, atOnce = 0;
+  int probedFree = 0, probedRefuted = 0, atOnce = 0, skipped = 0;
   for (int n = 0; n < count; ++n) {
     const Eigen::VectorXd a = randomConfig(robot, rng);
     const Eigen::VectorXd b = n % 4 == 0 ? randomConfig(robot, rng) : randomNear(robot, a, 0.3 + 0.4 * (n % 5), rng);
@@ -243,7 +244,23 @@ TEST(CertifiedMotion, ProbedThenCertifiedIsTheWholeCheck) {
       continue;
     }
     ASSERT_FALSE(probed.valid);
-    for (double c : ends.probes) ASSERT_GE(c, 0.1) << "motion " << n;
+    // Every probe reached the floor, except those inside the start's or the end's certified
+    // interval, which are not evaluated (NaN): there a probe cannot refute.
+    {
+      Eigen::VectorXd dq(a.size());
+      motionDelta(a, b, dq);
+      const double speed = pointSpeedBound(robot, a, dq);
+      const double startSafe = (ends.start - 0.1) / speed, endSafe = 1.0 - (ends.end - 0.1) / speed;
+      for (int i = 0; i < kMotionProbes; ++i) {
+        const double t = (i + 1) / 8.0;
+        if (t <= startSafe || t >= endSafe) {
+          ASSERT_TRUE(std::isnan(ends.probes[i])) << "motion " << n << " probe " << i;
+          ++skipped;
+        } else {
+          ASSERT_GE(ends.probes[i], 0.1) << "motion " << n << " probe " << i;
+        }
+      }
+    }
     const MotionCheck certified = certifiedMotionCheck(*checker, a, b, 0.1, ends);
     ASSERT_EQ(certified.valid, whole.valid) << "motion " << n;
     ASSERT_EQ(certified.lastValidFraction, whole.lastValidFraction) << "motion " << n;
@@ -255,6 +272,7 @@ TEST(CertifiedMotion, ProbedThenCertifiedIsTheWholeCheck) {
   EXPECT_GT(probedFree, count / 50);
   EXPECT_GT(probedRefuted, 0);
   EXPECT_GT(atOnce, count / 10);
+  EXPECT_GT(skipped, 0);  // probes inside a certified end interval occurred
 }
 
 TEST(ClearanceCache, ReturnsOnlyWhatWasStoredForTheSameBits) {

@@ -187,7 +187,7 @@ constexpr double kMotionProbeRatio = 4.0;
 struct MotionEnds {
   double start = std::numeric_limits<double>::quiet_NaN();
   double end = std::numeric_limits<double>::quiet_NaN();
-  double probes[kMotionProbes];  ///< at t = (i + 1) / 8
+  double probes[kMotionProbes];  ///< at t = (i + 1) / 8 (NaN also where the check left it out: inside a certified end interval)
   MotionEnds() { std::fill(std::begin(probes), std::end(probes), std::numeric_limits<double>::quiet_NaN()); }
 };
 
@@ -251,7 +251,8 @@ inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref
   const auto tEnd = [&] { return ends.end >= floor ? 1.0 - (ends.end - floor) / speed : 1.0; };
   if (out.lastValidFraction >= tEnd()) return accept();
   // A motion more than kMotionProbeRatio steps of c0 long is first probed at its end, then at its
-  // eighths in bisection order (1/2, 1/4, 3/4, 1/8, ...): most colliding motions are rejected
+  // eighths in bisection order (1/2, 1/4, 3/4, 1/8, ...; those inside the start's or the end's
+  // certified interval are left out, NaN in ends.probes): most colliding motions are rejected
   // there in a few evaluations (pruning and the greedy step try long ones), and the march
   // below goes on from the probes of a free one. Accepting still needs the march, so soundness
   // is unchanged; a rejection by a probe reports only the certified start interval as
@@ -268,7 +269,12 @@ inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref
     for (int step = kParts / 2; step >= 1; step /= 2)
       for (int j = step; j < kParts; j += 2 * step) {
         double& c = ends.probes[j - 1];
-        if (std::isnan(c)) c = clearanceAt(probeT(j - 1));
+        if (std::isnan(c)) {
+          // Inside the start's or the end's certified interval a probe cannot refute; the march
+          // covers it from that end instead (the probe stays NaN: not evaluated).
+          if (probeT(j - 1) <= out.lastValidFraction || probeT(j - 1) >= tEnd()) continue;
+          c = clearanceAt(probeT(j - 1));
+        }
         if (!(c >= floor)) return out;
       }
     if (depth == MotionDepth::probeLong) {
@@ -298,6 +304,7 @@ inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref
   double aheadT = -1.0, aheadC = 0.0;  // the pending look-ahead point (aheadT < 0: none)
   const auto backOf = [&](double tp, double cp) { return tp - (cp - floor) / speed; };
   for (;;) {
+    while (next < probes && std::isnan(probeC[next])) ++next;  // a probe not evaluated
     while (next < probes && backOf(probeT(next), probeC[next]) <= safe) {
       const double probeSafe = probeT(next) + (probeC[next] - floor) / speed;
       if (probeT(next) > t && probeSafe > safe) {
@@ -306,6 +313,7 @@ inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref
         safe = probeSafe;
       }
       ++next;
+      while (next < probes && std::isnan(probeC[next])) ++next;
     }
     if (aheadT >= 0.0 && backOf(aheadT, aheadC) <= safe) {
       const double aheadSafe = aheadT + (aheadC - floor) / speed;
