@@ -291,14 +291,17 @@ inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref
   //   drop that fast along the motion (most of it) the step is about twice the plain one. A
   //   look-ahead point that does not reach the frontier waits (pending) until the march reaches
   //   its interval, as a probe does; the march takes plain steps meanwhile. When the guess would
-  //   reach the next probe's interval, the look-ahead goes to the middle of the gap to it, which
-  //   one point can close.
+  //   reach the next probe's interval (after the last probe: the end's certified interval,
+  //   known by then on a probed motion), the look-ahead goes to the middle of the gap to it,
+  //   which one point can close.
   // - plain: to t + c / speed, where the clearance may have fallen to 0: with c >= floor there
   //   every point between is free (the last floor / speed only >= 0), and the march moves on by
   //   at least floor / speed, so it ends.
   // A known point (probe or pending) whose certified interval the frontier has reached is where
   // the march goes on from, instead of evaluating again. Every evaluated point must reach the
-  // floor. Nothing here reads ends.end, so a known end changes only the count (tStop).
+  // floor. The march reads the end only through tStop: where it stops, and, on a probed motion
+  // (whose end is evaluated before the probes, known or not before the call), where the last
+  // look-ahead aims; so a known end changes only the count.
   double t = 0.0, c = c0, safe = out.lastValidFraction;
   int next = 0;
   double aheadT = -1.0, aheadC = 0.0;  // the pending look-ahead point (aheadT < 0: none)
@@ -329,7 +332,7 @@ inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref
     out.lastValidFraction = safe;
     if (aheadT < 0.0) {
       const double reach = (kAheadGuess * c - floor) / speed;
-      const double back = next < probes ? backOf(probeT(next), probeC[next]) : 2.0;
+      const double back = next < probes ? backOf(probeT(next), probeC[next]) : (probes > 0 ? tStop : 2.0);
       double lookT = safe + reach;
       if (lookT + reach >= back) lookT = 0.5 * (safe + back);
       lookT = std::min(1.0, lookT);
