@@ -533,10 +533,10 @@ class BackboneGrid {
     }
     // Rows x and y of the frame's columns; the position relative to O.
     Array2d r0(1.0, 0.0), r1(0.0, 1.0), r2(0.0, 0.0), p(-ox, -oy);
-    // One pair of accumulators for all points: min and max take one cycle, so a second pair
-    // (one per chain, as before) gained no parallelism and cost two of the 16 vector
-    // registers, which the chains need (with it the kernel spilled; 957 -> 870 instructions
-    // per call of the prototype, with the next frame computed before the chains).
+    // One pair of accumulators for all points: min and max take one cycle, so a pair per chain
+    // would gain no parallelism and cost two of the 16 vector registers, which the chains need
+    // (with them the kernel spilled: 957 instead of 870 instructions per call of the prototype,
+    // together with the next frame computed after the chains; docs/benchmarks.md).
     Array2d lo = Array2d::Constant(ox * ox + oy * oy), hi = lo;
     // Two points, their x in one pair of lanes and y in another.
     const auto add = [&lo, &hi](const Array2d& x, const Array2d& y) {
@@ -566,14 +566,15 @@ class BackboneGrid {
       const Array2d ex = r0 * cp + r1 * sp, ey = r1 * cp - r0 * sp, ez = r2;
       // The next frame first (R' = R Rz(phi) Ry(theta) Rz(-phi), rows x and y, from sin and
       // cos of theta / 2), so that only it and the bend's start stay live across the chains.
-      const double s = theta < kStraightTheta ? 0.0 : sinHalf[i], c = theta < kStraightTheta ? 1.0 : cosHalf[i];
+      const bool straight = theta < kStraightTheta;
+      const double s = straight ? 0.0 : sinHalf[i], c = straight ? 1.0 : cosHalf[i];
       const double ct = 1.0 - 2.0 * s * s, st = 2.0 * s * c;
       const Array2d newX = ex * ct - ez * st, newZ = ex * st + ez * ct;
       r0 = newX * cp - ey * sp;
       r1 = newX * sp + ey * cp;
       r2 = newZ;
       const Array2d start = p;
-      if (theta < kStraightTheta) {
+      if (straight) {
         addLine(start, ez, seg.bendingLength / nb, nb);
         p = start + ez * seg.bendingLength;
       } else {

@@ -265,6 +265,7 @@ inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref
   int probes = 0;
   if (speed / c0 > kMotionProbeRatio) {
     if (!(clearanceAt(1.0) >= floor)) return out;
+    const double endSafe = tEnd();  // the end is known from here on
     probes = kMotionProbes;
     for (int step = kParts / 2; step >= 1; step /= 2)
       for (int j = step; j < kParts; j += 2 * step) {
@@ -272,7 +273,7 @@ inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref
         if (std::isnan(c)) {
           // Inside the start's or the end's certified interval a probe cannot refute; the march
           // covers it from that end instead (the probe stays NaN: not evaluated).
-          if (probeT(j - 1) <= out.lastValidFraction || probeT(j - 1) >= tEnd()) continue;
+          if (probeT(j - 1) <= out.lastValidFraction || probeT(j - 1) >= endSafe) continue;
           c = clearanceAt(probeT(j - 1));
         }
         if (!(c >= floor)) return out;
@@ -303,11 +304,15 @@ inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref
   // (whose end is evaluated before the probes, known or not before the call), where the last
   // look-ahead aims; so a known end changes only the count.
   double t = 0.0, c = c0, safe = out.lastValidFraction;
-  int next = 0;
+  // The first probe from i on that was evaluated (a probe left out is NaN).
+  const auto knownFrom = [&](int i) {
+    while (i < probes && std::isnan(probeC[i])) ++i;
+    return i;
+  };
+  int next = knownFrom(0);
   double aheadT = -1.0, aheadC = 0.0;  // the pending look-ahead point (aheadT < 0: none)
   const auto backOf = [&](double tp, double cp) { return tp - (cp - floor) / speed; };
   for (;;) {
-    while (next < probes && std::isnan(probeC[next])) ++next;  // a probe not evaluated
     while (next < probes && backOf(probeT(next), probeC[next]) <= safe) {
       const double probeSafe = probeT(next) + (probeC[next] - floor) / speed;
       if (probeT(next) > t && probeSafe > safe) {
@@ -315,8 +320,7 @@ inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref
         c = probeC[next];
         safe = probeSafe;
       }
-      ++next;
-      while (next < probes && std::isnan(probeC[next])) ++next;
+      next = knownFrom(next + 1);
     }
     if (aheadT >= 0.0 && backOf(aheadT, aheadC) <= safe) {
       const double aheadSafe = aheadT + (aheadC - floor) / speed;
