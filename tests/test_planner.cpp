@@ -315,7 +315,7 @@ TEST(IRRTConnect, LazyEdgesInTheAnnulusAreProbedByTheMarchAndCertifiedFromThere)
   so.include3d = false;
   const auto suite = bench::problemSuite(so);
   const int seeds = test::randomCount(20);
-  std::size_t refuted = 0, evaluations[2] = {0, 0};
+  std::size_t refuted = 0, bypassed = 0, evaluations[2] = {0, 0};
   for (const bench::SuiteProblem& sp : suite)
     for (const bool lazy : {true, false})
       for (int seed = 0; seed < seeds; ++seed) {
@@ -328,20 +328,40 @@ TEST(IRRTConnect, LazyEdgesInTheAnnulusAreProbedByTheMarchAndCertifiedFromThere)
         ASSERT_EQ(setup->solve(5.0), ompl::base::PlannerStatus::EXACT_SOLUTION) << sp.name << " seed " << seed;
         const auto* irrt = dynamic_cast<const IRRTConnect*>(setup->getPlanner().get());
         ASSERT_NE(irrt, nullptr);
-        if (lazy)
+        if (lazy) {
           refuted += irrt->stats().refutedEdges;
-        else
+          bypassed += irrt->stats().bypassedEdges;
+        } else {
           EXPECT_EQ(irrt->stats().refutedEdges, 0u);
-        ASSERT_TRUE(test::densePathFree(*sp.checker, test::solutionWaypoints(*setup)))
-            << sp.name << " seed " << seed << " lazy " << lazy;
+          EXPECT_EQ(irrt->stats().bypassedEdges, 0u);
+        }
+        const std::vector<Eigen::VectorXd> waypoints = test::solutionWaypoints(*setup);
+        ASSERT_TRUE(test::densePathFree(*sp.checker, waypoints)) << sp.name << " seed " << seed << " lazy " << lazy;
+        // Lazy pruning certifies only the tree edges it keeps, and it keeps what pruning the
+        // whole path would: prunePath on the raw path (every edge of which is free when none
+        // was refuted) gives the same waypoints.
+        if (lazy && irrt->stats().refutedEdges == 0) {
+          const auto& si = setup->getSpaceInformation();
+          std::vector<ompl::base::State*> raw;
+          for (const Eigen::VectorXd& q : irrt->rawPath()) {
+            raw.push_back(si->allocState());
+            std::copy(q.data(), q.data() + q.size(), raw.back()->as<ompl::base::RealVectorStateSpace::StateType>()->values);
+          }
+          const auto pruned = IRRTConnect::prunePath(si, {raw.begin(), raw.end()});
+          ASSERT_EQ(pruned.size(), waypoints.size()) << sp.name << " seed " << seed;
+          for (std::size_t i = 0; i < pruned.size(); ++i)
+            EXPECT_EQ(ConfigSpace::view(pruned[i], waypoints[i].size()), waypoints[i]) << sp.name << " seed " << seed;
+          for (ompl::base::State* s : raw) si->freeState(s);
+        }
         // plan() solves the same (it adds a clearance cache, which changes no outcome) and counts.
         const PlanResult r = plan(p, o);
         ASSERT_TRUE(r.solved()) << sp.name << " seed " << seed;
         // The annulus's validity test is a clearance evaluation: count both.
         evaluations[lazy ? 1 : 0] += r.metrics.clearanceEvaluations + r.metrics.validityChecks;
       }
-  std::printf("%zu edges refuted; clearance evaluations and validity tests eager %zu, lazy %zu\n", refuted,
-              evaluations[0], evaluations[1]);
+  std::printf("%zu edges refuted, %zu passed by pruning; clearance evaluations and validity tests eager %zu, lazy %zu\n",
+              refuted, bypassed, evaluations[0], evaluations[1]);
+  EXPECT_GT(bypassed, 0u);  // shortcuts pass deferred edges by
   // Refuted edges are rare here (4 in the 240 lazy plans of the default sample, none in the
   // first 2 pairs x 4 seeds a sanitizer run takes), so the cut is asserted at full scale only.
   if (seeds >= 20) {

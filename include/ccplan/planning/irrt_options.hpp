@@ -40,9 +40,10 @@ struct IRRTOptions {
   /** Defer each long tree edge's certified motion check (not in the paper): an edge joins its
    *  tree when its end and its eighths pass (the certified march's own first clearances where
    *  the checker's validity test costs one, else the cheaper validity test), and it is
-   *  certified only when it lies on a path joining the trees; a refuted edge is cut from its
-   *  tree with the subtree below it, and the search goes on. The returned path is certified
-   *  edge by edge as always. */
+   *  certified only when it lies on a path joining the trees, and with pruning only when the
+   *  pruned path keeps it (a shortcut that passes it by is certified instead); a refuted edge
+   *  is cut from its tree with the subtree below it, and the search goes on. The returned path
+   *  is certified edge by edge as always. */
   bool lazy = true;
 
   /** \brief The paper's IRRT-Connect (all four changes as Table 1 states them). */

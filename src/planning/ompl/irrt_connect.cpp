@@ -176,28 +176,55 @@ void IRRTConnect::cutSubtree(TreeData& tree, Motion* m) {
   }
 }
 
+bool IRRTConnect::certifyEdge(bool startSide, Motion* m) {
+  const auto d = std::find_if(deferred_.begin(), deferred_.end(), [m](const Deferred& x) { return x.motion == m; });
+  if (d == deferred_.end()) return true;
+  // The direction acceptEdge checks: away from the root in the start tree, towards it in the
+  // goal tree (grown backwards).
+  const ob::State* a = startSide ? m->parent->state : m->state;
+  const ob::State* b = startSide ? m->state : m->parent->state;
+  const bool free =
+      certified_ ? certified_->checkMotion(a, b, d->probes, MotionDepth::certify).valid : si_->checkMotion(a, b);
+  if (!free) {
+    ++stats_.refutedEdges;
+    cutSubtree(startSide ? tStart_ : tGoal_, m);
+    return false;
+  }
+  deferred_.erase(d);
+  return true;
+}
+
 bool IRRTConnect::certifyPath(Motion* startMotion, Motion* goalMotion) {
   for (int side = 0; side < 2; ++side) {
     // Root to leaf: an edge nearer the root is shared by more of the tree.
     chain_.clear();
     for (Motion* m = side == 0 ? startMotion : goalMotion; m->parent; m = m->parent) chain_.push_back(m);
-    for (auto it = chain_.rbegin(); it != chain_.rend(); ++it) {
-      Motion* m = *it;
-      const auto d = std::find_if(deferred_.begin(), deferred_.end(), [m](const Deferred& x) { return x.motion == m; });
-      if (d == deferred_.end()) continue;
-      // The direction acceptEdge checks: away from the root in the start tree, towards it in
-      // the goal tree (grown backwards).
-      const ob::State* a = side == 0 ? m->parent->state : m->state;
-      const ob::State* b = side == 0 ? m->state : m->parent->state;
-      const bool free = certified_ ? certified_->checkMotion(a, b, d->probes, MotionDepth::certify).valid
-                                   : si_->checkMotion(a, b);
-      if (!free) {
-        ++stats_.refutedEdges;
-        cutSubtree(side == 0 ? tStart_ : tGoal_, m);
-        return false;
+    for (auto it = chain_.rbegin(); it != chain_.rend(); ++it)
+      if (!certifyEdge(side == 0, *it)) return false;
+  }
+  return true;
+}
+
+bool IRRTConnect::prunePathLazy(const std::vector<const ob::State*>& path, const std::vector<Motion*>& owners,
+                                std::size_t startEdges, bool directRefused, std::vector<const ob::State*>& out) {
+  // prunePath's scan, on a path whose deferred edges are not certified yet: a shortcut is
+  // certified by checkMotion as always, and a tree edge only when the pruned path keeps it, so
+  // the edges a shortcut passes by are never certified (their probes were all they cost).
+  out.assign(1, path.front());
+  std::size_t fixed = 0;
+  while (fixed + 1 < path.size()) {
+    std::size_t next = fixed + 1;
+    for (std::size_t j = path.size() - 1; j > fixed + 1; --j)
+      if (!(directRefused && fixed == 0 && j == path.size() - 1) && si_->checkMotion(path[fixed], path[j])) {
+        next = j;
+        break;
       }
-      deferred_.erase(d);
-    }
+    if (next == fixed + 1 && !certifyEdge(fixed < startEdges, owners[fixed])) return false;
+    for (std::size_t e = fixed; next > fixed + 1 && e < next; ++e)
+      stats_.bypassedEdges += std::any_of(deferred_.begin(), deferred_.end(),
+                                          [m = owners[e]](const Deferred& d) { return d.motion == m; });
+    out.push_back(path[next]);
+    fixed = next;
   }
   return true;
 }
@@ -364,15 +391,19 @@ ob::PlannerStatus IRRTConnect::solve(const ob::PlannerTerminationCondition& ptc)
     connectMult_.assign(1, options_.multipliers.back());
 
   const unsigned dim = si_->getStateDimension();
-  auto finish = [&](std::vector<const ob::State*> states) {
-    stats_.rawPathNodes = states.size();
+  // The first motion pruning would check, start -> goal, is the refused direct one when the
+  // path runs between the same two states.
+  const auto directWasRefused = [this](const std::vector<const ob::State*>& states) {
+    return states.front() == directRefused_.first && states.back() == directRefused_.second;
+  };
+  // raw: the path the trees gave; pruned: after change 4, when it has run already.
+  auto finish = [&](const std::vector<const ob::State*>& raw, const std::vector<const ob::State*>* pruned) {
+    stats_.rawPathNodes = raw.size();
     rawPath_.clear();
-    for (const ob::State* s : states)
+    for (const ob::State* s : raw)
       rawPath_.emplace_back(Eigen::Map<const Eigen::VectorXd>(s->as<ob::RealVectorStateSpace::StateType>()->values, dim));
-    // change 4; the first motion it would check, start -> goal, is the refused direct one when
-    // the path runs between the same two states.
-    if (options_.prune)
-      states = prunePath(si_, states, states.front() == directRefused_.first && states.back() == directRefused_.second);
+    std::vector<const ob::State*> states =
+        pruned ? *pruned : options_.prune ? prunePath(si_, raw, directWasRefused(raw)) : raw;
     stats_.prunedPathNodes = states.size();
     auto path = std::make_shared<og::PathGeometric>(si_);
     for (const ob::State* s : states) path->append(s);
@@ -384,7 +415,7 @@ ob::PlannerStatus IRRTConnect::solve(const ob::PlannerTerminationCondition& ptc)
   if (options_.tryDirect && roots.size() == 1 && goals.size() == 1 &&
       goal->isStartGoalPairValid(roots.front()->state, goals.front()->state)) {
     if (si_->checkMotion(roots.front()->state, goals.front()->state)) {
-      finish({roots.front()->state, goals.front()->state});
+      finish({roots.front()->state, goals.front()->state}, nullptr);
       return ob::PlannerStatus::EXACT_SOLUTION;
     }
     directRefused_ = {roots.front()->state, goals.front()->state};
@@ -444,23 +475,43 @@ ob::PlannerStatus IRRTConnect::solve(const ob::PlannerTerminationCondition& ptc)
       Motion* goalMotion = startTree ? addedMotion : tgi.xmotion;
       if (gsc == REACHED && goal->isStartGoalPairValid(startMotion->root, goalMotion->root)) {
         // lazy: the path's deferred edges are certified now; a refuted one is cut from its
-        // tree (with what grew from it) and the search goes on.
-        if (options_.lazy && !certifyPath(startMotion, goalMotion)) {
+        // tree (with what grew from it) and the search goes on. With pruning, only the edges
+        // the pruned path keeps (prunePathLazy, below).
+        const bool pruneLazy = options_.lazy && options_.prune;
+        if (options_.lazy && !pruneLazy && !certifyPath(startMotion, goalMotion)) {
           if (options_.balance) startTree = tStart_->size() <= tGoal_->size();
           continue;
         }
         // Both trees hold the meeting state; step one back on one side to avoid a duplicate.
+        Motion* const meetStart = startMotion;
+        Motion* const meetGoal = goalMotion;
         if (startMotion->parent)
           startMotion = startMotion->parent;
         else
           goalMotion = goalMotion->parent;
-        connectionPoint_ = std::make_pair(startMotion->state, goalMotion->state);
+        connectionPoint_ = std::make_pair(startMotion->state, goalMotion ? goalMotion->state : nullptr);
 
         std::vector<const ob::State*> states;
         for (Motion* m = startMotion; m; m = m->parent) states.push_back(m->state);
         std::reverse(states.begin(), states.end());
         for (Motion* m = goalMotion; m; m = m->parent) states.push_back(m->state);
-        finish(std::move(states));
+        if (!pruneLazy) {
+          finish(states, nullptr);
+          solved = true;
+          break;
+        }
+        // Each path edge is a tree motion's edge to its parent: the start tree's motions from
+        // the root to the meeting, then the goal tree's from the meeting to its root.
+        owners_.clear();
+        for (Motion* m = meetStart; m->parent; m = m->parent) owners_.push_back(m);
+        std::reverse(owners_.begin(), owners_.end());
+        const std::size_t startEdges = owners_.size();
+        for (Motion* m = meetGoal; m->parent; m = m->parent) owners_.push_back(m);
+        if (!prunePathLazy(states, owners_, startEdges, directWasRefused(states), pruned_)) {
+          if (options_.balance) startTree = tStart_->size() <= tGoal_->size();
+          continue;
+        }
+        finish(states, &pruned_);
         solved = true;
         break;
       }

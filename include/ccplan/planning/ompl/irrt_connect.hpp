@@ -29,6 +29,7 @@ struct IRRTStats {
   std::size_t rawPathNodes = 0;     ///< waypoints of the path the trees gave
   std::size_t prunedPathNodes = 0;  ///< after pruning (== raw when pruning is off)
   std::size_t refutedEdges = 0;     ///< lazy: deferred edges whose certified check failed
+  std::size_t bypassedEdges = 0;    ///< lazy, with pruning: deferred edges of the path a shortcut passed by (never certified)
 };
 
 class IRRTConnect : public ompl::geometric::RRTConnect {
@@ -97,6 +98,15 @@ class IRRTConnect : public ompl::geometric::RRTConnect {
   /** \brief lazy: certifies the deferred edges on the path through the two meeting motions,
    *  root to leaf; at the first refuted one cuts it and returns false. */
   bool certifyPath(Motion* startMotion, Motion* goalMotion);
+  /** \brief lazy: certifies the edge from motion m to its parent if it is deferred (in the
+   *  direction acceptEdge checked it); when refuted, cuts m's subtree and returns false. */
+  bool certifyEdge(bool startSide, Motion* m);
+  /** \brief lazy and prune: prunePath on the path the trees gave, whose edge i is owners[i]'s
+   *  to its parent (the first startEdges in the start tree). A shortcut is certified by
+   *  checkMotion; a tree edge only if the pruned path keeps it (certifyEdge). Returns false
+   *  when a kept edge is refuted (it is cut, and the search goes on). */
+  bool prunePathLazy(const std::vector<const ompl::base::State*>& path, const std::vector<Motion*>& owners,
+                     std::size_t startEdges, bool directRefused, std::vector<const ompl::base::State*>& out);
   /** \brief Removes m and every motion below it from the tree, and frees them. */
   void cutSubtree(TreeData& tree, Motion* m);
 
@@ -127,6 +137,9 @@ class IRRTConnect : public ompl::geometric::RRTConnect {
   /** The start and goal states whose straight motion this solve tried first and refused. */
   std::pair<const ompl::base::State*, const ompl::base::State*> directRefused_{nullptr, nullptr};
   std::vector<Motion*> chain_, listed_, cut_;
+  // lazy and prune: the path's edge owners and the pruned path (members, as above).
+  std::vector<Motion*> owners_;
+  std::vector<const ompl::base::State*> pruned_;
 };
 
 }  // namespace ccplan
