@@ -220,6 +220,63 @@ TEST(MotionBound, RadialFactorIsTheRunningMaximumOfItsFunction) {
   }
 }
 
+namespace {
+/** The annulus test with another motionProbeParts(). */
+class ProbePartsChecker final : public Checker {
+ public:
+  ProbePartsChecker(CheckerPtr inner, int parts) : Checker(inner->body()), inner_(std::move(inner)), parts_(parts) {}
+  std::string name() const override { return "parts" + std::to_string(parts_); }
+  bool isValid(const Eigen::Ref<const Eigen::VectorXd>& q) const override { return inner_->isValid(q); }
+  double clearance(const Eigen::Ref<const Eigen::VectorXd>& q) const override { return inner_->clearance(q); }
+  Contact closest(const Eigen::Ref<const Eigen::VectorXd>& q) const override { return inner_->closest(q); }
+  int motionProbeParts() const override { return parts_; }
+
+ private:
+  CheckerPtr inner_;
+  int parts_;
+};
+}  // namespace
+
+TEST(CertifiedMotion, LongMotionsAreProbedAtTheCheckersParts) {
+  // A long motion free at its probes stops after them (probeLong) with the checker's parts
+  // evaluated and no other eighth (those in a certified end interval are left out too). A
+  // checker naming other parts is refused with a message that names it.
+  const auto annulus = test::defaultAnnulus();
+  const Robot& robot = annulus->robot();
+  EXPECT_EQ(annulus->motionProbeParts(), 4);
+  std::mt19937 rng(13);
+  int probedOnly[3] = {0, 0, 0};
+  for (int n = 0; n < test::randomCount(600); ++n) {
+    const Eigen::VectorXd a = randomConfig(robot, rng), b = randomNear(robot, a, 1.5, rng);
+    for (const int parts : {2, 4, 8}) {
+      const ProbePartsChecker checker(annulus, parts);
+      MotionEnds ends;
+      const MotionCheck m = certifiedMotionCheck(checker, a, b, 0.1, ends, MotionDepth::probeLong);
+      if (!m.probedOnly) continue;
+      ++probedOnly[parts / 4];
+      int evaluated = 0;
+      for (int i = 0; i < kMotionProbes; ++i) {
+        if ((i + 1) % (8 / parts) != 0) {
+          ASSERT_TRUE(std::isnan(ends.probes[i])) << "parts " << parts << " probe " << i;
+        }
+        evaluated += !std::isnan(ends.probes[i]);
+      }
+      ASSERT_LE(evaluated, parts - 1);
+    }
+  }
+  EXPECT_GT(probedOnly[0], 0);
+  EXPECT_GT(probedOnly[1], 0);
+  EXPECT_GT(probedOnly[2], 0);
+  const ProbePartsChecker bad(annulus, 3);
+  const Eigen::VectorXd a = test::example1Start(), b = test::example1Goal();
+  try {
+    (void)certifiedMotionCheck(bad, a, b);
+    FAIL() << "motionProbeParts() 3 was accepted";
+  } catch (const std::logic_error& e) {
+    EXPECT_NE(std::string(e.what()).find("'parts3'"), std::string::npos) << e.what();
+  }
+}
+
 TEST(CertifiedMotion, ProbedThenCertifiedIsTheWholeCheck) {
   // MotionDepth::probeLong stops a long motion after its probes; certifying it afterwards from
   // the probes it kept gives the whole check's outcome, bit for bit, and the two spend its
@@ -245,15 +302,20 @@ TEST(CertifiedMotion, ProbedThenCertifiedIsTheWholeCheck) {
     }
     ASSERT_FALSE(probed.valid);
     // Every probe reached the floor, except those inside the start's or the end's certified
-    // interval, which are not evaluated (NaN): there a probe cannot refute.
+    // interval, which are not evaluated (NaN): there a probe cannot refute; and the eighths
+    // between the checker's coarser probes (the annulus probes quarters).
     {
+      const int stride = 8 / checker->motionProbeParts();
+      ASSERT_EQ(stride, 2);
       Eigen::VectorXd dq(a.size());
       motionDelta(a, b, dq);
       const double speed = pointSpeedBound(robot, a, dq);
       const double startSafe = (ends.start - 0.1) / speed, endSafe = 1.0 - (ends.end - 0.1) / speed;
       for (int i = 0; i < kMotionProbes; ++i) {
         const double t = (i + 1) / 8.0;
-        if (t <= startSafe || t >= endSafe) {
+        if ((i + 1) % stride != 0) {
+          ASSERT_TRUE(std::isnan(ends.probes[i])) << "motion " << n << " probe " << i;
+        } else if (t <= startSafe || t >= endSafe) {
           ASSERT_TRUE(std::isnan(ends.probes[i])) << "motion " << n << " probe " << i;
           ++skipped;
         } else {

@@ -80,7 +80,14 @@ TEST_P(PaperExamples, EverySeedSolvedAndDenselyFree) {
     EXPECT_LT(configDistance(r.path.front(), p.start), 1e-9);
     EXPECT_LT(configDistance(r.path.back(), *p.goal), 1e-9);
     ASSERT_TRUE(test::densePathFree(*checker, r.path)) << "seed " << seed << " path collides";
-    ASSERT_TRUE(test::densePathFree(*checker, r.rawPath)) << "seed " << seed << " raw path collides";
+    // The raw path is the trees' path before pruning. Its edges are certified unless lazy
+    // pruning passed them by (IRRT-Connect's defaults: such an edge was only probed, and the
+    // returned path does not use it); its waypoints are tree nodes, free in every case.
+    if (planner == "irrt") {
+      for (const Eigen::VectorXd& q : r.rawPath) ASSERT_TRUE(checker->isValid(q)) << "seed " << seed;
+    } else {
+      ASSERT_TRUE(test::densePathFree(*checker, r.rawPath)) << "seed " << seed << " raw path collides";
+    }
     EXPECT_LE(test::pathLength(r.path), test::pathLength(r.rawPath) + 1e-9);
     EXPECT_LE(r.path.size(), r.rawPath.size());
     EXPECT_EQ(r.metrics.pathNodes, r.path.size());

@@ -85,6 +85,7 @@ class CountingChecker final : public Checker {
     return inner_->clearance(q);
   }
   Contact closest(const Eigen::Ref<const Eigen::VectorXd>& q) const override { return inner_->closest(q); }
+  int motionProbeParts() const override { return inner_->motionProbeParts(); }
   mutable std::atomic<std::uint64_t> evaluations{0};
 
  private:

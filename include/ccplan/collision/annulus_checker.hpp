@@ -58,6 +58,11 @@ class AnnulusChecker final : public Checker {
   }
 
   bool validityGivesClearance() const override { return true; }
+  /** Quarters: the chamber's only obstacles are the shell and the conductor, which a blocked
+   *  motion meets over a long stretch. Measured on the tuning suite (IRRT-Connect, clearance
+   *  evaluations per plan): Example 1 109.9 against 119.1 for eighths and 163 for the middle
+   *  alone, random pairs 75.5 against 78.7 and 98 (docs/planning.md, "Certified motions"). */
+  int motionProbeParts() const override { return 4; }
 
   Contact closest(const Eigen::Ref<const Eigen::VectorXd>& q) const override {
     Contact c;

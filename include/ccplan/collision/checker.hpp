@@ -52,6 +52,12 @@ class Checker {
    *  what a clearance does); false where the validity test is the cheaper one (it may stop
    *  at the first sphere it proves free or colliding), which a lazy planner probes with. */
   virtual bool validityGivesClearance() const { return false; }
+  /** \brief How finely the certified motion check (motion/certified_motion.hpp) probes a long
+   *  motion before it marches: at the multiples of 1 / motionProbeParts() (2, 4 or 8), in
+   *  bisection order. Finer probes find an obstacle that crosses the motion over a short
+   *  stretch in fewer evaluations; coarser ones cost fewer on the motions that are free or
+   *  blocked over a long stretch. Eighths unless a checker has measured better. */
+  virtual int motionProbeParts() const { return 8; }
   /** \brief The closest sphere and obstacle, for messages. */
   virtual Contact closest(const Eigen::Ref<const Eigen::VectorXd>& q) const = 0;
   /** \brief How far, in mm, this checker's geometry may lie inside the true free space

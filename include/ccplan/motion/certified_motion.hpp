@@ -26,7 +26,8 @@
  *  where a slightly lower clearance would certify back to what is already certified (about
  *  twice as far); a plain step advances by at least floor / bound and at most one look-ahead
  *  waits between two of them, so it ends after at most about 2 bound / floor evaluations. Long
- *  motions are probed first (end, then the eighths); the march reuses the probes' values. */
+ *  motions are probed first (end, then the checker's quarters or eighths); the march reuses the
+ *  probes' values. */
 
 #include <algorithm>
 #include <cmath>
@@ -173,7 +174,8 @@ struct MotionCheck {
  *  Example 1 (docs/planning.md). */
 constexpr double kAheadGuess = 0.75;
 
-/** \brief Interior probes of a long motion: the eighths t = (i + 1) / 8, i = 0..6. */
+/** \brief Interior probes of a long motion, at most: the eighths t = (i + 1) / 8, i = 0..6 (a
+ *  checker may probe only the quarters or the middle of them, Checker::motionProbeParts). */
 constexpr int kMotionProbes = 7;
 
 /** \brief A motion is long, and probed first, when its point-speed bound exceeds this many times
@@ -187,7 +189,7 @@ constexpr double kMotionProbeRatio = 4.0;
 struct MotionEnds {
   double start = std::numeric_limits<double>::quiet_NaN();
   double end = std::numeric_limits<double>::quiet_NaN();
-  double probes[kMotionProbes];  ///< at t = (i + 1) / 8 (NaN also where the check left it out: inside a certified end interval)
+  double probes[kMotionProbes];  ///< at t = (i + 1) / 8 (NaN also where the check left it out: inside a certified end interval, or an eighth its checker does not probe)
   MotionEnds() { std::fill(std::begin(probes), std::end(probes), std::numeric_limits<double>::quiet_NaN()); }
 };
 
@@ -250,24 +252,28 @@ inline MotionCheck certifiedMotionCheck(const Checker& checker, const Eigen::Ref
   // it, tEnd() = 1: the march evaluates the end itself).
   const auto tEnd = [&] { return ends.end >= floor ? 1.0 - (ends.end - floor) / speed : 1.0; };
   if (out.lastValidFraction >= tEnd()) return accept();
-  // A motion more than kMotionProbeRatio steps of c0 long is first probed at its end, then at its
-  // eighths in bisection order (1/2, 1/4, 3/4, 1/8, ...; those inside the start's or the end's
-  // certified interval are left out, NaN in ends.probes): most colliding motions are rejected
-  // there in a few evaluations (pruning and the greedy step try long ones), and the march
-  // below goes on from the probes of a free one. Accepting still needs the march, so soundness
-  // is unchanged; a rejection by a probe reports only the certified start interval as
-  // lastValidFraction. Ratio and eighths: the fewest clearance evaluations per plan of Example
-  // 1 (annulus 157, sdf in the insulator scene 831, against 173 and 1025 for the end, the
-  // middle and the quarters beyond 8 steps; 4 or 16 parts and ratios 1-16 measured too).
+  // A motion more than kMotionProbeRatio steps of c0 long is first probed at its end, then at the
+  // multiples of 1 / checker.motionProbeParts() (quarters or eighths) in bisection order (1/2,
+  // 1/4, 3/4, 1/8, ...; those inside the start's or the end's certified interval are left out,
+  // NaN in ends.probes, as are the eighths a coarser checker does not probe): most colliding
+  // motions are rejected there in a few evaluations (pruning and the greedy step try long
+  // ones), and the march below goes on from the probes of a free one. Accepting still needs the
+  // march, so soundness is unchanged; a rejection by a probe reports only the certified start
+  // interval as lastValidFraction. Ratio: the fewest clearance evaluations per plan of Example 1
+  // (ratios 1-16 measured; 2 and 4 within 1 %); the parts per checker: Checker::motionProbeParts.
   constexpr int kParts = kMotionProbes + 1;
   const auto probeT = [](int i) { return static_cast<double>(i + 1) / kParts; };  // probe i's t
   const double* probeC = ends.probes;
   int probes = 0;
   if (speed / c0 > kMotionProbeRatio) {
+    const int parts = checker.motionProbeParts();
+    if (parts != 2 && parts != 4 && parts != kParts)
+      throw std::logic_error("checker '" + checker.name() + "': motionProbeParts() must be 2, 4 or 8 (got " +
+                             std::to_string(parts) + ")");
     if (!(clearanceAt(1.0) >= floor)) return out;
     const double endSafe = tEnd();  // the end is known from here on
     probes = kMotionProbes;
-    for (int step = kParts / 2; step >= 1; step /= 2)
+    for (int step = kParts / 2; step >= kParts / parts; step /= 2)
       for (int j = step; j < kParts; j += 2 * step) {
         double& c = ends.probes[j - 1];
         if (std::isnan(c)) {

@@ -38,7 +38,7 @@ struct IRRTOptions {
    *  free (what pruning would reduce any path to; not in the paper). */
   bool tryDirect = true;
   /** Defer each long tree edge's certified motion check (not in the paper): an edge joins its
-   *  tree when its end and its eighths pass (the certified march's own first clearances where
+   *  tree when its end and its probes pass (the certified march's own first clearances where
    *  the checker's validity test costs one, else the cheaper validity test), and it is
    *  certified only when it lies on a path joining the trees, and with pruning only when the
    *  pruned path keeps it (a shortcut that passes it by is certified instead); a refuted edge

@@ -121,7 +121,10 @@ struct PlanResult {
   CheckerPtr collisionChecker;
   std::uint32_t seed = 0;
   std::vector<Eigen::VectorXd> path;     ///< returned waypoints (first = start, last = a goal)
-  std::vector<Eigen::VectorXd> rawPath;  ///< before pruning / simplification
+  /** Before pruning / simplification: the trees' path, for inspection, not for execution. With
+   *  IRRT-Connect's lazy edges and pruning (its defaults) an edge of it that a shortcut passed
+   *  by was only probed, not certified; every edge of path is. */
+  std::vector<Eigen::VectorXd> rawPath;
   Eigen::VectorXd goal;                  ///< the goal configuration used (the IK branch reached)
   PlanMetrics metrics;
   bool reproducible = true;              ///< false: the planner or the simplifier uses a random source the seed does not fix
