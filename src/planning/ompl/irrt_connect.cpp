@@ -41,6 +41,17 @@ void checkOptions(const IRRTOptions& s) {
   }
 }
 
+/** Change 4's scan from waypoint fixed: the first waypoint, from the goal backwards, that a
+ *  certified motion joins to it, or fixed + 1 when none further is (the caller vouches for
+ *  that tree edge). directRefused: the motion from the first waypoint to the last is known to
+ *  collide (the planner tried it first), so it is not checked again. */
+std::size_t farthestVisible(const ob::SpaceInformation& si, const std::vector<const ob::State*>& path,
+                            std::size_t fixed, bool directRefused) {
+  for (std::size_t j = path.size() - 1; j > fixed + 1; --j)
+    if (!(directRefused && fixed == 0 && j == path.size() - 1) && si.checkMotion(path[fixed], path[j])) return j;
+  return fixed + 1;
+}
+
 }  // namespace
 
 IRRTConnect::IRRTConnect(const ob::SpaceInformationPtr& si, const IRRTOptions& options)
@@ -213,12 +224,7 @@ bool IRRTConnect::prunePathLazy(const std::vector<const ob::State*>& path, const
   out.assign(1, path.front());
   std::size_t fixed = 0;
   while (fixed + 1 < path.size()) {
-    std::size_t next = fixed + 1;
-    for (std::size_t j = path.size() - 1; j > fixed + 1; --j)
-      if (!(directRefused && fixed == 0 && j == path.size() - 1) && si_->checkMotion(path[fixed], path[j])) {
-        next = j;
-        break;
-      }
+    const std::size_t next = farthestVisible(*si_, path, fixed, directRefused);
     if (next == fixed + 1 && !certifyEdge(fixed < startEdges, owners[fixed])) return false;
     for (std::size_t e = fixed; next > fixed + 1 && e < next; ++e)
       stats_.bypassedEdges += std::any_of(deferred_.begin(), deferred_.end(),
@@ -309,14 +315,8 @@ std::vector<const ob::State*> IRRTConnect::prunePath(const ob::SpaceInformationP
   std::vector<const ob::State*> out{path.front()};
   std::size_t fixed = 0;
   while (fixed + 1 < path.size()) {
-    // Scan from the goal backwards for the first waypoint visible from fixed; the next
-    // waypoint always is (it is a tree edge), so this ends.
-    std::size_t next = fixed + 1;
-    for (std::size_t j = path.size() - 1; j > fixed + 1; --j)
-      if (!(directRefused && fixed == 0 && j == path.size() - 1) && si->checkMotion(path[fixed], path[j])) {
-        next = j;
-        break;
-      }
+    // The next waypoint is always visible (a tree edge joins them), so this ends.
+    const std::size_t next = farthestVisible(*si, path, fixed, directRefused);
     out.push_back(path[next]);
     fixed = next;
   }
