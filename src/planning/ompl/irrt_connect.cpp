@@ -187,8 +187,12 @@ void IRRTConnect::cutSubtree(TreeData& tree, Motion* m) {
   }
 }
 
+std::vector<IRRTConnect::Deferred>::iterator IRRTConnect::deferredOf(const Motion* m) {
+  return std::find_if(deferred_.begin(), deferred_.end(), [m](const Deferred& x) { return x.motion == m; });
+}
+
 bool IRRTConnect::certifyEdge(bool startSide, Motion* m) {
-  const auto d = std::find_if(deferred_.begin(), deferred_.end(), [m](const Deferred& x) { return x.motion == m; });
+  const auto d = deferredOf(m);
   if (d == deferred_.end()) return true;
   // The direction acceptEdge checks: away from the root in the start tree, towards it in the
   // goal tree (grown backwards).
@@ -226,9 +230,8 @@ bool IRRTConnect::prunePathLazy(const std::vector<const ob::State*>& path, const
   while (fixed + 1 < path.size()) {
     const std::size_t next = farthestVisible(*si_, path, fixed, directRefused);
     if (next == fixed + 1 && !certifyEdge(fixed < startEdges, owners[fixed])) return false;
-    for (std::size_t e = fixed; next > fixed + 1 && e < next; ++e)
-      stats_.bypassedEdges += std::any_of(deferred_.begin(), deferred_.end(),
-                                          [m = owners[e]](const Deferred& d) { return d.motion == m; });
+    if (next > fixed + 1)
+      for (std::size_t e = fixed; e < next; ++e) stats_.bypassedEdges += deferredOf(owners[e]) != deferred_.end();
     out.push_back(path[next]);
     fixed = next;
   }
@@ -495,23 +498,20 @@ ob::PlannerStatus IRRTConnect::solve(const ob::PlannerTerminationCondition& ptc)
         for (Motion* m = startMotion; m; m = m->parent) states.push_back(m->state);
         std::reverse(states.begin(), states.end());
         for (Motion* m = goalMotion; m; m = m->parent) states.push_back(m->state);
-        if (!pruneLazy) {
-          finish(states, nullptr);
-          solved = true;
-          break;
+        if (pruneLazy) {
+          // Each path edge is a tree motion's edge to its parent: the start tree's motions from
+          // the root to the meeting, then the goal tree's from the meeting to its root.
+          owners_.clear();
+          for (Motion* m = meetStart; m->parent; m = m->parent) owners_.push_back(m);
+          std::reverse(owners_.begin(), owners_.end());
+          const std::size_t startEdges = owners_.size();
+          for (Motion* m = meetGoal; m->parent; m = m->parent) owners_.push_back(m);
+          if (!prunePathLazy(states, owners_, startEdges, directWasRefused(states), pruned_)) {
+            if (options_.balance) startTree = tStart_->size() <= tGoal_->size();
+            continue;
+          }
         }
-        // Each path edge is a tree motion's edge to its parent: the start tree's motions from
-        // the root to the meeting, then the goal tree's from the meeting to its root.
-        owners_.clear();
-        for (Motion* m = meetStart; m->parent; m = m->parent) owners_.push_back(m);
-        std::reverse(owners_.begin(), owners_.end());
-        const std::size_t startEdges = owners_.size();
-        for (Motion* m = meetGoal; m->parent; m = m->parent) owners_.push_back(m);
-        if (!prunePathLazy(states, owners_, startEdges, directWasRefused(states), pruned_)) {
-          if (options_.balance) startTree = tStart_->size() <= tGoal_->size();
-          continue;
-        }
-        finish(states, &pruned_);
+        finish(states, pruneLazy ? &pruned_ : nullptr);
         solved = true;
         break;
       }

@@ -128,6 +128,8 @@ class IRRTConnect : public ompl::geometric::RRTConnect {
     const Motion* motion;
     MotionEnds probes;
   };
+  /** \brief lazy: m's entry in deferred_, or deferred_.end() when its edge is not deferred. */
+  std::vector<Deferred>::iterator deferredOf(const Motion* m);
   /** ccplan's certified motion validator, when the space information has it and its checker's
    *  validity test gives the clearance (setup()): lazy edges are then probed by clearances. */
   const CertifiedMotionValidator* certified_{nullptr};
