@@ -534,6 +534,43 @@ TEST(Kinematics, PlanarDistanceRangeMatchesClosedFormPoints) {
   }
 }
 
+TEST(Kinematics, PointsMatchClosedFormAndForEachPoint) {
+  // BackboneGrid::points (the sdf checker's centres: planarDistanceRange's recurrences with z,
+  // four points per register) against the per-point closed form and forEachPoint, for the
+  // cases of the test above: 1-3 segments, rigid parts, the recurrence's longest bends and
+  // longer ones (the forEachPoint path). Entries past numPoints() are scratch and must not
+  // reach the slack's end.
+  const int count = test::randomCount(3000);
+  struct Case { Robot robot; double spacing; };
+  const std::vector<Case> cases = {{Robot::prototype(), 10.0}, {Robot::prototype(), 3.0},
+                                   {Robot::prototype(), 0.7},  {Robot::prototype(), 0.5},
+                                   {oneSegmentRobot(), 10.0},  {threeSegmentRobot(), 7.0}};
+  for (const Case& c : cases) {
+    const BackboneGrid grid(c.robot, c.spacing);
+    const std::size_t n = grid.numPoints(), size = n + BackboneGrid::kPointsSlack;
+    // One guard entry past the slack in each array.
+    std::vector<double> x(size + 1), y(size + 1), z(size + 1);
+    std::mt19937 rng(31);
+    const int configs = c.spacing < 1.0 ? std::max(1, count / 20) : count;
+    for (int k = 0; k < configs; ++k) {
+      const Eigen::VectorXd q = hardConfig(c.robot, rng, k);
+      x[size] = y[size] = z[size] = 12345.0;
+      grid.points(q, x.data(), y.data(), z.data());
+      ASSERT_EQ(x[size], 12345.0);
+      ASSERT_EQ(y[size], 12345.0);
+      ASSERT_EQ(z[size], 12345.0);
+      grid.forEachPoint(q, [&](std::size_t i, const Eigen::Vector3d& p) {
+        const Eigen::Vector3d exact = backbonePoint(c.robot, q, grid.arcLengths()[i]).position;
+        const Eigen::Vector3d got(x[i], y[i], z[i]);
+        EXPECT_LT((got - exact).norm(), 1e-9) << "point " << i << " q = " << q.transpose() << " spacing " << c.spacing;
+        EXPECT_LT((got - p).norm(), 1e-9) << "point " << i << " q = " << q.transpose() << " spacing " << c.spacing;
+        return !HasFailure();
+      });
+      ASSERT_FALSE(HasFailure());
+    }
+  }
+}
+
 TEST(Kinematics, PlanarDistanceRangeLanesMatchSingleCallsAndClosedForm) {
   // planarDistanceRangeLanes (4 configurations per pass) against planarDistanceRange
   // one by one and against the per-point closed form, for 1-3 segments and lanes that mix the

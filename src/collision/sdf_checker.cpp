@@ -114,12 +114,7 @@ SdfChecker::SdfChecker(BodyModel body, const Scene& scene, SdfOptions options)
   farLevel_ = static_cast<double>(band);
 }
 
-__attribute__((always_inline)) inline double SdfChecker::level(const Eigen::Vector3d& x) const {
-  const double u = (x.x() - gx_) * invCell_, v = (x.y() - gy_) * invCell_, w = (x.z() - gz_) * invCell_;
-  if (!(u >= 0.0 && u <= maxU_ && v >= 0.0 && v <= maxV_ && w >= 0.0 && w <= maxW_)) {
-    if ((boundsLo_ - x).cwiseMax(x - boundsHi_).cwiseMax(0.0).squaredNorm() >= farSq_) return farLevel_;
-    return std::numeric_limits<double>::quiet_NaN();  // not reachable by the body: measured exactly
-  }
+__attribute__((always_inline)) inline double SdfChecker::interpolate(double u, double v, double w) const {
   const int i = std::min(static_cast<int>(u), ix_), j = std::min(static_cast<int>(v), iy_),
             k = std::min(static_cast<int>(w), iz_);
   const double tx = u - i, ty = v - j, tz = w - k;
@@ -130,6 +125,15 @@ __attribute__((always_inline)) inline double SdfChecker::level(const Eigen::Vect
   const double c11 = c[nxy_ + nx_] + tx * (c[nxy_ + nx_ + 1] - c[nxy_ + nx_]);
   const double c0 = c00 + ty * (c10 - c00), c1 = c01 + ty * (c11 - c01);
   return c0 + tz * (c1 - c0);
+}
+
+__attribute__((always_inline)) inline double SdfChecker::level(const Eigen::Vector3d& x) const {
+  const double u = (x.x() - gx_) * invCell_, v = (x.y() - gy_) * invCell_, w = (x.z() - gz_) * invCell_;
+  if (!(u >= 0.0 && u <= maxU_ && v >= 0.0 && v <= maxV_ && w >= 0.0 && w <= maxW_)) {
+    if ((boundsLo_ - x).cwiseMax(x - boundsHi_).cwiseMax(0.0).squaredNorm() >= farSq_) return farLevel_;
+    return std::numeric_limits<double>::quiet_NaN();  // not reachable by the body: measured exactly
+  }
+  return interpolate(u, v, w);
 }
 
 __attribute__((always_inline)) inline double SdfChecker::phi(double level) const {
@@ -185,59 +189,112 @@ double SdfChecker::sphereObstacleClearance(const Eigen::Vector3d& x) const {
   return obstacles_->distance(x, inflate_ + cap) - inflate_;
 }
 
+double SdfChecker::centreBounds(double* x, double* y, double* z, std::size_t n, float* out) const {
+  // Four centres at a time. The block index in double arithmetic (exact integers), one
+  // conversion and one load per centre, no branch; a centre outside the grid reads a clamped
+  // block and gets -inf. The arrays' entries past n (the points' slack) are set to the base
+  // point's (0, 0, 0), so that every lane reads inside the table and the cavity extremes stay.
+  using A = Eigen::Array4d;
+  for (std::size_t s = n; s % 4 != 0; ++s) x[s] = y[s] = z[s] = 0.0;
+  // Locals, so that the loop's stores (which may alias the members) do not reload them.
+  const float* table = out ? blockBounds_.data() : nullptr;
+  const double bx = static_cast<double>(bx_), bxy = static_cast<double>(bxy_), quarter = 1.0 / DistanceGrid::kBlock;
+  const double ox = ox_, oy = oy_, gx = gx_, gy = gy_, gz = gz_, inv = invCell_, maxU = maxU_, maxV = maxV_,
+               maxW = maxW_, lastU = ix_, lastV = iy_, lastW = iz_;
+  A lo = A::Constant(kInf), hi = A::Zero();
+  for (std::size_t s = 0; s < n; s += 4) {
+    const A px = A::Map(x + s), py = A::Map(y + s), pz = A::Map(z + s);
+    const A d2 = (px - ox).square() + (py - oy).square();
+    lo = lo.min(d2);
+    hi = hi.max(d2);
+    if (!table) continue;
+    const A u = (px - gx) * inv, v = (py - gy) * inv, w = (pz - gz) * inv;
+    // The cell min(floor(u), last) as level() takes it, and its block: floor(min(u, last) / b).
+    const A index = (u.max(0.0).min(lastU) * quarter).floor() + bx * (v.max(0.0).min(lastV) * quarter).floor() +
+                    bxy * (w.max(0.0).min(lastW) * quarter).floor();
+    for (int l = 0; l < 4; ++l) out[s + l] = table[static_cast<std::ptrdiff_t>(index[l])];
+    // > 0 exactly where a coordinate is outside [0, max] (as level() decides): rare, so one
+    // test per four centres.
+    const A outside = (-u).max(u - maxU).max((-v).max(v - maxV)).max((-w).max(w - maxW));
+    if (outside.maxCoeff() > 0.0)
+      for (int l = 0; l < 4; ++l)
+        if (outside[l] > 0.0) out[s + l] = -std::numeric_limits<float>::infinity();
+  }
+  if (out && !table)
+    for (std::size_t s = 0; s < n; ++s) out[s] = -std::numeric_limits<float>::infinity();
+  return hasCavity_ ? std::min(std::sqrt(lo.minCoeff()) - rMin_, rMax_ - std::sqrt(hi.maxCoeff())) : kInf;
+}
+
+bool SdfChecker::sphereFree(const Eigen::Vector3d& p, double& bound) const {
+  const double lv = grid_ ? level(p) : std::numeric_limits<double>::quiet_NaN();
+  if (lv >= offset_) {
+    bound = phi(lv);  // t >= o >= 0
+    return true;
+  }
+  if (lv < rejectLevel_) return false;  // d < r without an exact query
+  const double e = localError(p);
+  if (lv - e - inflate_ >= 0.0) {
+    bound = 0.0;  // t >= I - e(x) - r >= 0, so G >= min(t, cap) >= 0
+    return true;
+  }
+  if (lv < inflate_ - e - ulp_) return false;  // I >= min(d, band) - e(x) - u, and band > r: d < r
+  // Within reach of contact (or outside the grid) the exact distance decides.
+  if (obstacles_->distance(p, inflate_) < inflate_) return false;
+  bound = 0.0;
+  return true;
+}
+
 double SdfChecker::clearance(const Eigen::Ref<const Eigen::VectorXd>& q) const {
   if (!robot().inBounds(q)) return -kInf;
-  // The result is the least of the cavity terms and of G over the spheres. A sphere may be
-  // skipped when a lower bound of its G reaches any upper bound of that least value; the
-  // running minimum is one.
-  // Pass 1: the centres into a stack buffer and the cavity terms (exact, cheap), which start
-  // the running minimum. Pass 2, base to tool, each sphere's lower bound from the cheapest
-  // source that settles it: G is 1-Lipschitz in the centre and consecutive centres are at
-  // most the spacing apart, so the last bound falls by the spacing per sphere (no read); then
-  // the block bound (a small table); then the grid, G = phi(I) when phi(I) >= m. A sphere
-  // within m of contact needs an exact query: it is deferred, and the running minimum takes
-  // its cap (G <= cap), so the spheres after it prune against it. Pass 3: the deferred spheres,
-  // least lower bound min(o, cap) (o <= t) first, each queried only while that bound is below
-  // the running minimum.
-  constexpr std::size_t kStack = 512;
-  std::array<Eigen::Vector3d, kStack> centres;  // trivially constructed: not zeroed per call
-  std::size_t n = 0;
-  double lo = kInf, hi = 0.0;
-  const bool cavity = hasCavity_;
-  body().grid().forEachPoint(q, [&](std::size_t, const Eigen::Vector3d& p) {
-    if (cavity) {
+  const BackboneGrid& backbone = body().grid();
+  const std::size_t n = backbone.numPoints();
+  if (n > kMaxCentres) {  // a body of more spheres than the stack buffers: sphere by sphere
+    double lo = kInf, hi = 0.0, best = kInf;
+    backbone.forEachPoint(q, [&](std::size_t, const Eigen::Vector3d& p) {
       const double dx = p.x() - ox_, dy = p.y() - oy_, d2 = dx * dx + dy * dy;
       lo = std::min(lo, d2);
       hi = std::max(hi, d2);
-    }
-    if (n < kStack) centres[n] = p;
-    ++n;
-    return true;
-  });
-  double best = cavity ? std::min(std::sqrt(lo) - rMin_, rMax_ - std::sqrt(hi)) : kInf;
-  if (obstacles_->empty()) return best;
-  if (n > kStack) {  // a body of more than kStack spheres: one more pass over the backbone
-    body().grid().forEachPoint(q, [&](std::size_t, const Eigen::Vector3d& p) {
       best = std::min(best, sphereObstacleClearance(p));
       return true;
     });
-    return best;
+    return hasCavity_ ? std::min(best, std::min(std::sqrt(lo) - rMin_, rMax_ - std::sqrt(hi))) : best;
   }
+  // The result is the least of the cavity terms and of G over the spheres. A sphere may be
+  // skipped when a lower bound of its G reaches any upper bound of that least value; the
+  // running minimum is one.
+  // Pass 1: the centres (BackboneGrid::points), the cavity terms (exact, cheap), which start
+  // the running minimum, and every centre's block bound (a small table), all without a
+  // branch per sphere. Pass 2, base to tool: a sphere's lower bound is the larger of its
+  // block bound and the last bound minus the spacing (G is 1-Lipschitz in the centre and
+  // consecutive centres are at most the spacing apart); only where that is below the running
+  // minimum is the grid read, G = phi(I) when phi(I) >= m. A sphere within m of contact needs
+  // an exact query: it is deferred, and the running minimum takes its cap (G <= cap), so the
+  // spheres after it prune against it. Pass 3: the deferred spheres, least lower bound
+  // min(o, cap) (o <= t) first, each queried only while that bound is below the running
+  // minimum.
+  alignas(32) double xs[kMaxCentres + BackboneGrid::kPointsSlack], ys[kMaxCentres + BackboneGrid::kPointsSlack],
+      zs[kMaxCentres + BackboneGrid::kPointsSlack];
+  backbone.points(q, xs, ys, zs);
+  float lower[kMaxCentres + BackboneGrid::kPointsSlack];
+  double best = centreBounds(xs, ys, zs, n, lower);
+  if (obstacles_->empty()) return best;
   // Deferred spheres: index, lower bound of G, and the cap of its exact query.
   struct Near {
     std::size_t index;
     double lower, cap;
   };
-  std::array<Near, kStack> near;
+  std::array<Near, kMaxCentres> near;
   std::size_t numNear = 0;
   const double step = body().spacing();
   double bound = -kInf;  // a lower bound of the current sphere's G
   for (std::size_t i = 0; i < n; ++i) {
-    bound -= step;
+    bound = std::max(bound - step, static_cast<double>(lower[i]));
     if (bound >= best) continue;
-    bound = blockBound(centres[i]);
-    if (bound >= best) continue;
-    const double lv = grid_ ? level(centres[i]) : std::numeric_limits<double>::quiet_NaN();
+    const Eigen::Vector3d centre(xs[i], ys[i], zs[i]);
+    // A finite block bound says the centre is in the grid (centreBounds): no second bounds test.
+    const double lv = lower[i] > -kInf ? interpolate((xs[i] - gx_) * invCell_, (ys[i] - gy_) * invCell_, (zs[i] - gz_) * invCell_)
+                      : grid_         ? level(centre)
+                                      : std::numeric_limits<double>::quiet_NaN();
     if (!(lv == lv)) {  // outside the grid: exact, no cap
       near[numNear++] = {i, -kInf, kInf};
       continue;
@@ -253,7 +310,7 @@ double SdfChecker::clearance(const Eigen::Ref<const Eigen::VectorXd>& q) const {
     best = std::min(best, cap);
     // t >= o = I - e(x) - r, with e(x) the error at x (localError); o >= cap settles
     // G = min(t, cap) = cap without an exact query.
-    const double o = lv - localError(centres[i]) - inflate_;
+    const double o = lv - localError(centre) - inflate_;
     if (o >= cap) {
       bound = cap;
       continue;
@@ -271,49 +328,48 @@ double SdfChecker::clearance(const Eigen::Ref<const Eigen::VectorXd>& q) const {
       }
     if (next == numNear) return best;  // every bound left reaches best
     const Near& s = near[next];
+    const Eigen::Vector3d centre(xs[s.index], ys[s.index], zs[s.index]);
     // min(G, best) is all the running minimum needs: the query stops at that distance.
-    best = std::min(best, obstacles_->distance(centres[s.index], inflate_ + std::min(s.cap, best)) - inflate_);
+    best = std::min(best, obstacles_->distance(centre, inflate_ + std::min(s.cap, best)) - inflate_);
     near[next].lower = kInf;
   }
 }
 
 bool SdfChecker::isValid(const Eigen::Ref<const Eigen::VectorXd>& q) const {
   if (!robot().inBounds(q)) return false;
-  double lo = kInf, hi = 0.0, bound = -kInf;
+  const BackboneGrid& backbone = body().grid();
+  const std::size_t n = backbone.numPoints();
   const double step = body().spacing();
   const bool obstacles = !obstacles_->empty();
-  const bool cavity = hasCavity_;
-  const bool free = body().grid().forEachPoint(q, [&](std::size_t, const Eigen::Vector3d& p) {
-    if (cavity) {
+  double bound = -kInf;  // as in clearance(): G >= bound >= 0 needs no look-up
+  if (n > kMaxCentres) {  // sphere by sphere, as clearance()
+    double lo = kInf, hi = 0.0;
+    const bool free = backbone.forEachPoint(q, [&](std::size_t, const Eigen::Vector3d& p) {
       const double dx = p.x() - ox_, dy = p.y() - oy_, d2 = dx * dx + dy * dy;
       lo = std::min(lo, d2);
       hi = std::max(hi, d2);
-    }
-    if (obstacles) {
-      bound -= step;  // as in clearance(): G >= bound >= 0 needs no look-up
-      if (bound < 0.0) bound = blockBound(p);  // G >= the block bound
-      if (bound < 0.0) {
-        const double lv = grid_ ? level(p) : std::numeric_limits<double>::quiet_NaN();
-        if (lv >= offset_) {
-          bound = phi(lv);  // t >= o >= 0
-        } else if (lv < rejectLevel_) {
-          return false;  // d < r without an exact query
-        } else if (const double e = localError(p); lv - e - inflate_ >= 0.0) {
-          bound = 0.0;  // t >= I - e(x) - r >= 0, so G >= min(t, cap) >= 0
-        } else if (lv < inflate_ - e - ulp_) {
-          return false;  // I >= min(d, band) - e(x) - u, and band > r: d < r
-        } else {
-          // Within reach of contact (or outside the grid) the exact distance decides.
-          if (obstacles_->distance(p, inflate_) < inflate_) return false;
-          bound = 0.0;
-        }
-      }
-    }
-    return true;
-  });
-  if (!free) return false;
-  if (!cavity) return true;
-  return std::sqrt(lo) >= rMin_ && rMax_ - std::sqrt(hi) >= 0.0;
+      if (!obstacles) return true;
+      bound = std::max(bound - step, blockBound(p));
+      return bound >= 0.0 || sphereFree(p, bound);
+    });
+    return free && (!hasCavity_ || (std::sqrt(lo) >= rMin_ && rMax_ - std::sqrt(hi) >= 0.0));
+  }
+  alignas(32) double xs[kMaxCentres + BackboneGrid::kPointsSlack], ys[kMaxCentres + BackboneGrid::kPointsSlack],
+      zs[kMaxCentres + BackboneGrid::kPointsSlack];
+  backbone.points(q, xs, ys, zs);
+  // The cavity first: exact, and it refuses most colliding configurations. The block bounds
+  // are looked up one by one here, only where the last bound minus the spacing is below 0:
+  // after one free sphere far from the obstacles that skips the next several.
+  if (!(centreBounds(xs, ys, zs, n, nullptr) >= 0.0)) return false;
+  if (!obstacles) return true;
+  for (std::size_t i = 0; i < n; ++i) {
+    bound -= step;
+    if (bound >= 0.0) continue;
+    const Eigen::Vector3d p(xs[i], ys[i], zs[i]);
+    bound = blockBound(p);
+    if (bound < 0.0 && !sphereFree(p, bound)) return false;
+  }
+  return true;
 }
 
 Contact SdfChecker::closest(const Eigen::Ref<const Eigen::VectorXd>& q) const {

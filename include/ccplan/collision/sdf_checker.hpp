@@ -72,6 +72,8 @@ class SdfChecker final : public Checker {
   /** \brief I(x), the band where x is outside the grid but far from every obstacle, or NaN
    *  when x is outside the grid (then measured exactly). */
   double level(const Eigen::Vector3d& x) const;
+  /** \brief I at grid coordinates (u, v, w) = (x - origin) / h, each in [0, max]. */
+  double interpolate(double u, double v, double w) const;
   /** \brief phi(I) (the class comment). */
   double phi(double level) const;
   /** \brief A lower bound of G at any centre whose I is at least this level. */
@@ -81,6 +83,18 @@ class SdfChecker final : public Checker {
   double localError(const Eigen::Vector3d& x) const;
   /** \brief A lower bound of G over x's grid block (-inf outside the grid). */
   double blockBound(const Eigen::Vector3d& x) const;
+  /** \brief The exact cavity terms of the n centres with these coordinates, min(|P_xy - O| -
+   *  R_min, R_max - |P_xy - O|) (+inf without a cavity), and, unless out is null, their
+   *  blockBound into out (as float; -inf without a grid). The arrays hold n rounded up to 4
+   *  entries; those past n are overwritten. */
+  double centreBounds(double* x, double* y, double* z, std::size_t n, float* out) const;
+  /** \brief isValid's test of one sphere against the obstacles (exact: the grid decides where
+   *  its error allows, an exact query elsewhere); when free, bound takes a lower bound of G. */
+  bool sphereFree(const Eigen::Vector3d& p, double& bound) const;
+
+  /** \brief Spheres whose centres clearance() and isValid() keep in stack buffers; a body with
+   *  more is checked sphere by sphere. */
+  static constexpr std::size_t kMaxCentres = 512;
 
   Scene scene_;
   SdfOptions options_;

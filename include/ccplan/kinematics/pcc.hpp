@@ -500,37 +500,10 @@ class BackboneGrid {
       return;
     }
     const std::size_t n = bendIntervals_.size();
-    // sin and cos of every segment's phi, theta / 2 and half-angle step h, two segments per
-    // call (phi and theta / 2 of both in one 4-lane call).
-    double sinH[kMaxSegments], cosH[kMaxSegments], sinPhi[kMaxSegments], cosPhi[kMaxSegments],
-        sinHalf[kMaxSegments], cosHalf[kMaxSegments];
-    for (std::size_t i = 0; i < n; i += 2) {
-      const std::size_t k = std::min(i + 1, n - 1);
-      {
-        const Eigen::Array4d a(q[2 * i + 1], 0.5 * q[2 * i], q[2 * k + 1], 0.5 * q[2 * k]);
-        Eigen::Array4d sa, ca;
-        detail::sinCos(a, sa, ca);
-        sinPhi[i] = sa[0];
-        cosPhi[i] = ca[0];
-        sinHalf[i] = sa[1];
-        cosHalf[i] = ca[1];
-        sinPhi[k] = sa[2];
-        cosPhi[k] = ca[2];
-        sinHalf[k] = sa[3];
-        cosHalf[k] = ca[3];
-      }
-      const Array2d h(0.5 * q[2 * i] / bendIntervals_[i], 0.5 * q[2 * k] / bendIntervals_[k]);
-      Array2d sv, cv;
-      if (h[0] <= detail::kTinyAngle && h[1] <= detail::kTinyAngle) {
-        detail::sinCosTiny<2>(h, sv, cv);
-      } else {
-        detail::sinCos(h, sv, cv);
-      }
-      sinH[i] = sv[0];
-      cosH[i] = cv[0];
-      sinH[k] = sv[1];
-      cosH[k] = cv[1];
-    }
+    SegmentTrig g;
+    segmentTrig(q, g);
+    const double *sinH = g.sinH, *cosH = g.cosH, *sinPhi = g.sinPhi, *cosPhi = g.cosPhi, *sinHalf = g.sinHalf,
+                 *cosHalf = g.cosHalf;
     // Rows x and y of the frame's columns; the position relative to O.
     Array2d r0(1.0, 0.0), r1(0.0, 1.0), r2(0.0, 0.0), p(-ox, -oy);
     // One pair of accumulators for all points: min and max take one cycle, so a pair per chain
@@ -651,7 +624,62 @@ class BackboneGrid {
   template <int N>
   bool planarDistanceRangeLanes(const double* const* q, double ox, double oy, double* lo2, double* hi2) const;
 
+  /** \brief Entries past numPoints() that points() may write as scratch. */
+  static constexpr std::size_t kPointsSlack = 4;
+
+  /** \brief The points of forEachPoint, to rounding, into three coordinate arrays (x[k], y[k],
+   *  z[k] point k), at a fraction of its cost (compiled in src/kinematics/pcc_points.cpp): the
+   *  frames and the trigonometry as planarDistanceRange takes them, z carried beside x and y,
+   *  and within a bend the four chains x_{j+4} = 2 cos(8 h) x_j - x_{j-4} + k of each coordinate
+   *  (every coordinate of equally spaced points on a circle is C + U cos(2 j h) + V sin(2 j h)),
+   *  points j..j+3 in one 4-lane register. The drift is planarDistanceRange's (below 1e-10 mm,
+   *  tests/test_kinematics.cpp). Each array holds numPoints() + kPointsSlack doubles; the
+   *  slack's values are meaningless. Bends longer than the recurrence's take forEachPoint.
+   *  No allocation. q must be valid (Robot::checkConfig). What the sdf checker reads the
+   *  obstacle field at. */
+  void points(const Eigen::Ref<const Eigen::VectorXd>& q, double* x, double* y, double* z) const;
+
  private:
+  /** sin and cos of every segment's phi, theta / 2 and half-angle step h (the trigonometry of
+   *  planarDistanceRange and points). */
+  struct SegmentTrig {
+    double sinH[kMaxSegments], cosH[kMaxSegments], sinPhi[kMaxSegments], cosPhi[kMaxSegments],
+        sinHalf[kMaxSegments], cosHalf[kMaxSegments];
+  };
+  EIGEN_ALWAYS_INLINE void segmentTrig(const Eigen::Ref<const Eigen::VectorXd>& q, SegmentTrig& g) const {
+    using Eigen::Array2d;
+    const std::size_t n = bendIntervals_.size();
+    // sin and cos of every segment's phi, theta / 2 and half-angle step h, two segments per
+    // call (phi and theta / 2 of both in one 4-lane call).
+    for (std::size_t i = 0; i < n; i += 2) {
+      const std::size_t k = std::min(i + 1, n - 1);
+      {
+        const Eigen::Array4d a(q[2 * i + 1], 0.5 * q[2 * i], q[2 * k + 1], 0.5 * q[2 * k]);
+        Eigen::Array4d sa, ca;
+        detail::sinCos(a, sa, ca);
+        g.sinPhi[i] = sa[0];
+        g.cosPhi[i] = ca[0];
+        g.sinHalf[i] = sa[1];
+        g.cosHalf[i] = ca[1];
+        g.sinPhi[k] = sa[2];
+        g.cosPhi[k] = ca[2];
+        g.sinHalf[k] = sa[3];
+        g.cosHalf[k] = ca[3];
+      }
+      const Array2d h(0.5 * q[2 * i] / bendIntervals_[i], 0.5 * q[2 * k] / bendIntervals_[k]);
+      Array2d sv, cv;
+      if (h[0] <= detail::kTinyAngle && h[1] <= detail::kTinyAngle) {
+        detail::sinCosTiny<2>(h, sv, cv);
+      } else {
+        detail::sinCos(h, sv, cv);
+      }
+      g.sinH[i] = sv[0];
+      g.cosH[i] = cv[0];
+      g.sinH[k] = sv[1];
+      g.cosH[k] = cv[1];
+    }
+  }
+
   /** One segment's angles for planarDistanceRangeLanes, configuration l in lane l. */
   template <int N>
   struct LaneTrig {
