@@ -470,6 +470,18 @@ TEST(Kinematics, InlineSinCosMatchesLibm) {
 
 namespace {
 
+/** Robots and spacings for the backbone kernels' tests: 1-3 segments, the default spacing,
+ *  finer ones, and bends too long for the recurrence (the forEachPoint path). */
+struct KernelCase {
+  Robot robot;
+  double spacing;
+};
+std::vector<KernelCase> kernelCases() {
+  // 0.7 mm: 248 points on the first bend, the longest chains the recurrence takes.
+  return {{Robot::prototype(), 10.0}, {Robot::prototype(), 3.0}, {Robot::prototype(), 0.7},
+          {Robot::prototype(), 0.5},  {oneSegmentRobot(), 10.0}, {threeSegmentRobot(), 7.0}};
+}
+
 /** The least and greatest |P_xy - O| over the grid's points, computed plainly from the
  *  closed-form Eq. (1) kinematics (backbonePoint at the grid's arc lengths). */
 std::pair<double, double> planarRangeReference(const BackboneGrid& grid, const Eigen::VectorXd& q,
@@ -514,12 +526,7 @@ TEST(Kinematics, PlanarDistanceRangeMatchesClosedFormPoints) {
   // one whose bends are too long for the recurrence (the forEachPoint path).
   const int count = test::randomCount(3000);
   const Eigen::Vector2d o(-150.0, 20.0);
-  struct Case { Robot robot; double spacing; };
-  // 0.7 mm: 248 points on the first bend, the longest chains the recurrence takes.
-  const std::vector<Case> cases = {{Robot::prototype(), 10.0}, {Robot::prototype(), 3.0},
-                                   {Robot::prototype(), 0.7},  {Robot::prototype(), 0.5},
-                                   {oneSegmentRobot(), 10.0},  {threeSegmentRobot(), 7.0}};
-  for (const Case& c : cases) {
+  for (const KernelCase& c : kernelCases()) {
     const BackboneGrid grid(c.robot, c.spacing);
     std::mt19937 rng(29);
     const int n = c.spacing < 1.0 ? std::max(1, count / 20) : count;
@@ -541,11 +548,7 @@ TEST(Kinematics, PointsMatchClosedFormAndForEachPoint) {
   // longer ones (the forEachPoint path). Entries past numPoints() are scratch and must not
   // reach the slack's end.
   const int count = test::randomCount(3000);
-  struct Case { Robot robot; double spacing; };
-  const std::vector<Case> cases = {{Robot::prototype(), 10.0}, {Robot::prototype(), 3.0},
-                                   {Robot::prototype(), 0.7},  {Robot::prototype(), 0.5},
-                                   {oneSegmentRobot(), 10.0},  {threeSegmentRobot(), 7.0}};
-  for (const Case& c : cases) {
+  for (const KernelCase& c : kernelCases()) {
     const BackboneGrid grid(c.robot, c.spacing);
     const std::size_t n = grid.numPoints(), size = n + BackboneGrid::kPointsSlack;
     // One guard entry past the slack in each array.

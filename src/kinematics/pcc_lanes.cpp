@@ -1,8 +1,8 @@
 /** \file kinematics/pcc_lanes.cpp
- *  \brief BackboneGrid::planarDistanceRangeLanes, compiled once here for the lane count the
- *  annulus checker takes (4): the kernel is large and fully inlined (CCPLAN_FLATTEN), and
- *  every file that includes pcc.hpp would otherwise compile it again (minutes per file in the
- *  sanitizer builds). */
+ *  \brief The out-of-line kernels of BackboneGrid: planarDistanceRangeLanes, compiled once
+ *  here for the lane count the annulus checker takes (4), and points (the sdf checker's
+ *  centres). They are large and fully inlined (CCPLAN_FLATTEN), and every file that includes
+ *  pcc.hpp would otherwise compile them again (minutes per file in the sanitizer builds). */
 
 #include "ccplan/kinematics/pcc.hpp"
 
@@ -112,5 +112,84 @@ CCPLAN_FLATTEN bool BackboneGrid::planarDistanceRangeLanes(const double* const* 
 }
 
 template bool BackboneGrid::planarDistanceRangeLanes<4>(const double* const*, double, double, double*, double*) const;
+
+CCPLAN_FLATTEN void BackboneGrid::points(const Eigen::Ref<const Eigen::VectorXd>& q, double* x, double* y,
+                                         double* z) const {
+  using Eigen::Array4d;
+  using Eigen::Vector3d;
+  const auto store = [x, y, z](std::size_t k, const Vector3d& p) {
+    x[k] = p.x();
+    y[k] = p.y();
+    z[k] = p.z();
+    return true;
+  };
+  if (longestBend_ > 4 * kMaxChainGroups) {
+    forEachPoint(q, store);
+    return;
+  }
+  SegmentTrig g;
+  segmentTrig(q, g);
+  // The frame's columns (ex, ey, ez of R) and the position, as planarDistanceRange's with the
+  // z row kept.
+  Vector3d c0(1.0, 0.0, 0.0), c1(0.0, 1.0, 0.0), c2(0.0, 0.0, 1.0), p = Vector3d::Zero();
+  x[0] = y[0] = z[0] = 0.0;
+  std::size_t k = 1;
+  for (std::size_t i = 0; i < bendIntervals_.size(); ++i) {
+    const Segment& seg = robot_.segments()[i];
+    const double theta = q[2 * i];
+    const int nb = bendIntervals_[i];
+    const double sp = g.sinPhi[i], cp = g.cosPhi[i];
+    const bool straight = theta < kStraightTheta;
+    const double s = straight ? 0.0 : g.sinHalf[i], c = straight ? 1.0 : g.cosHalf[i];
+    Vector3d ex, ez;
+    bendFrame(c0, c1, c2, sp, cp, s, c, ex, ez);
+    const Vector3d& newZ = c2;
+    const Vector3d start = p;
+    if (straight) {
+      const double du = seg.bendingLength / nb;
+      for (int j = 1; j <= nb; ++j, ++k) store(k, start + ez * (du * j));
+      p = start + ez * seg.bendingLength;
+    } else {
+      const double twoRadius = 2.0 * seg.bendingLength / theta;
+      const Vector3d A = twoRadius * ex, B = twoRadius * ez;
+      p = start + s * (A * s + B * c);
+      // Point j is start + A u_j + B w_j, u_j = sin^2(j h), w_j = sin(j h) cos(j h); point -j
+      // is its mirror (w_j negated), the chains' previous terms.
+      const ChainStart h = chainStart(g.sinH[i], g.cosH[i]);
+      const Array4d u(h.u1, h.u2, h.u3, h.u4), w(h.w1, h.w2, h.w3, h.w4);  // j = 1..4
+      const Array4d u0(h.u3, h.u2, h.u1, 0.0), w0(-h.w3, -h.w2, -h.w1, 0.0);  // j = -3..0
+      Array4d px = start.x() + A.x() * u + B.x() * w, py = start.y() + A.y() * u + B.y() * w,
+              pz = start.z() + A.z() * u + B.z() * w;
+      Array4d px0 = start.x() + A.x() * u0 + B.x() * w0, py0 = start.y() + A.y() * u0 + B.y() * w0,
+              pz0 = start.z() + A.z() * u0 + B.z() * w0;
+      // 1 - cos(8 h) = 2 sin^2(4 h) without cancellation; 2 C = 2 start + A.
+      const double v = h.v;
+      const Array4d twoCos4 = Array4d::Constant(2.0 * (1.0 - v)), kx = Array4d::Constant(v * (2.0 * start.x() + A.x())),
+                    ky = Array4d::Constant(v * (2.0 * start.y() + A.y())),
+                    kz = Array4d::Constant(v * (2.0 * start.z() + A.z()));
+      for (int j = 1;; j += 4) {
+        // Points j..j+3, all four stored: past the bend's end they are scratch that the next
+        // points (or the slack) take.
+        Eigen::Map<Array4d>(x + k) = px;
+        Eigen::Map<Array4d>(y + k) = py;
+        Eigen::Map<Array4d>(z + k) = pz;
+        if (nb - j < 4) {
+          k += static_cast<std::size_t>(nb - j + 1);
+          break;
+        }
+        k += 4;
+        stepChain<4>(twoCos4, kx, px, px0);
+        stepChain<4>(twoCos4, ky, py, py0);
+        stepChain<4>(twoCos4, kz, pz, pz0);
+      }
+    }
+    const int nr = rigidIntervals_[i];
+    if (nr > 0) {
+      const double dr = seg.rigidLength / nr;
+      for (int j = 1; j <= nr; ++j, ++k) store(k, p + newZ * (dr * j));
+      p += newZ * seg.rigidLength;
+    }
+  }
+}
 
 }  // namespace ccplan

@@ -536,16 +536,13 @@ class BackboneGrid {
       const double theta = q[2 * i];
       const int nb = bendIntervals_[i];
       const double sp = sinPhi[i], cp = cosPhi[i];
-      const Array2d ex = r0 * cp + r1 * sp, ey = r1 * cp - r0 * sp, ez = r2;
-      // The next frame first (R' = R Rz(phi) Ry(theta) Rz(-phi), rows x and y, from sin and
-      // cos of theta / 2), so that only it and the bend's start stay live across the chains.
+      // The next frame first (rows x and y), so that only it and the bend's start stay live
+      // across the chains.
       const bool straight = theta < kStraightTheta;
       const double s = straight ? 0.0 : sinHalf[i], c = straight ? 1.0 : cosHalf[i];
-      const double ct = 1.0 - 2.0 * s * s, st = 2.0 * s * c;
-      const Array2d newX = ex * ct - ez * st, newZ = ex * st + ez * ct;
-      r0 = newX * cp - ey * sp;
-      r1 = newX * sp + ey * cp;
-      r2 = newZ;
+      Array2d ex, ez;
+      bendFrame(r0, r1, r2, sp, cp, s, c, ex, ez);
+      const Array2d& newZ = r2;
       const Array2d start = p;
       if (straight) {
         addLine(start, ez, seg.bendingLength / nb, nb);
@@ -556,6 +553,8 @@ class BackboneGrid {
         p = start + s * (A * s + B * c);
         // forEachPoint's half-angle form: point j is p + A u_j + B w_j with u_j = sin^2(j h),
         // w_j = sin(j h) cos(j h); point -j, its mirror on the circle, is p + A u_j - B w_j.
+        // (The same as chainStart, written out: through the helper this kernel took 15 more
+        // instructions per call, 962 against 947, by callgrind.)
         const double s1 = sinH[i], c1 = cosH[i];
         const double c2 = 1.0 - 2.0 * s1 * s1, s2 = 2.0 * s1 * c1;
         const double c3 = c2 * c1 - s2 * s1, s3 = s2 * c1 + c2 * s1;
@@ -628,7 +627,7 @@ class BackboneGrid {
   static constexpr std::size_t kPointsSlack = 4;
 
   /** \brief The points of forEachPoint, to rounding, into three coordinate arrays (x[k], y[k],
-   *  z[k] point k), at a fraction of its cost (compiled in src/kinematics/pcc_points.cpp): the
+   *  z[k] point k), at a fraction of its cost (compiled in src/kinematics/pcc_lanes.cpp): the
    *  frames and the trigonometry as planarDistanceRange takes them, z carried beside x and y,
    *  and within a bend the four chains x_{j+4} = 2 cos(8 h) x_j - x_{j-4} + k of each coordinate
    *  (every coordinate of equally spaced points on a circle is C + U cos(2 j h) + V sin(2 j h)),
@@ -640,6 +639,36 @@ class BackboneGrid {
   void points(const Eigen::Ref<const Eigen::VectorXd>& q, double* x, double* y, double* z) const;
 
  private:
+  /** One bend's frame step, for columns c0, c1, c2 of R as any vector type (all three rows,
+   *  or rows x and y alone): ex, ez (out) span the bending plane, R Rz(phi)'s first and last
+   *  columns, and R becomes R' = R Rz(phi) Ry(theta) Rz(-phi), from (s, c) = sin and cos of
+   *  theta / 2 (Eq. (1)). */
+  template <class V>
+  EIGEN_ALWAYS_INLINE static void bendFrame(V& c0, V& c1, V& c2, double sp, double cp, double s, double c, V& ex,
+                                            V& ez) {
+    ex = c0 * cp + c1 * sp;
+    const V ey = c1 * cp - c0 * sp;
+    ez = c2;
+    const double ct = 1.0 - 2.0 * s * s, st = 2.0 * s * c;
+    const V newX = ex * ct - ez * st, newZ = ex * st + ez * ct;
+    c0 = newX * cp - ey * sp;
+    c1 = newX * sp + ey * cp;
+    c2 = newZ;
+  }
+
+  /** The recurrences' start along a bend of half-angle step h: u_j = sin^2(j h), w_j = sin(j h)
+   *  cos(j h) for j = 1..4 (point j is start + A u_j + B w_j, point -j its mirror
+   *  start + A u_j - B w_j), and v = 1 - cos(8 h) = 2 sin^2(4 h), without cancellation. */
+  struct ChainStart {
+    double u1, u2, u3, u4, w1, w2, w3, w4, v;
+  };
+  EIGEN_ALWAYS_INLINE static ChainStart chainStart(double s1, double c1) {
+    const double c2 = 1.0 - 2.0 * s1 * s1, s2 = 2.0 * s1 * c1;
+    const double c3 = c2 * c1 - s2 * s1, s3 = s2 * c1 + c2 * s1;
+    const double c4 = 1.0 - 2.0 * s2 * s2, s4 = 2.0 * s2 * c2;
+    return {s1 * s1, s2 * s2, s3 * s3, s4 * s4, s1 * c1, s2 * c2, s3 * c3, s4 * c4, 2.0 * s4 * s4};
+  }
+
   /** sin and cos of every segment's phi, theta / 2 and half-angle step h (the trigonometry of
    *  planarDistanceRange and points). */
   struct SegmentTrig {
