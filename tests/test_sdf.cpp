@@ -151,27 +151,36 @@ TEST(Sdf, NeverAboveTheExactClearanceInTheInsulatorScene) {
 // its value must be the minimum of its terms, each computed on its own: the annulus test's
 // exact cavity clearance and every sphere's obstacle term G.
 TEST(Sdf, ClearanceIsTheMinimumOfItsTerms) {
-  const BodyModel body(Robot::prototype());
-  const SdfChecker sdf(body, insulators(), options(sharedDir()));
-  const AnnulusChecker cavity(body, *insulators().cavity);
-  std::mt19937 rng(1402);
-  const int n = test::randomCount(3000);
-  Eigen::Matrix3Xd centres(3, static_cast<Eigen::Index>(body.numSpheres()));
-  int nearContact = 0;
-  for (int i = 0; i < n; ++i) {
-    const Eigen::VectorXd q = randomConfig(rng);
-    body.centres(q, centres);
-    double expected = cavity.clearance(q);
-    for (Eigen::Index k = 0; k < centres.cols(); ++k) {
-      const double g = sdf.sphereObstacleClearance(centres.col(k));
-      if (g < SdfChecker::kExactMargin) ++nearContact;
-      expected = std::min(expected, g);
+  // The default body (34 spheres: the centres pass, four at a time) and a body of more spheres
+  // than the checker's stack buffers (SdfChecker::kMaxCentres: sphere by sphere); isValid must
+  // agree with the clearance's sign on both paths.
+  for (const double spacing : {BodyModel::kDefaultSpacing, 0.5}) {
+    const BodyModel body(Robot::prototype(), spacing);
+    ASSERT_EQ(spacing < 1.0, body.numSpheres() > SdfChecker::kMaxCentres) << body.numSpheres();
+    const SdfChecker sdf(body, insulators(), options(sharedDir()));
+    const AnnulusChecker cavity(body, *insulators().cavity);
+    std::mt19937 rng(1402);
+    const int n = spacing < 1.0 ? std::max(1, test::randomCount(3000) / 10) : test::randomCount(3000);
+    Eigen::Matrix3Xd centres(3, static_cast<Eigen::Index>(body.numSpheres()));
+    int nearContact = 0;
+    for (int i = 0; i < n; ++i) {
+      const Eigen::VectorXd q = randomConfig(rng);
+      body.centres(q, centres);
+      double expected = cavity.clearance(q);
+      for (Eigen::Index k = 0; k < centres.cols(); ++k) {
+        const double g = sdf.sphereObstacleClearance(centres.col(k));
+        if (g < SdfChecker::kExactMargin) ++nearContact;
+        expected = std::min(expected, g);
+      }
+      // The sphere terms are read at the centres of forEachPoint (body.centres); the checker's
+      // come from BackboneGrid::points and the cavity term's from the annulus test's own
+      // kernel, all equal to rounding.
+      const double got = sdf.clearance(q);
+      ASSERT_NEAR(got, expected, 1e-9) << "q " << q.transpose() << " spacing " << spacing;
+      ASSERT_EQ(sdf.isValid(q), got >= 0.0) << "q " << q.transpose() << " clearance " << got << " spacing " << spacing;
     }
-    // The sphere terms are read at the same centres; the cavity term's points come from the
-    // annulus test's own kernel, equal to rounding.
-    ASSERT_NEAR(sdf.clearance(q), expected, 1e-9) << "q " << q.transpose();
+    EXPECT_GT(nearContact, n / 20);  // the exact queries are exercised
   }
-  EXPECT_GT(nearContact, n / 20);  // the exact queries are exercised
 }
 
 TEST(Sdf, NeverAboveTheExactClearanceNearEverySurfaceKind) {

@@ -43,6 +43,10 @@ class SdfChecker final : public Checker {
    *  zone of exact queries (about m + 2e from contact). */
   static constexpr double kExactMargin = 2.0;
 
+  /** \brief Spheres whose centres clearance() and isValid() keep in stack buffers (the centres
+   *  pass, four at a time); a body with more is checked sphere by sphere, to the same values. */
+  static constexpr std::size_t kMaxCentres = 512;
+
   std::string name() const override { return "sdf"; }
   bool isValid(const Eigen::Ref<const Eigen::VectorXd>& q) const override;
   double clearance(const Eigen::Ref<const Eigen::VectorXd>& q) const override;
@@ -91,10 +95,6 @@ class SdfChecker final : public Checker {
   /** \brief isValid's test of one sphere against the obstacles (exact: the grid decides where
    *  its error allows, an exact query elsewhere); when free, bound takes a lower bound of G. */
   bool sphereFree(const Eigen::Vector3d& p, double& bound) const;
-
-  /** \brief Spheres whose centres clearance() and isValid() keep in stack buffers; a body with
-   *  more is checked sphere by sphere. */
-  static constexpr std::size_t kMaxCentres = 512;
 
   Scene scene_;
   SdfOptions options_;
