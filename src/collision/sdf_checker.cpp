@@ -349,7 +349,9 @@ bool SdfChecker::isValid(const Eigen::Ref<const Eigen::VectorXd>& q) const {
       lo = std::min(lo, d2);
       hi = std::max(hi, d2);
       if (!obstacles) return true;
-      bound = std::max(bound - step, blockBound(p));
+      bound -= step;  // the block bound only where this is below 0, as below
+      if (bound >= 0.0) return true;
+      bound = blockBound(p);
       return bound >= 0.0 || sphereFree(p, bound);
     });
     return free && (!hasCavity_ || (std::sqrt(lo) >= rMin_ && rMax_ - std::sqrt(hi) >= 0.0));
