@@ -124,6 +124,20 @@ double exactClearance(const FclChecker& fcl, const Eigen::VectorXd& q) {
   return fcl.clearance(q) + fcl.representationError();
 }
 
+/** The value clearance(q) must have: the least of the annulus test's exact cavity clearance
+ *  and every sphere's obstacle term G, each computed on its own at the centres of
+ *  forEachPoint (body.centres, left in `centres`); the checker's centres come from
+ *  BackboneGrid::points and the cavity term's from the annulus test's own kernel, all equal to
+ *  rounding. */
+double minimumOfTerms(const SdfChecker& sdf, const AnnulusChecker& cavity, const BodyModel& body,
+                      const Eigen::VectorXd& q, Eigen::Matrix3Xd& centres) {
+  body.centres(q, centres);
+  double expected = cavity.clearance(q);
+  for (Eigen::Index k = 0; k < centres.cols(); ++k)
+    expected = std::min(expected, sdf.sphereObstacleClearance(centres.col(k)));
+  return expected;
+}
+
 }  // namespace
 
 TEST(Sdf, NeverAboveTheExactClearanceInTheInsulatorScene) {
@@ -165,22 +179,62 @@ TEST(Sdf, ClearanceIsTheMinimumOfItsTerms) {
     int nearContact = 0;
     for (int i = 0; i < n; ++i) {
       const Eigen::VectorXd q = randomConfig(rng);
-      body.centres(q, centres);
-      double expected = cavity.clearance(q);
-      for (Eigen::Index k = 0; k < centres.cols(); ++k) {
-        const double g = sdf.sphereObstacleClearance(centres.col(k));
-        if (g < SdfChecker::kExactMargin) ++nearContact;
-        expected = std::min(expected, g);
-      }
-      // The sphere terms are read at the centres of forEachPoint (body.centres); the checker's
-      // come from BackboneGrid::points and the cavity term's from the annulus test's own
-      // kernel, all equal to rounding.
+      const double expected = minimumOfTerms(sdf, cavity, body, q, centres);
+      for (Eigen::Index k = 0; k < centres.cols(); ++k)
+        if (sdf.sphereObstacleClearance(centres.col(k)) < SdfChecker::kExactMargin) ++nearContact;
       const double got = sdf.clearance(q);
       ASSERT_NEAR(got, expected, 1e-9) << "q " << q.transpose() << " spacing " << spacing;
       ASSERT_EQ(sdf.isValid(q), got >= 0.0) << "q " << q.transpose() << " clearance " << got << " spacing " << spacing;
     }
     EXPECT_GT(nearContact, n / 20);  // the exact queries are exercised
   }
+}
+
+// The block table has a border of -inf blocks and no bounds test: a centre outside the grid
+// or on its far faces must fall to the exact path, never to a block or a sample of another
+// place. A grid much smaller than the robot's reach (one small obstacle, the narrowest band)
+// puts centres inside, outside and in the border blocks of most configurations.
+TEST(Sdf, ClearanceIsTheMinimumOfItsTermsAroundASmallGrid) {
+  Scene scene = Scene::defaultScene();
+  scene.source = "small grid";
+  scene.obstacles.push_back(primitive(Obstacle::Type::Sphere, Eigen::Vector3d(30.0, 20.0, 230.0), 50.0,
+                                      Eigen::Vector3d::Zero()));
+  const TempDir dir;
+  SdfOptions o = options(dir);
+  o.band = 4.0 * o.cell;
+  const BodyModel body(Robot::prototype());
+  const SdfChecker sdf(body, scene, o);
+  const AnnulusChecker cavity(body, *scene.cavity);
+  const DistanceGrid& grid = *sdf.grid();
+  for (const int n : {grid.nx(), grid.ny(), grid.nz()}) ASSERT_EQ((n - 1) % DistanceGrid::kBlock, 0) << n;
+  const Eigen::Array3d last(grid.nx() - 1, grid.ny() - 1, grid.nz() - 1);
+  std::mt19937 rng(1403);
+  const int n = test::randomCount(3000);
+  Eigen::Matrix3Xd centres(3, static_cast<Eigen::Index>(body.numSpheres()));
+  int inside = 0, outside = 0, farBlock = 0, mixed = 0;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::VectorXd q = randomConfig(rng);
+    const double expected = minimumOfTerms(sdf, cavity, body, q, centres);
+    int in = 0;
+    for (Eigen::Index k = 0; k < centres.cols(); ++k) {
+      const Eigen::Array3d u = (centres.col(k) - grid.origin()).array() / grid.cell();
+      if ((u >= 0.0).all() && (u <= last).all()) {
+        ++in;
+        // In the last block of an axis: next to the border blocks the far faces read.
+        if ((u > last - DistanceGrid::kBlock).any()) ++farBlock;
+      } else {
+        ++outside;
+      }
+    }
+    inside += in;
+    if (in > 0 && in < centres.cols()) ++mixed;
+    const double got = sdf.clearance(q);
+    ASSERT_NEAR(got, expected, 1e-9) << "q " << q.transpose();
+    ASSERT_EQ(sdf.isValid(q), got >= 0.0) << "q " << q.transpose() << " clearance " << got;
+  }
+  EXPECT_GT(mixed, n / 10) << "configurations with centres both inside and outside the grid";
+  EXPECT_GT(farBlock, n / 10) << "centres in the grid's last blocks";
+  EXPECT_GT(inside, n / 2) << "outside " << outside;
 }
 
 TEST(Sdf, NeverAboveTheExactClearanceNearEverySurfaceKind) {
@@ -472,10 +526,17 @@ TEST(Sdf, CacheIsReusedAndADamagedOrStaleFileIsRebuilt) {
      // and the largest sample): refused before anything of that size is allocated
     std::fstream f(file, std::ios::in | std::ios::out | std::ios::binary);
     f.seekp(8 + 4 + 16 + 24 + 8 + 8 + 8);
-    const std::int32_t huge = 4000;
+    const std::int32_t huge = 4001;  // 4000 cells: whole blocks, so only the size check refuses it
     f.write(reinterpret_cast<const char*>(&huge), 4);
   }
   check("built", "truncated payload");
+  {  // an x node count that is not whole blocks (the checker's block table relies on them)
+    std::fstream f(file, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(8 + 4 + 16 + 24 + 8 + 8 + 8);
+    const std::int32_t partial = 4000;
+    f.write(reinterpret_cast<const char*>(&partial), 4);
+  }
+  check("built", "bad grid size");
   std::filesystem::resize_file(file, size - 7);
   check("built", "truncated");
   std::filesystem::resize_file(file, 20);

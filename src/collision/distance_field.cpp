@@ -322,7 +322,7 @@ std::shared_ptr<DistanceGrid> DistanceGrid::load(const std::string& path, const 
   if (h.key[0] != parseHex(key.substr(0, 16)) || h.key[1] != parseHex(key.substr(16, 16)))
     return fail("key mismatch (stale)");
   for (int k = 0; k < 3; ++k)
-    if (h.n[k] < 2 || h.n[k] > 4096) return fail("bad grid size");
+    if (h.n[k] < 2 || h.n[k] > 4096 || (h.n[k] - 1) % kBlock != 0) return fail("bad grid size");
   if (h.bins < 1 || h.bins > (1 << 24)) return fail("bad level bin count");
   const std::size_t count = static_cast<std::size_t>(h.n[0]) * static_cast<std::size_t>(h.n[1]) *
                             static_cast<std::size_t>(h.n[2]);
@@ -439,7 +439,9 @@ std::shared_ptr<const DistanceGrid> DistanceGrid::obtain(const Scene& scene, con
   std::array<int, 3> n{};
   for (int k = 0; k < 3; ++k) {
     origin[k] = std::floor(lo[k] / h) * h;
-    const double cells = std::ceil((hi[k] - origin[k]) / h);
+    // Whole blocks: kBlock divides the cells per axis, so the block table tiles the grid exactly
+    // (SdfChecker's look-up needs no bounds test).
+    const double cells = std::ceil(std::ceil((hi[k] - origin[k]) / h) / kBlock) * kBlock;
     if (cells + 1 > 4096) throw std::invalid_argument("sdf grid too large: more than 4096 nodes along an axis");
     n[static_cast<std::size_t>(k)] = static_cast<int>(cells) + 1;
   }

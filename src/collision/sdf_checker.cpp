@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <stdexcept>
 #include <limits>
@@ -16,6 +17,23 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 /** \brief Slack for the double-precision evaluation of the interpolant (its value is below a
  *  few hundred mm, so its rounding is below 1e-12 mm). */
 constexpr double kEvalSlack = 1e-9;
+
+/** \brief A centre coordinate's index into the block table: its cell floor(u), u = (c - origin)
+ *  inv, and that cell's block floor(u / kBlock) (the division by a power of two is exact),
+ *  shifted by the table's border and clamped into it, so that a centre outside the grid reads
+ *  a border (-inf) block. One lane per axis (blockBound) or per centre (centreBounds). */
+template <class Lanes, class Scalars>
+Lanes blockIndex(const Lanes& c, const Scalars& origin, double inv, const Scalars& last) {
+  constexpr double inverseBlock = 1.0 / DistanceGrid::kBlock;
+  return (((c - origin) * inv * inverseBlock).floor() + 1.0).max(0.0).min(last);
+}
+
+/** \brief Bit l set where v[l] < limit, for l < count <= 64 (compared in double: exact). */
+inline std::uint64_t belowMask(const float* v, std::size_t count, double limit) {
+  std::uint64_t mask = 0;
+  for (std::size_t s = 0; s < count; ++s) mask |= static_cast<std::uint64_t>(static_cast<double>(v[s]) < limit) << s;
+  return mask;
+}
 }  // namespace
 
 SdfChecker::SdfChecker(BodyModel body, const Scene& scene, SdfOptions options)
@@ -95,15 +113,31 @@ SdfChecker::SdfChecker(BodyModel body, const Scene& scene, SdfOptions options)
   for (LevelBin& b : levels_) b.base -= psiOffset;
   // G(x) >= levelBound(I(x)) (levelBound is non-decreasing), and I >= the block's smallest
   // sample: so G >= the block bound everywhere in the block (rounded down to float).
-  bx_ = static_cast<std::size_t>(grid_->blocks()[0]);
-  bxy_ = bx_ * static_cast<std::size_t>(grid_->blocks()[1]);
-  blockBounds_.resize(grid_->blockMin().size());
-  for (std::size_t b = 0; b < blockBounds_.size(); ++b) {
-    const double v = levelBound(grid_->blockMin()[b]);
-    float f = static_cast<float>(v);
-    if (static_cast<double>(f) > v) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
-    blockBounds_[b] = f;
+  // The table has one block of -inf on every side, and the blocks tile the grid exactly (its
+  // cells per axis are whole blocks, DistanceGrid::obtain): so a centre's clamped block index
+  // needs no bounds test, and a finite bound says the centre is inside the grid (a centre on
+  // the grid's far faces reads the border, -inf, and is read by level()).
+  const std::array<int, 3>& blocks = grid_->blocks();
+  std::array<std::size_t, 3> padded{};
+  for (std::size_t a = 0; a < 3; ++a) {
+    padded[a] = static_cast<std::size_t>(blocks[a]) + 2;
+    blockLast_[static_cast<Eigen::Index>(a)] = static_cast<double>(padded[a] - 1);
   }
+  bx_ = padded[0];
+  bxy_ = padded[0] * padded[1];
+  blockBounds_.assign(bxy_ * padded[2], -std::numeric_limits<float>::infinity());
+  for (int c = 0; c < blocks[2]; ++c)
+    for (int b = 0; b < blocks[1]; ++b)
+      for (int a = 0; a < blocks[0]; ++a) {
+        const std::size_t from = (static_cast<std::size_t>(c) * static_cast<std::size_t>(blocks[1]) +
+                                  static_cast<std::size_t>(b)) * static_cast<std::size_t>(blocks[0]) +
+                                 static_cast<std::size_t>(a);
+        const double v = levelBound(grid_->blockMin()[from]);
+        float f = static_cast<float>(v);
+        if (static_cast<double>(f) > v) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+        blockBounds_[static_cast<std::size_t>(c + 1) * bxy_ + static_cast<std::size_t>(b + 1) * bx_ +
+                     static_cast<std::size_t>(a + 1)] = f;
+      }
   // Outside the grid but band + a cell from every obstacle's box, d >= band: the samples of the
   // grid's outer cells there are all the band, so this level continues I.
   boundsLo_ = obstacles_->bounds().min();
@@ -144,13 +178,11 @@ __attribute__((always_inline)) inline double SdfChecker::phi(double level) const
 
 __attribute__((always_inline)) inline double SdfChecker::blockBound(const Eigen::Vector3d& x) const {
   if (!grid_) return -kInf;
-  const double u = (x.x() - gx_) * invCell_, v = (x.y() - gy_) * invCell_, w = (x.z() - gz_) * invCell_;
-  if (!(u >= 0.0 && u <= maxU_ && v >= 0.0 && v <= maxV_ && w >= 0.0 && w <= maxW_)) return -kInf;
-  constexpr int b = DistanceGrid::kBlock;
-  const int i = std::min(static_cast<int>(u), ix_) / b, j = std::min(static_cast<int>(v), iy_) / b,
-            k = std::min(static_cast<int>(w), iz_) / b;
-  return blockBounds_[static_cast<std::size_t>(k) * bxy_ + static_cast<std::size_t>(j) * bx_ +
-                      static_cast<std::size_t>(i)];
+  // The three axes in the lanes of one register.
+  const Eigen::Array4d b = blockIndex(Eigen::Array4d(x.x(), x.y(), x.z(), 0.0), Eigen::Array4d(gx_, gy_, gz_, 0.0),
+                                      invCell_, Eigen::Array4d(blockLast_.x(), blockLast_.y(), blockLast_.z(), 0.0));
+  return blockBounds_[static_cast<std::size_t>(b.z()) * bxy_ + static_cast<std::size_t>(b.y()) * bx_ +
+                      static_cast<std::size_t>(b.x())];
 }
 
 double SdfChecker::localError(const Eigen::Vector3d& x) const {
@@ -190,17 +222,17 @@ double SdfChecker::sphereObstacleClearance(const Eigen::Vector3d& x) const {
 }
 
 double SdfChecker::centreBounds(double* x, double* y, double* z, std::size_t n, float* out) const {
-  // Four centres at a time. The block index in double arithmetic (exact integers), one
-  // conversion and one load per centre, no branch; a centre outside the grid reads a clamped
-  // block and gets -inf. The arrays' entries past n (the points' slack) are set to the base
-  // point's (0, 0, 0), so that every lane reads inside the table and the cavity extremes stay.
+  // Four centres at a time: blockBound's index (blockIndex) in double arithmetic (exact
+  // integers), one conversion and one table load per centre, no branch, no bounds test (the
+  // table's border). The arrays' entries past n (the points' slack) are set to the base
+  // point's (0, 0, 0), so that every lane's index is finite and the cavity extremes stay.
   using A = Eigen::Array4d;
   for (std::size_t s = n; s % 4 != 0; ++s) x[s] = y[s] = z[s] = 0.0;
   // Locals, so that the loop's stores (which may alias the members) do not reload them.
-  const float* table = out ? blockBounds_.data() : nullptr;
-  const double bx = static_cast<double>(bx_), bxy = static_cast<double>(bxy_), quarter = 1.0 / DistanceGrid::kBlock;
-  const double ox = ox_, oy = oy_, gx = gx_, gy = gy_, gz = gz_, inv = invCell_, maxU = maxU_, maxV = maxV_,
-               maxW = maxW_, lastU = ix_, lastV = iy_, lastW = iz_;
+  const float* table = out && grid_ ? blockBounds_.data() : nullptr;
+  const double bx = static_cast<double>(bx_), bxy = static_cast<double>(bxy_);
+  const double ox = ox_, oy = oy_, gx = gx_, gy = gy_, gz = gz_, inv = invCell_, lastA = blockLast_.x(),
+               lastB = blockLast_.y(), lastC = blockLast_.z();
   A lo = A::Constant(kInf), hi = A::Zero();
   for (std::size_t s = 0; s < n; s += 4) {
     const A px = A::Map(x + s), py = A::Map(y + s), pz = A::Map(z + s);
@@ -208,17 +240,9 @@ double SdfChecker::centreBounds(double* x, double* y, double* z, std::size_t n, 
     lo = lo.min(d2);
     hi = hi.max(d2);
     if (!table) continue;
-    const A u = (px - gx) * inv, v = (py - gy) * inv, w = (pz - gz) * inv;
-    // The cell min(floor(u), last) as level() takes it, and its block: floor(min(u, last) / b).
-    const A index = (u.max(0.0).min(lastU) * quarter).floor() + bx * (v.max(0.0).min(lastV) * quarter).floor() +
-                    bxy * (w.max(0.0).min(lastW) * quarter).floor();
+    const A index = blockIndex(px, gx, inv, lastA) + bx * blockIndex(py, gy, inv, lastB) +
+                    bxy * blockIndex(pz, gz, inv, lastC);
     for (int l = 0; l < 4; ++l) out[s + l] = table[static_cast<std::ptrdiff_t>(index[l])];
-    // > 0 exactly where a coordinate is outside [0, max] (as level() decides): rare, so one
-    // test per four centres.
-    const A outside = (-u).max(u - maxU).max((-v).max(v - maxV)).max((-w).max(w - maxW));
-    if (outside.maxCoeff() > 0.0)
-      for (int l = 0; l < 4; ++l)
-        if (outside[l] > 0.0) out[s + l] = -std::numeric_limits<float>::infinity();
   }
   if (out && !table)
     for (std::size_t s = 0; s < n; ++s) out[s] = -std::numeric_limits<float>::infinity();
@@ -264,14 +288,15 @@ double SdfChecker::clearance(const Eigen::Ref<const Eigen::VectorXd>& q) const {
   // running minimum is one.
   // Pass 1: the centres (BackboneGrid::points), the cavity terms (exact, cheap), which start
   // the running minimum, and every centre's block bound (a small table), all without a
-  // branch per sphere. Pass 2, base to tool: a sphere's lower bound is the larger of its
-  // block bound and the last bound minus the spacing (G is 1-Lipschitz in the centre and
-  // consecutive centres are at most the spacing apart); only where that is below the running
-  // minimum is the grid read, G = phi(I) when phi(I) >= m. A sphere within m of contact needs
-  // an exact query: it is deferred, and the running minimum takes its cap (G <= cap), so the
-  // spheres after it prune against it. Pass 3: the deferred spheres, least lower bound
-  // min(o, cap) (o <= t) first, each queried only while that bound is below the running
-  // minimum.
+  // branch per sphere. Pass 2, base to tool, visits only the spheres whose block bound is
+  // below the running minimum (a mask per 64 spheres); a visited sphere's lower bound is the
+  // larger of its block bound and the last visited one's bound minus the spacing times their
+  // index gap (G is 1-Lipschitz in the centre and consecutive centres are at most the spacing
+  // apart); only where that is below the running minimum is the grid read, G = phi(I) when
+  // phi(I) >= m. A sphere within m of contact needs an exact query: it is deferred, and the
+  // running minimum takes its cap (G <= cap), so the spheres after it prune against it.
+  // Pass 3: the deferred spheres, least lower bound min(o, cap) (o <= t) first, each queried
+  // only while that bound is below the running minimum.
   alignas(32) double xs[kMaxCentres + BackboneGrid::kPointsSlack], ys[kMaxCentres + BackboneGrid::kPointsSlack],
       zs[kMaxCentres + BackboneGrid::kPointsSlack];
   backbone.points(q, xs, ys, zs);
@@ -286,38 +311,43 @@ double SdfChecker::clearance(const Eigen::Ref<const Eigen::VectorXd>& q) const {
   std::array<Near, kMaxCentres> near;
   std::size_t numNear = 0;
   const double step = body().spacing();
-  double bound = -kInf;  // a lower bound of the current sphere's G
-  for (std::size_t i = 0; i < n; ++i) {
-    bound = std::max(bound - step, static_cast<double>(lower[i]));
-    if (bound >= best) continue;
-    const Eigen::Vector3d centre(xs[i], ys[i], zs[i]);
-    // A finite block bound says the centre is in the grid (centreBounds): no second bounds test.
-    const double lv = lower[i] > -kInf ? interpolate((xs[i] - gx_) * invCell_, (ys[i] - gy_) * invCell_, (zs[i] - gz_) * invCell_)
-                      : grid_         ? level(centre)
-                                      : std::numeric_limits<double>::quiet_NaN();
-    if (!(lv == lv)) {  // outside the grid: exact, no cap
-      near[numNear++] = {i, -kInf, kInf};
-      continue;
+  double bound = -kInf;  // a lower bound of the G of sphere `last`
+  std::size_t last = 0;
+  for (std::size_t chunk = 0; chunk < n; chunk += 64)
+    for (std::uint64_t mask = belowMask(lower + chunk, std::min<std::size_t>(64, n - chunk), best); mask != 0;
+         mask &= mask - 1) {
+      const std::size_t i = chunk + static_cast<std::size_t>(__builtin_ctzll(mask));
+      bound = std::max(bound - step * static_cast<double>(i - last), static_cast<double>(lower[i]));
+      last = i;
+      if (bound >= best) continue;
+      const Eigen::Vector3d centre(xs[i], ys[i], zs[i]);
+      // A finite block bound says the centre is in the grid (centreBounds): no second bounds test.
+      const double lv = lower[i] > -kInf ? interpolate((xs[i] - gx_) * invCell_, (ys[i] - gy_) * invCell_, (zs[i] - gz_) * invCell_)
+                        : grid_         ? level(centre)
+                                        : std::numeric_limits<double>::quiet_NaN();
+      if (!(lv == lv)) {  // outside the grid: exact, no cap
+        near[numNear++] = {i, -kInf, kInf};
+        continue;
+      }
+      const double f = phi(lv);
+      if (f >= kExactMargin) {
+        best = std::min(best, f);
+        bound = f;
+        continue;
+      }
+      // G = min(t, cap), cap = 2 m - phi, and t >= o = I - error - r.
+      const double cap = 2.0 * kExactMargin - f;
+      best = std::min(best, cap);
+      // t >= o = I - e(x) - r, with e(x) the error at x (localError); o >= cap settles
+      // G = min(t, cap) = cap without an exact query.
+      const double o = lv - localError(centre) - inflate_;
+      if (o >= cap) {
+        bound = cap;
+        continue;
+      }
+      bound = std::min(o, cap);
+      near[numNear++] = {i, bound, cap};
     }
-    const double f = phi(lv);
-    if (f >= kExactMargin) {
-      best = std::min(best, f);
-      bound = f;
-      continue;
-    }
-    // G = min(t, cap), cap = 2 m - phi, and t >= o = I - error - r.
-    const double cap = 2.0 * kExactMargin - f;
-    best = std::min(best, cap);
-    // t >= o = I - e(x) - r, with e(x) the error at x (localError); o >= cap settles
-    // G = min(t, cap) = cap without an exact query.
-    const double o = lv - localError(centre) - inflate_;
-    if (o >= cap) {
-      bound = cap;
-      continue;
-    }
-    bound = std::min(o, cap);
-    near[numNear++] = {i, bound, cap};
-  }
   for (;;) {
     std::size_t next = numNear;
     double least = best;

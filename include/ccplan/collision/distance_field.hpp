@@ -85,10 +85,10 @@ struct GridInfo {
 class DistanceGrid {
  public:
   /** \brief The grid for these obstacles over the axis-aligned box [lo, hi] (enlarged to whole
-   *  cells): from the in-process cache, else from the disk cache if its header, key and
-   *  checksum match, else built by exact queries on options.threads threads (then written to
-   *  the cache atomically). The key hashes the obstacles' types, sizes, poses and mesh
-   *  triangles, the box and the settings. */
+   *  blocks: the cells per axis, n - 1, are a multiple of kBlock): from the in-process cache,
+   *  else from the disk cache if its header, key and checksum match, else built by exact
+   *  queries on options.threads threads (then written to the cache atomically). The key
+   *  hashes the obstacles' types, sizes, poses and mesh triangles, the box and the settings. */
   static std::shared_ptr<const DistanceGrid> obtain(const Scene& scene, const ObstacleDistance& obstacles,
                                                     const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
                                                     const SdfOptions& options, GridInfo* info = nullptr);

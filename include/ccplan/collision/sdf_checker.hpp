@@ -85,7 +85,8 @@ class SdfChecker final : public Checker {
   /** \brief The interpolation error bound at x (<= error_): h sqrt(sum_k t_k (1 - t_k)) with
    *  t the weights of level(x), plus rounding; error_ outside the grid. */
   double localError(const Eigen::Vector3d& x) const;
-  /** \brief A lower bound of G over x's grid block (-inf outside the grid). */
+  /** \brief A lower bound of G over x's grid block: the block table (blockBounds_) at x's
+   *  clamped block index, -inf outside the grid (the table's border) and without a grid. */
   double blockBound(const Eigen::Vector3d& x) const;
   /** \brief The exact cavity terms of the n centres with these coordinates, min(|P_xy - O| -
    *  R_min, R_max - |P_xy - O|) (+inf without a cavity), and, unless out is null, their
@@ -117,8 +118,9 @@ class SdfChecker final : public Checker {
     double base, invSlope;
   };
   std::vector<LevelBin> levels_;
-  std::vector<float> blockBounds_;  // levelBound of each block's smallest sample
-  std::size_t bx_ = 0, bxy_ = 0;
+  std::vector<float> blockBounds_;  // levelBound of each block's smallest sample, a -inf border
+  std::size_t bx_ = 0, bxy_ = 0;     // the table's strides
+  Eigen::Array3d blockLast_ = Eigen::Array3d::Zero();  // its largest index per axis
   double levelLo_ = 0.0, levelWidth_ = 1.0, invLevelWidth_ = 1.0;
   Eigen::Vector3d boundsLo_ = Eigen::Vector3d::Zero(), boundsHi_ = Eigen::Vector3d::Zero();
   double farSq_ = 0.0, farLevel_ = 0.0;
