@@ -178,11 +178,14 @@ __attribute__((always_inline)) inline double SdfChecker::phi(double level) const
 
 __attribute__((always_inline)) inline double SdfChecker::blockBound(const Eigen::Vector3d& x) const {
   if (!grid_) return -kInf;
-  // The three axes in the lanes of one register.
-  const Eigen::Array4d b = blockIndex(Eigen::Array4d(x.x(), x.y(), x.z(), 0.0), Eigen::Array4d(gx_, gy_, gz_, 0.0),
-                                      invCell_, Eigen::Array4d(blockLast_.x(), blockLast_.y(), blockLast_.z(), 0.0));
-  return blockBounds_[static_cast<std::size_t>(b.z()) * bxy_ + static_cast<std::size_t>(b.y()) * bx_ +
-                      static_cast<std::size_t>(b.x())];
+  // Axis by axis, in scalar registers (1 x 1 arrays): the three axes in the lanes of one
+  // register cost a store-forwarding stall (the lanes written as scalars, read as a vector).
+  using A1 = Eigen::Array<double, 1, 1>;
+  const auto axis = [this](double c, double origin, double last) {
+    return static_cast<std::size_t>(blockIndex(A1(c), A1(origin), invCell_, A1(last))(0));
+  };
+  return blockBounds_[axis(x.z(), gz_, blockLast_.z()) * bxy_ + axis(x.y(), gy_, blockLast_.y()) * bx_ +
+                      axis(x.x(), gx_, blockLast_.x())];
 }
 
 double SdfChecker::localError(const Eigen::Vector3d& x) const {
@@ -249,23 +252,15 @@ double SdfChecker::centreBounds(double* x, double* y, double* z, std::size_t n, 
   return hasCavity_ ? std::min(std::sqrt(lo.minCoeff()) - rMin_, rMax_ - std::sqrt(hi.maxCoeff())) : kInf;
 }
 
-bool SdfChecker::sphereFree(const Eigen::Vector3d& p, double& bound) const {
+double SdfChecker::sphereFree(const Eigen::Vector3d& p) const {
   const double lv = grid_ ? level(p) : std::numeric_limits<double>::quiet_NaN();
-  if (lv >= offset_) {
-    bound = phi(lv);  // t >= o >= 0
-    return true;
-  }
-  if (lv < rejectLevel_) return false;  // d < r without an exact query
+  if (lv >= offset_) return phi(lv);  // t >= o >= 0
+  if (lv < rejectLevel_) return -kInf;  // d < r without an exact query
   const double e = localError(p);
-  if (lv - e - inflate_ >= 0.0) {
-    bound = 0.0;  // t >= I - e(x) - r >= 0, so G >= min(t, cap) >= 0
-    return true;
-  }
-  if (lv < inflate_ - e - ulp_) return false;  // I >= min(d, band) - e(x) - u, and band > r: d < r
+  if (lv - e - inflate_ >= 0.0) return 0.0;  // t >= I - e(x) - r >= 0, so G >= min(t, cap) >= 0
+  if (lv < inflate_ - e - ulp_) return -kInf;  // I >= min(d, band) - e(x) - u, and band > r: d < r
   // Within reach of contact (or outside the grid) the exact distance decides.
-  if (obstacles_->distance(p, inflate_) < inflate_) return false;
-  bound = 0.0;
-  return true;
+  return obstacles_->distance(p, inflate_) < inflate_ ? -kInf : 0.0;
 }
 
 double SdfChecker::clearance(const Eigen::Ref<const Eigen::VectorXd>& q) const {
@@ -382,7 +377,8 @@ bool SdfChecker::isValid(const Eigen::Ref<const Eigen::VectorXd>& q) const {
       bound -= step;  // the block bound only where this is below 0, as below
       if (bound >= 0.0) return true;
       bound = blockBound(p);
-      return bound >= 0.0 || sphereFree(p, bound);
+      if (bound < 0.0) bound = sphereFree(p);
+      return bound >= 0.0;
     });
     return free && (!hasCavity_ || (std::sqrt(lo) >= rMin_ && rMax_ - std::sqrt(hi) >= 0.0));
   }
@@ -399,7 +395,8 @@ bool SdfChecker::isValid(const Eigen::Ref<const Eigen::VectorXd>& q) const {
     if (bound >= 0.0) continue;
     const Eigen::Vector3d p(xs[i], ys[i], zs[i]);
     bound = blockBound(p);
-    if (bound < 0.0 && !sphereFree(p, bound)) return false;
+    if (bound < 0.0) bound = sphereFree(p);
+    if (bound < 0.0) return false;
   }
   return true;
 }

@@ -94,8 +94,10 @@ class SdfChecker final : public Checker {
    *  entries; those past n are overwritten. */
   double centreBounds(double* x, double* y, double* z, std::size_t n, float* out) const;
   /** \brief isValid's test of one sphere against the obstacles (exact: the grid decides where
-   *  its error allows, an exact query elsewhere); when free, bound takes a lower bound of G. */
-  bool sphereFree(const Eigen::Vector3d& p, double& bound) const;
+   *  its error allows, an exact query elsewhere): a lower bound >= 0 of G when the sphere is
+   *  free, -inf when it collides. A value, not an out-parameter, so that isValid's running
+   *  bound stays in a register (through a reference it went through memory on every sphere). */
+  double sphereFree(const Eigen::Vector3d& p) const;
 
   Scene scene_;
   SdfOptions options_;
