@@ -6,6 +6,10 @@
 
 #include "ccplan/kinematics/pcc.hpp"
 
+#if defined(__AVX__)
+#include <immintrin.h>
+#endif
+
 /** Inline every call inside the kernel (GCC, Clang): Eigen expressions left out of line pass
  *  their registers through memory, and the kernel exceeds the inliner's budget without it. */
 #if defined(__GNUC__)
@@ -15,6 +19,22 @@
 #endif
 
 namespace ccplan {
+
+namespace {
+/** \brief (a, b, c, d) as one 4-lane array, built in registers. Eigen's four-scalar
+ *  constructor writes the lanes one by one to memory, and the kernel's first vector read of
+ *  them then waits for a store that cannot be forwarded (perf on a Zen 4: an eighth of points'
+ *  time on the instruction after that read). */
+EIGEN_ALWAYS_INLINE Eigen::Array4d lanes(double a, double b, double c, double d) {
+#if defined(__AVX__)
+  Eigen::Array4d r;
+  _mm256_storeu_pd(r.data(), _mm256_set_pd(d, c, b, a));
+  return r;
+#else
+  return Eigen::Array4d(a, b, c, d);
+#endif
+}
+}  // namespace
 
 template <int N>
 CCPLAN_FLATTEN bool BackboneGrid::planarDistanceRangeLanes(const double* const* q, double ox, double oy, double* lo2,
@@ -156,8 +176,8 @@ CCPLAN_FLATTEN void BackboneGrid::points(const Eigen::Ref<const Eigen::VectorXd>
       // Point j is start + A u_j + B w_j, u_j = sin^2(j h), w_j = sin(j h) cos(j h); point -j
       // is its mirror (w_j negated), the chains' previous terms.
       const ChainStart h = chainStart(g.sinH[i], g.cosH[i]);
-      const Array4d u(h.u1, h.u2, h.u3, h.u4), w(h.w1, h.w2, h.w3, h.w4);  // j = 1..4
-      const Array4d u0(h.u3, h.u2, h.u1, 0.0), w0(-h.w3, -h.w2, -h.w1, 0.0);  // j = -3..0
+      const Array4d u = lanes(h.u1, h.u2, h.u3, h.u4), w = lanes(h.w1, h.w2, h.w3, h.w4);  // j = 1..4
+      const Array4d u0 = lanes(h.u3, h.u2, h.u1, 0.0), w0 = lanes(-h.w3, -h.w2, -h.w1, 0.0);  // j = -3..0
       Array4d px = start.x() + A.x() * u + B.x() * w, py = start.y() + A.y() * u + B.y() * w,
               pz = start.z() + A.z() * u + B.z() * w;
       Array4d px0 = start.x() + A.x() * u0 + B.x() * w0, py0 = start.y() + A.y() * u0 + B.y() * w0,
