@@ -23,9 +23,10 @@ constexpr double kEvalSlack = 1e-9;
  *  shifted by the table's border and clamped into it, so that a centre outside the grid reads
  *  a border (-inf) block. One lane per axis (blockBound) or per centre (centreBounds). */
 template <class Lanes, class Scalars>
-Lanes blockIndex(const Lanes& c, const Scalars& origin, double inv, const Scalars& last) {
-  constexpr double inverseBlock = 1.0 / DistanceGrid::kBlock;
-  return (((c - origin) * inv * inverseBlock).floor() + 1.0).max(0.0).min(last);
+Lanes blockIndex(const Lanes& c, const Scalars& origin, double invBlock, const Scalars& last) {
+  // invBlock = inv / kBlock: (c - origin) inv / kBlock with one product, the same double (a
+  // power of two scales a rounded product exactly), so the block is the one of interpolate's cell.
+  return (((c - origin) * invBlock).floor() + 1.0).max(0.0).min(last);
 }
 
 /** \brief Bit l set where v[l] < limit, for l < count <= 64 (compared in double: exact). */
@@ -76,6 +77,7 @@ SdfChecker::SdfChecker(BodyModel body, const Scene& scene, SdfOptions options)
   gy_ = grid_->origin().y();
   gz_ = grid_->origin().z();
   invCell_ = 1.0 / grid_->cell();
+  invBlock_ = invCell_ / DistanceGrid::kBlock;
   nx_ = grid_->nx();
   nxy_ = static_cast<std::ptrdiff_t>(grid_->nx()) * grid_->ny();
   ix_ = grid_->nx() - 2;
@@ -100,6 +102,7 @@ SdfChecker::SdfChecker(BodyModel body, const Scene& scene, SdfOptions options)
   levelWidth_ = grid_->levelWidth();
   invLevelWidth_ = 1.0 / levelWidth_;
   levels_.resize(slope.size());
+  levelLast_ = slope.size() - 1;
   double psi = 0.0, maxSlope = 1.0;
   for (std::size_t b = 0; b < slope.size(); ++b) {
     const double l = std::max(1.0, slope[b]) * (1.0 + 1e-12);
@@ -148,9 +151,13 @@ SdfChecker::SdfChecker(BodyModel body, const Scene& scene, SdfOptions options)
   farLevel_ = static_cast<double>(band);
 }
 
+template <bool kClamp>
 __attribute__((always_inline)) inline double SdfChecker::interpolate(double u, double v, double w) const {
-  const int i = std::min(static_cast<int>(u), ix_), j = std::min(static_cast<int>(v), iy_),
-            k = std::min(static_cast<int>(w), iz_);
+  // u <= maxU_: the far face's nodes belong to the last cell. Without kClamp the caller knows
+  // u < maxU_ (a finite block bound: the far faces read the table's border).
+  const int i = kClamp ? std::min(static_cast<int>(u), ix_) : static_cast<int>(u),
+            j = kClamp ? std::min(static_cast<int>(v), iy_) : static_cast<int>(v),
+            k = kClamp ? std::min(static_cast<int>(w), iz_) : static_cast<int>(w);
   const double tx = u - i, ty = v - j, tz = w - k;
   const float* c = data_ + (static_cast<std::ptrdiff_t>(k) * nxy_ + static_cast<std::ptrdiff_t>(j) * nx_ + i);
   const double c00 = c[0] + tx * (c[1] - c[0]);
@@ -167,12 +174,12 @@ __attribute__((always_inline)) inline double SdfChecker::level(const Eigen::Vect
     if ((boundsLo_ - x).cwiseMax(x - boundsHi_).cwiseMax(0.0).squaredNorm() >= farSq_) return farLevel_;
     return std::numeric_limits<double>::quiet_NaN();  // not reachable by the body: measured exactly
   }
-  return interpolate(u, v, w);
+  return interpolate<true>(u, v, w);
 }
 
 __attribute__((always_inline)) inline double SdfChecker::phi(double level) const {
   const double b = (level - levelLo_) * invLevelWidth_;
-  const std::size_t k = std::min(static_cast<std::size_t>(std::max(b, 0.0)), levels_.size() - 1);
+  const std::size_t k = std::min(static_cast<std::size_t>(std::max(b, 0.0)), levelLast_);
   return levels_[k].base + level * levels_[k].invSlope;
 }
 
@@ -182,7 +189,7 @@ __attribute__((always_inline)) inline double SdfChecker::blockBound(const Eigen:
   // register cost a store-forwarding stall (the lanes written as scalars, read as a vector).
   using A1 = Eigen::Array<double, 1, 1>;
   const auto axis = [this](double c, double origin, double last) {
-    return static_cast<std::size_t>(blockIndex(A1(c), A1(origin), invCell_, A1(last))(0));
+    return static_cast<std::size_t>(blockIndex(A1(c), A1(origin), invBlock_, A1(last))(0));
   };
   return blockBounds_[axis(x.z(), gz_, blockLast_.z()) * bxy_ + axis(x.y(), gy_, blockLast_.y()) * bx_ +
                       axis(x.x(), gx_, blockLast_.x())];
@@ -234,7 +241,7 @@ double SdfChecker::centreBounds(double* x, double* y, double* z, std::size_t n, 
   // Locals, so that the loop's stores (which may alias the members) do not reload them.
   const float* table = out && grid_ ? blockBounds_.data() : nullptr;
   const double bx = static_cast<double>(bx_), bxy = static_cast<double>(bxy_);
-  const double ox = ox_, oy = oy_, gx = gx_, gy = gy_, gz = gz_, inv = invCell_, lastA = blockLast_.x(),
+  const double ox = ox_, oy = oy_, gx = gx_, gy = gy_, gz = gz_, inv = invBlock_, lastA = blockLast_.x(),
                lastB = blockLast_.y(), lastC = blockLast_.z();
   A lo = A::Constant(kInf), hi = A::Zero();
   for (std::size_t s = 0; s < n; s += 4) {
@@ -317,7 +324,7 @@ double SdfChecker::clearance(const Eigen::Ref<const Eigen::VectorXd>& q) const {
       if (bound >= best) continue;
       const Eigen::Vector3d centre(xs[i], ys[i], zs[i]);
       // A finite block bound says the centre is in the grid (centreBounds): no second bounds test.
-      const double lv = lower[i] > -kInf ? interpolate((xs[i] - gx_) * invCell_, (ys[i] - gy_) * invCell_, (zs[i] - gz_) * invCell_)
+      const double lv = lower[i] > -kInf ? interpolate<false>((xs[i] - gx_) * invCell_, (ys[i] - gy_) * invCell_, (zs[i] - gz_) * invCell_)
                         : grid_         ? level(centre)
                                         : std::numeric_limits<double>::quiet_NaN();
       if (!(lv == lv)) {  // outside the grid: exact, no cap

@@ -76,7 +76,9 @@ class SdfChecker final : public Checker {
   /** \brief I(x), the band where x is outside the grid but far from every obstacle, or NaN
    *  when x is outside the grid (then measured exactly). */
   double level(const Eigen::Vector3d& x) const;
-  /** \brief I at grid coordinates (u, v, w) = (x - origin) / h, each in [0, max]. */
+  /** \brief I at grid coordinates (u, v, w) = (x - origin) / h, each in [0, max] (kClamp), or
+   *  each in [0, max) (the caller knows it). */
+  template <bool kClamp>
   double interpolate(double u, double v, double w) const;
   /** \brief phi(I) (the class comment). */
   double phi(double level) const;
@@ -110,7 +112,7 @@ class SdfChecker final : public Checker {
   GridInfo info_;
   // Hot-path copies of the grid's geometry.
   const float* data_ = nullptr;
-  double gx_ = 0.0, gy_ = 0.0, gz_ = 0.0, invCell_ = 0.0, maxU_ = 0.0, maxV_ = 0.0, maxW_ = 0.0;
+  double gx_ = 0.0, gy_ = 0.0, gz_ = 0.0, invCell_ = 0.0, invBlock_ = 0.0, maxU_ = 0.0, maxV_ = 0.0, maxW_ = 0.0;
   std::ptrdiff_t nx_ = 0, nxy_ = 0;
   int ix_ = 0, iy_ = 0, iz_ = 0;  // largest cell index per axis
   double error_ = 0.0, offset_ = 0.0, rejectLevel_ = 0.0, maxLipschitz_ = 1.0;
@@ -120,6 +122,7 @@ class SdfChecker final : public Checker {
     double base, invSlope;
   };
   std::vector<LevelBin> levels_;
+  std::size_t levelLast_ = 0;  // levels_.size() - 1
   std::vector<float> blockBounds_;  // levelBound of each block's smallest sample, a -inf border
   std::size_t bx_ = 0, bxy_ = 0;     // the table's strides
   Eigen::Array3d blockLast_ = Eigen::Array3d::Zero();  // its largest index per axis
