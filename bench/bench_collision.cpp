@@ -112,10 +112,37 @@ void BM_Fcl3dIsValid_Example1Start(benchmark::State& s) { atExample1(s, isValidO
 void BM_Fcl3dClearance_RandomValid(benchmark::State& s) { overConfigs(s, true, clearanceOf(fcl3d())); }
 void BM_Fcl3dClearance_Example1Start(benchmark::State& s) { atExample1(s, clearanceOf(fcl3d())); }
 
+/** The RandomValid configurations split by FCL's exact test in the insulator scene: the free
+ *  ones, and the colliding ones (whose clearance includes an exact signed distance). */
+const std::vector<Eigen::VectorXd>& configs3d(bool free) {
+  static const auto make = [](bool f) {
+    std::vector<Eigen::VectorXd> out;
+    for (const Eigen::VectorXd& q : configs(true))
+      if (fcl3d().isValid(q) == f) out.push_back(q);
+    return out;
+  };
+  static const std::vector<Eigen::VectorXd> freeOnes = make(true), colliding = make(false);
+  return free ? freeOnes : colliding;
+}
+
+template <typename Query>
+void overConfigs3d(benchmark::State& state, bool free, Query query) {
+  const auto& qs = configs3d(free);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(query(qs[i]));
+    if (++i == qs.size()) i = 0;
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["configs"] = static_cast<double>(qs.size());
+}
+
 void BM_Sdf3dIsValid_RandomValid(benchmark::State& s) { overConfigs(s, true, isValidOf(sdf3d())); }
 void BM_Sdf3dIsValid_Example1Start(benchmark::State& s) { atExample1(s, isValidOf(sdf3d())); }
 void BM_Sdf3dClearance_RandomValid(benchmark::State& s) { overConfigs(s, true, clearanceOf(sdf3d())); }
 void BM_Sdf3dClearance_Example1Start(benchmark::State& s) { atExample1(s, clearanceOf(sdf3d())); }
+void BM_Sdf3dClearance_RandomFree(benchmark::State& s) { overConfigs3d(s, true, clearanceOf(sdf3d())); }
+void BM_Sdf3dClearance_RandomColliding(benchmark::State& s) { overConfigs3d(s, false, clearanceOf(sdf3d())); }
 
 /** The annulus test's batch (four configurations per kernel pass) as the planner calls it:
  *  clearanceBatch of `cols` configurations at a time on the calling thread. The time is per
@@ -202,6 +229,8 @@ BENCHMARK(BM_Sdf3dIsValid_RandomValid);
 BENCHMARK(BM_Sdf3dIsValid_Example1Start);
 BENCHMARK(BM_Sdf3dClearance_RandomValid);
 BENCHMARK(BM_Sdf3dClearance_Example1Start);
+BENCHMARK(BM_Sdf3dClearance_RandomFree);
+BENCHMARK(BM_Sdf3dClearance_RandomColliding);
 BENCHMARK(BM_Sdf3dClearanceBatch_RandomValid);
 BENCHMARK(BM_Sdf3dCachedLoad)->Unit(benchmark::kMillisecond);
 
