@@ -68,15 +68,20 @@ const Eigen::VectorXd& example1Start() {
   return q;
 }
 
+/** query over qs in turn, cycling. */
 template <typename Query>
-void overConfigs(benchmark::State& state, bool validOnly, Query query) {
-  const auto& qs = configs(validOnly);
+void overList(benchmark::State& state, const std::vector<Eigen::VectorXd>& qs, Query query) {
   std::size_t i = 0;
   for (auto _ : state) {
     benchmark::DoNotOptimize(query(qs[i]));
-    i = (i + 1) & 1023;
+    if (++i == qs.size()) i = 0;
   }
   state.SetItemsProcessed(state.iterations());
+}
+
+template <typename Query>
+void overConfigs(benchmark::State& state, bool validOnly, Query query) {
+  overList(state, configs(validOnly), query);
 }
 
 template <typename Query>
@@ -127,14 +132,8 @@ const std::vector<Eigen::VectorXd>& configs3d(bool free) {
 
 template <typename Query>
 void overConfigs3d(benchmark::State& state, bool free, Query query) {
-  const auto& qs = configs3d(free);
-  std::size_t i = 0;
-  for (auto _ : state) {
-    benchmark::DoNotOptimize(query(qs[i]));
-    if (++i == qs.size()) i = 0;
-  }
-  state.SetItemsProcessed(state.iterations());
-  state.counters["configs"] = static_cast<double>(qs.size());
+  overList(state, configs3d(free), query);
+  state.counters["configs"] = static_cast<double>(configs3d(free).size());
 }
 
 void BM_Sdf3dIsValid_RandomValid(benchmark::State& s) { overConfigs(s, true, isValidOf(sdf3d())); }
