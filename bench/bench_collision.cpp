@@ -171,7 +171,8 @@ void annulusBatch(benchmark::State& s, bool clearance) {
 void BM_AnnulusClearanceBatch_RandomValid(benchmark::State& s) { annulusBatch(s, true); }
 void BM_AnnulusIsValidBatch_RandomValid(benchmark::State& s) { annulusBatch(s, false); }
 
-/** 1024 configurations per call through clearanceBatch on 2 threads; time per configuration. */
+/** 1024 configurations per call through clearanceBatch on 2 threads; wall time per
+ *  configuration (UseRealTime: the main thread's CPU time would leave out the worker's). */
 void BM_Sdf3dClearanceBatch_RandomValid(benchmark::State& s) {
   const auto& qs = configs(true);
   Eigen::MatrixXd m(4, static_cast<Eigen::Index>(qs.size()));
@@ -230,7 +231,7 @@ BENCHMARK(BM_Sdf3dClearance_RandomValid);
 BENCHMARK(BM_Sdf3dClearance_Example1Start);
 BENCHMARK(BM_Sdf3dClearance_RandomFree);
 BENCHMARK(BM_Sdf3dClearance_RandomColliding);
-BENCHMARK(BM_Sdf3dClearanceBatch_RandomValid);
+BENCHMARK(BM_Sdf3dClearanceBatch_RandomValid)->UseRealTime();
 BENCHMARK(BM_Sdf3dCachedLoad)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();
