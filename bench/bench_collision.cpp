@@ -132,8 +132,9 @@ const std::vector<Eigen::VectorXd>& configs3d(bool free) {
 
 template <typename Query>
 void overConfigs3d(benchmark::State& state, bool free, Query query) {
-  overList(state, configs3d(free), query);
-  state.counters["configs"] = static_cast<double>(configs3d(free).size());
+  const auto& qs = configs3d(free);
+  overList(state, qs, query);
+  state.counters["configs"] = static_cast<double>(qs.size());
 }
 
 void BM_Sdf3dIsValid_RandomValid(benchmark::State& s) { overConfigs(s, true, isValidOf(sdf3d())); }

@@ -128,13 +128,16 @@ double exactClearance(const FclChecker& fcl, const Eigen::VectorXd& q) {
  *  and every sphere's obstacle term G, each computed on its own at the centres of
  *  forEachPoint (body.centres, left in `centres`); the checker's centres come from
  *  BackboneGrid::points and the cavity term's from the annulus test's own kernel, all equal to
- *  rounding. */
+ *  rounding. nearContact, if given, counts the terms within the exact margin. */
 double minimumOfTerms(const SdfChecker& sdf, const AnnulusChecker& cavity, const BodyModel& body,
-                      const Eigen::VectorXd& q, Eigen::Matrix3Xd& centres) {
+                      const Eigen::VectorXd& q, Eigen::Matrix3Xd& centres, int* nearContact = nullptr) {
   body.centres(q, centres);
   double expected = cavity.clearance(q);
-  for (Eigen::Index k = 0; k < centres.cols(); ++k)
-    expected = std::min(expected, sdf.sphereObstacleClearance(centres.col(k)));
+  for (Eigen::Index k = 0; k < centres.cols(); ++k) {
+    const double g = sdf.sphereObstacleClearance(centres.col(k));
+    if (nearContact && g < SdfChecker::kExactMargin) ++*nearContact;
+    expected = std::min(expected, g);
+  }
   return expected;
 }
 
@@ -179,9 +182,7 @@ TEST(Sdf, ClearanceIsTheMinimumOfItsTerms) {
     int nearContact = 0;
     for (int i = 0; i < n; ++i) {
       const Eigen::VectorXd q = randomConfig(rng);
-      const double expected = minimumOfTerms(sdf, cavity, body, q, centres);
-      for (Eigen::Index k = 0; k < centres.cols(); ++k)
-        if (sdf.sphereObstacleClearance(centres.col(k)) < SdfChecker::kExactMargin) ++nearContact;
+      const double expected = minimumOfTerms(sdf, cavity, body, q, centres, &nearContact);
       const double got = sdf.clearance(q);
       ASSERT_NEAR(got, expected, 1e-9) << "q " << q.transpose() << " spacing " << spacing;
       ASSERT_EQ(sdf.isValid(q), got >= 0.0) << "q " << q.transpose() << " clearance " << got << " spacing " << spacing;
