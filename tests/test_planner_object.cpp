@@ -1,11 +1,14 @@
-// The reusable Planner: solve() on one Planner gives plan()'s path and metrics seed for seed
-// (whatever was solved before on it), tree counts without PlannerData agree with PlannerData's
+// The reusable Planner: solve() on one Planner gives the path and metrics of a Planner built for
+// that solve, seed for seed (whatever was solved before on it), and so does plan() with the
+// planners it keeps; tree counts without PlannerData agree with PlannerData's
 // graph, two Planners in two threads repeat the serial results, the configured SimpleSetup
 // solves to a certified path, and bad input is named.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <atomic>
+#include <limits>
+#include <memory>
 #include <random>
 #include <thread>
 
@@ -30,6 +33,12 @@ PlanProblem withChecker(const CheckerPtr& checker, const Eigen::VectorXd& start,
   p.start = start;
   p.goal = goal;
   return p;
+}
+
+/** The reference of every comparison: a Planner built for this one solve, as plan() was before
+ *  it kept its planners. */
+PlanResult builtAnew(const PlanProblem& p, const PlanOptions& o) {
+  return Planner(p, o).solve(p.start, p.goal, p.goalPosition, o.seed);
 }
 
 /** The same search: the same waypoints and the same counted work. */
@@ -161,7 +170,7 @@ TEST(PlannerObject, SolveOnAReusedPlannerEqualsPlanSeedForSeed) {
         const Eigen::VectorXd goal = example == 1 ? test::example1Goal() : test::example2Goal();
         PlanOptions fresh = o;
         fresh.seed = seed;
-        const PlanResult expected = plan(withChecker(checker, start, goal), fresh);
+        const PlanResult expected = builtAnew(withChecker(checker, start, goal), fresh);
         const PlanResult got = planner.solve(start, goal, seed);
         const std::string what = std::string(name) + " example " + std::to_string(example) + " seed " +
                                  std::to_string(seed);
@@ -177,6 +186,118 @@ TEST(PlannerObject, SolveOnAReusedPlannerEqualsPlanSeedForSeed) {
   }
 }
 
+TEST(PlannerObject, PlanKeepsPlannersThatPlanAsNewOnes) {
+  // plan() keeps the planners of the set-ups it used last on each thread (planning/plan.hpp);
+  // whatever it kept, a call returns what a Planner built for it returns. Set-ups that differ
+  // in one part of the key each (the checker object, the robot, the scene, an option), more
+  // of them than it keeps, called in a shuffled order with varying seeds.
+  clearPlanCache();
+  const auto a = test::defaultAnnulus();
+  // Another checker object of the same scene, with a thicker body (so that its plans differ).
+  const auto b = std::make_shared<AnnulusChecker>(BodyModel(Robot::prototype(), BodyModel::kDefaultSpacing, 3.0),
+                                                  *Scene::defaultScene().cavity);
+  Scene boxed = Scene::defaultScene();
+  Obstacle box;
+  box.size = Eigen::Vector3d(10, 10, 10);
+  box.pose.translation() = Eigen::Vector3d(-150, -180, 600);
+  boxed.obstacles.push_back(box);
+  std::vector<std::pair<PlanProblem, PlanOptions>> setups;
+  const auto add = [&](PlanProblem p, PlanOptions o) { setups.emplace_back(std::move(p), std::move(o)); };
+  PlanProblem onA = withChecker(a, test::example1Start(), test::example1Goal());
+  PlanProblem fromScene;
+  fromScene.start = test::example1Start();
+  fromScene.goal = test::example1Goal();
+  add(onA, {});
+  add(withChecker(b, test::example1Start(), test::example1Goal()), {});
+  PlanProblem withRobot = onA;
+  withRobot.robot = Robot::prototype();  // equal to the checker's
+  add(withRobot, {});
+  add(fromScene, {});
+  Segment s1 = Robot::prototype().segment(0), s2 = Robot::prototype().segment(1);
+  s1.thetaMax = s2.thetaMax = 2.0;  // other joint limits: other samples
+  PlanProblem otherRobot = fromScene;
+  otherRobot.robot = Robot({s1, s2});
+  add(otherRobot, {});
+  PlanProblem inNarrower = fromScene;
+  inNarrower.scene = Scene::defaultScene();
+  inNarrower.scene->cavity->dangerThreshold = 12.0;
+  add(inNarrower, {});
+  PlanProblem inBoxed = fromScene;
+  inBoxed.scene = boxed;
+  PlanOptions fcl;
+  fcl.checkerName = "fcl";
+  add(inBoxed, fcl);
+  PlanOptions o;
+  o.planner = "rrtconnect";
+  add(onA, o);
+  o.range = 3.0;
+  add(onA, o);
+  o = {};
+  o.planner = "RRT";
+  add(onA, o);
+  o.plannerParams["goal_bias"] = "0.5";
+  add(onA, o);
+  o = {};
+  o.irrt.delta = 1.5;
+  add(onA, o);
+  o = {};
+  o.irrt.lazy = false;
+  add(onA, o);
+  o = {};
+  o.simplify = true;
+  add(onA, o);
+  o = {};
+  o.clearanceFloor = 0.3;
+  add(onA, o);
+  o = {};
+  o.sphereSpacing = 8.0;
+  add(fromScene, o);
+  ASSERT_GT(setups.size(), 2 * kPlanCacheSize);
+  std::vector<std::size_t> order;
+  for (int round = 0; round < 3; ++round)
+    for (std::size_t i = 0; i < setups.size(); ++i) order.push_back(i);
+  std::mt19937 rng(11);
+  std::shuffle(order.begin(), order.end(), rng);
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const auto& [problem, options] = setups[order[k]];
+    PlanOptions seeded = options;
+    seeded.seed = static_cast<std::uint32_t>(k % 5);
+    const std::string what = "set-up " + std::to_string(order[k]) + ", call " + std::to_string(k);
+    const PlanResult got = plan(problem, seeded);
+    ASSERT_TRUE(got.solved()) << what << ": " << got.message;
+    expectSameRun(got, builtAnew(problem, seeded), what);
+  }
+}
+
+TEST(PlannerObject, AKeptPlannerTakesEachCallsLimitAndInterruptAndForgetsThem) {
+  clearPlanCache();
+  const PlanProblem p = withChecker(test::defaultAnnulus(), test::example1Start(), test::example1Goal());
+  ASSERT_TRUE(plan(p).solved());
+  // The interrupt reaches the kept planner, and it is not kept: what it holds is released.
+  auto held = std::make_shared<int>(0);
+  PlanOptions stop;
+  stop.interrupt = [held] { return true; };
+  EXPECT_EQ(plan(p, stop).status, PlanStatus::Interrupted);
+  stop.interrupt = nullptr;
+  EXPECT_EQ(held.use_count(), 1);
+  ASSERT_TRUE(plan(p).solved());
+  // The time limit is checked on every call, not only when the planner is built.
+  PlanOptions bad;
+  bad.timeLimit = std::numeric_limits<double>::quiet_NaN();
+  const PlanResult r = plan(p, bad);
+  EXPECT_EQ(r.status, PlanStatus::InvalidInput);
+  EXPECT_NE(r.message.find("time limit"), std::string::npos) << r.message;
+  // clearPlanCache frees the kept planners and the checkers they hold.
+  PlanProblem own = p;
+  own.checker = std::make_shared<AnnulusChecker>(BodyModel(Robot::prototype()), *Scene::defaultScene().cavity);
+  std::weak_ptr<const Checker> ownChecker = own.checker;
+  ASSERT_TRUE(plan(own).solved());
+  own.checker.reset();
+  EXPECT_FALSE(ownChecker.expired());  // kept
+  clearPlanCache();
+  EXPECT_TRUE(ownChecker.expired());
+}
+
 TEST(PlannerObject, GoalPositionAndSimplifyAndOptionsSeedMatchPlan) {
   const auto checker = test::defaultAnnulus();
   PlanOptions o;
@@ -189,9 +310,10 @@ TEST(PlannerObject, GoalPositionAndSimplifyAndOptionsSeedMatchPlan) {
     p.checker = checker;
     p.start = test::example1Start();
     p.goalPosition = target;
-    expectSameRun(planner.solveToPosition(test::example1Start(), target), plan(p, o), "goal position");
-    expectSameRun(planner.solve(test::example1Start(), test::example1Goal()),
-                  plan(withChecker(checker, test::example1Start(), test::example1Goal()), o), "options' seed");
+    expectSameRun(planner.solveToPosition(test::example1Start(), target), builtAnew(p, o), "goal position");
+    expectSameRun(plan(p, o), builtAnew(p, o), "goal position, plan()");
+    const PlanProblem toGoal = withChecker(checker, test::example1Start(), test::example1Goal());
+    expectSameRun(planner.solve(test::example1Start(), test::example1Goal()), builtAnew(toGoal, o), "options' seed");
   }
 }
 
@@ -404,8 +526,8 @@ TEST(PlannerObject, BadInputIsNamed) {
 }
 
 TEST(PlannerObject, ReusedSolveAllocatesLessThanABuild) {
-  // A reused solve allocates the search's trees, the path and the result; a plan() builds the
-  // space, SpaceInformation, checkers' adapters and planner besides. Counted, not timed.
+  // A reused solve allocates the search's trees, the path and the result; a new Planner builds
+  // the space, SpaceInformation, checkers' adapters and planner besides. Counted, not timed.
   const auto checker = test::defaultAnnulus();
   const PlanProblem p = withChecker(checker, test::example2Start(), test::example2Goal());
   Planner planner(checker);
@@ -419,14 +541,14 @@ TEST(PlannerObject, ReusedSolveAllocatesLessThanABuild) {
   gCounting = true;
   PlanOptions o;
   o.seed = 1;
-  const PlanResult built = plan(p, o);
+  const PlanResult built = builtAnew(p, o);
   gCounting = false;
   const long builtAllocations = gAllocations.load();
   expectSameRun(reused, built, "example 2");
   EXPECT_LT(reusedAllocations, builtAllocations);
   RecordProperty("reused_allocations", static_cast<int>(reusedAllocations));
   RecordProperty("plan_allocations", static_cast<int>(builtAllocations));
-  std::printf("allocations per solve: reused %ld, plan() %ld\n", reusedAllocations, builtAllocations);
+  std::printf("allocations per solve: reused %ld, built anew %ld\n", reusedAllocations, builtAllocations);
 }
 
 TEST(PlannerObject, SteadyStateReusedSolveAllocationsAreBounded) {

@@ -1,6 +1,7 @@
 /** \file plan_py.cpp
  *  \brief Python bindings of one-shot planning (planning/plan.hpp, planning/ompl/irrt_connect.hpp):
- *  IRRTOptions, PlanOptions, PlanProblem, PlanResult, ccplan.plan and ccplan.plan_problem, and
+ *  IRRTOptions, PlanOptions, PlanProblem, PlanResult, ccplan.plan, ccplan.plan_problem and
+ *  ccplan.clear_plan_cache, and
  *  the translation of their arguments that ccplan.Planner shares (ccplan_py.hpp). */
 #include <pybind11/eigen.h>
 #include <pybind11/pybind11.h>
@@ -214,6 +215,9 @@ void bindPlan(py::module_& m) {
       },
       "problem"_a, py::arg_v("options", PlanOptions{}, "PlanOptions()"),
       "Plans a PlanProblem (C++ ccplan::plan). Never raises for bad input: see .status. Releases the GIL.");
+  m.def("clear_plan_cache", &clearPlanCache,
+        "Frees the planners that plan() keeps on the calling thread for its next calls with the same "
+        "checker (or robot and scene) and options, and the checkers they hold (C++ clearPlanCache).");
 
   // ccplan.plan's arguments, named once for plan and for the batches' problem dicts.
   auto planArg = [&m](const char* name, auto function, const char* doc) {

@@ -9,7 +9,7 @@ import os
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AnnulusChecker', 'BackboneGrid', 'BackbonePoint', 'BodyModel', 'CableCommands', 'CableCommandsError', 'CableSolution', 'Cavity', 'Checker', 'Contact', 'Emulator', 'IRRTOptions', 'IkOptions', 'IkResult', 'IkSolution', 'LinkError', 'MotionCheck', 'Obstacle', 'PI', 'PlanOptions', 'PlanProblem', 'PlanResult', 'Planner', 'Robot', 'RobotDescription', 'RobotFileError', 'Scene', 'SceneError', 'SdfChecker', 'SdfOptions', 'Segment', 'StreamReport', 'Trajectory', 'TrajectoryLimits', 'TrajectoryPiece', 'angle_diff', 'backbone', 'backbone_point', 'cable_changes', 'cable_commands', 'cable_jacobian', 'config_distance', 'config_from_cables', 'default_scene', 'euler_zyx', 'interpolate_motion', 'load_cable_commands', 'load_robot', 'load_scene', 'make_checker', 'parse_robot', 'parse_scene', 'plan', 'plan_problem', 'pose_vector', 'problem_checker', 'rotation_zyx', 'segment_frames', 'solve_ik', 'stream', 'to_scene', 'tool_jacobian', 'tool_pose', 'trajectory', 'validate_cable_commands', 'wrap_angle']
+__all__: list[str] = ['AnnulusChecker', 'BackboneGrid', 'BackbonePoint', 'BodyModel', 'CableCommands', 'CableCommandsError', 'CableSolution', 'Cavity', 'Checker', 'Contact', 'Emulator', 'IRRTOptions', 'IkOptions', 'IkResult', 'IkSolution', 'LinkError', 'MotionCheck', 'Obstacle', 'PI', 'PlanOptions', 'PlanProblem', 'PlanResult', 'Planner', 'Robot', 'RobotDescription', 'RobotFileError', 'Scene', 'SceneError', 'SdfChecker', 'SdfOptions', 'Segment', 'StreamReport', 'Trajectory', 'TrajectoryLimits', 'TrajectoryPiece', 'angle_diff', 'backbone', 'backbone_point', 'cable_changes', 'cable_commands', 'cable_jacobian', 'clear_plan_cache', 'config_distance', 'config_from_cables', 'default_scene', 'euler_zyx', 'interpolate_motion', 'load_cable_commands', 'load_robot', 'load_scene', 'make_checker', 'parse_robot', 'parse_scene', 'plan', 'plan_problem', 'pose_vector', 'problem_checker', 'rotation_zyx', 'segment_frames', 'solve_ik', 'stream', 'to_scene', 'tool_jacobian', 'tool_pose', 'trajectory', 'validate_cable_commands', 'wrap_angle']
 class Segment:
     """
     One bending (constant-curvature) section and the rigid section after it (C++ ccplan::Segment). Lengths in mm, angles in rad. Read-only: a Robot validates its segments when it is built, so they cannot change afterwards.
@@ -1360,6 +1360,10 @@ def cable_commands(trajectory: Trajectory, period: typing.SupportsFloat | typing
 def cable_jacobian(q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], robot: Robot | None = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
     """
     (num_cables, dof): d(dl)/dq, mm/rad (C++ cableJacobian).
+    """
+def clear_plan_cache() -> None:
+    """
+    Frees the planners that plan() keeps on the calling thread for its next calls with the same checker (or robot and scene) and options, and the checkers they hold (C++ clearPlanCache).
     """
 def config_distance(a: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], b: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> float:
     """

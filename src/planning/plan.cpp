@@ -6,6 +6,7 @@
 
 #include "ccplan/collision/make_checker.hpp"
 #include "ccplan/planning/planner.hpp"
+#include "planning/plan_steps.hpp"
 
 namespace ccplan {
 
@@ -57,20 +58,85 @@ CheckerPtr problemChecker(const PlanProblem& problem, const PlanOptions& options
                      options.ignoreObstacles);
 }
 
+namespace {
+
+/** \brief Whether Planners built with these options plan alike: every field but the seed, the
+ *  time limit and the interrupt, which plan() hands to each solve. A new PlanOptions field
+ *  that shapes the planner or its checker must join this comparison. */
+bool samePlannerSetup(const PlanOptions& a, const PlanOptions& b) {
+  return a.planner == b.planner && a.simplify == b.simplify && a.irrt == b.irrt && a.range == b.range &&
+         a.plannerParams == b.plannerParams && a.checkerName == b.checkerName &&
+         a.ignoreObstacles == b.ignoreObstacles && a.sphereSpacing == b.sphereSpacing &&
+         a.bodyMargin == b.bodyMargin && a.clearanceFloor == b.clearanceFloor;
+}
+
+/** \brief A planner plan() keeps, with what it was built from: the problem's ready checker
+ *  (the same object), robot and scene (equal values; a scene's meshes compare by their
+ *  triangles; a scene beside a checker is refused when the planner is built, so it is part
+ *  of the key too) and the options (samePlannerSetup). */
+struct KeptPlanner {
+  CheckerPtr checker;
+  std::optional<Robot> robot;
+  std::optional<Scene> scene;
+  PlanOptions options;
+  Planner planner;
+
+  bool fits(const PlanProblem& p, const PlanOptions& o) const {
+    return checker == p.checker && robot == p.robot && scene == p.scene && samePlannerSetup(options, o);
+  }
+};
+
+/** \brief A scene whose meshes are all loaded: one named only by its file is read when its
+ *  checker is built, and the file may have changed since. */
+bool keyable(const PlanProblem& p) {
+  if (p.checker || !p.scene) return true;
+  return std::none_of(p.scene->obstacles.begin(), p.scene->obstacles.end(),
+                      [](const Obstacle& o) { return o.type == Obstacle::Type::Mesh && !o.mesh; });
+}
+
+/** \brief The calling thread's kept planners, the most recently used first. */
+std::vector<KeptPlanner>& keptPlanners() {
+  thread_local std::vector<KeptPlanner> kept;
+  return kept;
+}
+
+}  // namespace
+
 PlanResult plan(const PlanProblem& problem, const PlanOptions& options) {
-  std::optional<Planner> planner;
-  try {
-    planner.emplace(problem, options);
-  } catch (const std::exception& e) {
+  const auto refused = [&](std::string message) {
     PlanResult r;
     r.seed = options.seed;
     r.planner = options.planner;
     r.reproducible = isReproducible(options.planner, options.simplify);
-    r.message = e.what();
+    r.message = std::move(message);
     return r;
+  };
+  // The time limit is no part of the key, so a kept planner has not checked this one.
+  if (std::string limit = detail::timeLimitError(options.timeLimit); !limit.empty()) return refused(std::move(limit));
+  std::vector<KeptPlanner>& kept = keptPlanners();
+  auto it = std::find_if(kept.begin(), kept.end(), [&](const KeptPlanner& k) { return k.fits(problem, options); });
+  if (it == kept.end()) {
+    std::optional<Planner> planner;
+    try {
+      planner.emplace(problem, options);
+    } catch (const std::exception& e) {
+      return refused(e.what());
+    }
+    if (!keyable(problem)) return planner->solveFor(problem, options);
+    PlanOptions key = options;
+    key.interrupt = nullptr;  // it may refer to the caller's stack
+    if (kept.size() == kPlanCacheSize) kept.pop_back();
+    kept.insert(kept.begin(),
+                KeptPlanner{problem.checker, problem.robot, problem.scene, std::move(key), std::move(*planner)});
+    it = kept.begin();
+  } else if (it != kept.begin()) {
+    std::rotate(kept.begin(), it, it + 1);  // most recently used first
+    it = kept.begin();
   }
-  return planner->solve(problem.start, problem.goal, problem.goalPosition, options.seed);
+  return it->planner.solveFor(problem, options);
 }
+
+void clearPlanCache() { keptPlanners().clear(); }
 
 Trajectory makeTrajectory(const PlanResult& result, const TrajectoryLimits& limits, const TrajectoryOptions& options) {
   if (!result.solved() || !result.robot || !result.collisionChecker)

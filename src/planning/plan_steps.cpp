@@ -76,9 +76,14 @@ bool checkEndpoint(const Checker& checker, double floor, const Eigen::VectorXd& 
 
 }  // namespace
 
+std::string timeLimitError(double timeLimit) {
+  if (!(timeLimit > 0.0))  // also NaN; infinity is allowed: until solved or interrupted
+    return "time limit must be > 0 s (or infinity), got " + formatFixed(timeLimit, 6);
+  return "";
+}
+
 std::string optionsError(const PlanOptions& options, const std::string& plannerName) {
-  if (!(options.timeLimit > 0.0))  // also NaN; infinity is allowed: until solved or interrupted
-    return "time limit must be > 0 s (or infinity), got " + formatFixed(options.timeLimit, 6);
+  if (std::string limit = timeLimitError(options.timeLimit); !limit.empty()) return limit;
   try {
     validateClearanceFloor(options.clearanceFloor);
   } catch (const std::invalid_argument& e) {

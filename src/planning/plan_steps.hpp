@@ -16,6 +16,10 @@ namespace ccplan::detail {
  *  what is wrong. */
 std::string optionsError(const PlanOptions& options, const std::string& plannerName);
 
+/** \brief "" for a usable time limit (> 0 s, or infinity), else what is wrong: the part of
+ *  optionsError that plan() checks on every call (a kept planner is not built again). */
+std::string timeLimitError(double timeLimit);
+
 /** \brief The start and the goal configuration(s) of one solve. */
 struct Endpoints {
   Eigen::VectorXd start;               ///< phi wrapped

@@ -304,6 +304,18 @@ PlanResult Planner::solve(const Eigen::VectorXd& start, const std::optional<Eige
                       seed.value_or(impl_->options.seed));
 }
 
+PlanResult Planner::solveFor(const PlanProblem& problem, const PlanOptions& options) {
+  // The rest of the options built this planner (plan()'s cache key, plan.cpp).
+  impl_->options.timeLimit = options.timeLimit;
+  impl_->options.interrupt = options.interrupt;
+  struct Forget {
+    std::function<bool()>& interrupt;
+    ~Forget() { interrupt = nullptr; }
+  } forget{impl_->options.interrupt};
+  return impl_->solve(problem.start, problem.goal ? &*problem.goal : nullptr,
+                      problem.goalPosition ? &*problem.goalPosition : nullptr, options.seed);
+}
+
 const Robot& Planner::robot() const { return impl_->robot; }
 const CheckerPtr& Planner::checker() const { return impl_->checker; }
 const PlanOptions& Planner::options() const { return impl_->options; }

@@ -1,6 +1,7 @@
 """The reusable planner through Python (tests/test_planner_object.cpp's scenarios): a
-Planner's solve gives ccplan.plan's result seed for seed, bad arguments raise ValueError, and
-two Planners in two threads repeat the serial results."""
+Planner's solve gives ccplan.plan's result seed for seed, ccplan.plan's kept planners give a
+new Planner's, bad arguments raise ValueError, and two Planners in two threads repeat the
+serial results."""
 
 import concurrent.futures
 
@@ -36,6 +37,24 @@ def test_solve_equals_plan_seed_for_seed(planner, checker):
             assert got.status == "solved", got.message
             assert_same_run(got, expected)
             assert dense_path_free(checker, got.path)
+
+
+def test_plan_keeps_planners_that_plan_as_new_ones(checker):
+    # ccplan.plan keeps the planners of its last set-ups per thread; each call still returns
+    # what a Planner built for it returns, also after clear_plan_cache.
+    thick = ccplan.make_checker(body_margin=3.0)  # another checker object, with other plans
+    calls = [dict(checker=checker), dict(checker=thick), dict(planner="rrtconnect", checker=checker),
+             dict(), dict(planner="RRT", checker=checker), dict(checker=checker, prune=False)]
+    for round_ in range(3):
+        if round_ == 2:
+            ccplan.clear_plan_cache()
+        for k, kwargs in enumerate(calls):
+            seed = (round_ + k) % 4
+            got = ccplan.plan(EXAMPLE1_START, EXAMPLE1_GOAL, seed=seed, **kwargs)
+            built = {key: kwargs[key] for key in ("planner", "checker", "prune") if key in kwargs}
+            expected = ccplan.Planner(**built).solve(EXAMPLE1_START, EXAMPLE1_GOAL, seed=seed)
+            assert got.status == "solved", got.message
+            assert_same_run(got, expected)
 
 
 def test_scene_goal_position_and_default_seed():

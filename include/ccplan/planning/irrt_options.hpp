@@ -46,6 +46,14 @@ struct IRRTOptions {
    *  is certified edge by edge as always. */
   bool lazy = true;
 
+  friend bool operator==(const IRRTOptions& a, const IRRTOptions& b) {
+    return a.delta == b.delta && a.t1 == b.t1 && a.t2 == b.t2 && a.multipliers == b.multipliers &&
+           a.stepPrior == b.stepPrior && a.greedyStep == b.greedyStep && a.greedyConnect == b.greedyConnect &&
+           a.largestFirst == b.largestFirst && a.balance == b.balance && a.prune == b.prune &&
+           a.tryDirect == b.tryDirect && a.lazy == b.lazy;
+  }
+  friend bool operator!=(const IRRTOptions& a, const IRRTOptions& b) { return !(a == b); }
+
   /** \brief The paper's IRRT-Connect (all four changes as Table 1 states them). */
   static IRRTOptions paper() {
     IRRTOptions s;
@@ -58,5 +66,9 @@ struct IRRTOptions {
     return s;
   }
 };
+// operator== compares every field (plan() keeps planners keyed by their options): a new field
+// must join it, which this reminds of.
+static_assert(sizeof(IRRTOptions) == 3 * sizeof(double) + sizeof(std::vector<double>) + 8 * sizeof(bool),
+              "IRRTOptions has a new field: compare it in operator==");
 
 }  // namespace ccplan

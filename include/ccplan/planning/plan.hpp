@@ -4,6 +4,7 @@
  *  goal as q or as a tool position) to a result (status + message, path, metrics), with
  *  IRRT-Connect, OMPL's stock RRTConnect, or any OMPL geometric planner by name. */
 
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -179,8 +180,23 @@ CheckerPtr problemChecker(const PlanProblem& problem, const PlanOptions& options
 Trajectory makeTrajectory(const PlanResult& result, const TrajectoryLimits& limits = TrajectoryLimits{},
                           const TrajectoryOptions& options = TrajectoryOptions{});
 
+/** \brief How many planners plan() keeps per thread (plan()). */
+inline constexpr std::size_t kPlanCacheSize = 4;
+
 /** \brief Plans. Never throws for bad input: that is a status with a message. Thread-safe:
- *  concurrent calls share nothing mutable (OMPL's log level is set once, to warnings). */
+ *  concurrent calls share nothing mutable (OMPL's log level is set once, to warnings).
+ *  plan() solves on a Planner (planning/planner.hpp) that it keeps on the calling thread for
+ *  the next call with the same set-up: the same ready checker (the same object), or the same
+ *  robot and scene, and the same options but for the seed, the time limit and the interrupt.
+ *  It keeps the kPlanCacheSize set-ups used last on each thread. A kept planner returns the
+ *  path and metrics a new one would (Planner's guarantee, tested), so what is kept changes
+ *  only the time: a plan of Example 1 without the build of its space, planner and checker.
+ *  The kept planners hold their checkers (an sdf checker holds its grid) until the thread
+ *  ends or clearPlanCache(); a scene with a mesh named only by its file (not loaded) is not
+ *  kept, since the file may change. */
 PlanResult plan(const PlanProblem& problem, const PlanOptions& options = {});
+
+/** \brief Frees the planners plan() keeps on the calling thread, and the checkers they hold. */
+void clearPlanCache();
 
 }  // namespace ccplan

@@ -4,8 +4,9 @@
  *  options), then solve(start, goal) any number of times. The state space, the OMPL
  *  SpaceInformation with its validity checker and certified motion validator, the body model,
  *  the checker and the OMPL planner object are built once; each solve() clears the planner's
- *  trees and re-seeds its random sources, so solve() with seed s returns the same path as
- *  plan() with seed s. plan() is a Planner built for one solve().
+ *  trees and re-seeds its random sources, so solve() with seed s returns the same path and
+ *  metrics as a Planner built anew for that solve. plan() solves on such planners, which it
+ *  keeps per thread (planning/plan.hpp).
  *
  *  Thread safety: one Planner per thread. solve() is not reentrant and a Planner must not be
  *  used from two threads at once; distinct Planners may run concurrently, also when they
@@ -58,6 +59,12 @@ class Planner {
   const std::string& plannerName() const;
 
  private:
+  friend PlanResult plan(const PlanProblem& problem, const PlanOptions& options);
+  /** \brief plan()'s solve on a planner it keeps: the problem's endpoints and seed, and this
+   *  call's time limit and interrupt (the planner forgets the interrupt afterwards: it may
+   *  refer to the caller's stack). */
+  PlanResult solveFor(const PlanProblem& problem, const PlanOptions& options);
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
