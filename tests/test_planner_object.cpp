@@ -252,7 +252,7 @@ TEST(PlannerObject, PlanKeepsPlannersThatPlanAsNewOnes) {
   o = {};
   o.sphereSpacing = 8.0;
   add(fromScene, o);
-  ASSERT_GT(setups.size(), 2 * kPlanCacheSize);
+  ASSERT_GT(setups.size(), kPlanCacheSize);  // some are dropped and built again
   std::vector<std::size_t> order;
   for (int round = 0; round < 3; ++round)
     for (std::size_t i = 0; i < setups.size(); ++i) order.push_back(i);

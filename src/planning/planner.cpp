@@ -122,6 +122,14 @@ struct Planner::Impl {
 
   PlanResult solve(const Eigen::VectorXd& start, const Eigen::VectorXd* goal, const Eigen::Vector3d* goalPosition,
                    std::uint32_t seed);
+
+  /** \brief Frees the last search's trees and solution while the caches are warm (plan()'s
+   *  kept planners: a kept planner then holds its set-up, not a search; preparePlanner clears
+   *  an empty planner at the next solve). */
+  void releaseSearch() {
+    if (plannerSetUp && hooks && hooks->reusable()) planner->clear();
+    pdef->clearSolutionPaths();
+  }
 };
 
 PlanResult Planner::Impl::solve(const Eigen::VectorXd& start, const Eigen::VectorXd* goal,
@@ -312,8 +320,10 @@ PlanResult Planner::solveFor(const PlanProblem& problem, const PlanOptions& opti
     std::function<bool()>& interrupt;
     ~Forget() { interrupt = nullptr; }
   } forget{impl_->options.interrupt};
-  return impl_->solve(problem.start, problem.goal ? &*problem.goal : nullptr,
-                      problem.goalPosition ? &*problem.goalPosition : nullptr, options.seed);
+  PlanResult r = impl_->solve(problem.start, problem.goal ? &*problem.goal : nullptr,
+                              problem.goalPosition ? &*problem.goalPosition : nullptr, options.seed);
+  impl_->releaseSearch();
+  return r;
 }
 
 const Robot& Planner::robot() const { return impl_->robot; }

@@ -181,7 +181,7 @@ Trajectory makeTrajectory(const PlanResult& result, const TrajectoryLimits& limi
                           const TrajectoryOptions& options = TrajectoryOptions{});
 
 /** \brief How many planners plan() keeps per thread (plan()). */
-inline constexpr std::size_t kPlanCacheSize = 4;
+inline constexpr std::size_t kPlanCacheSize = 8;
 
 /** \brief Plans. Never throws for bad input: that is a status with a message. Thread-safe:
  *  concurrent calls share nothing mutable (OMPL's log level is set once, to warnings).
@@ -191,9 +191,10 @@ inline constexpr std::size_t kPlanCacheSize = 4;
  *  It keeps the kPlanCacheSize set-ups used last on each thread. A kept planner returns the
  *  path and metrics a new one would (Planner's guarantee, tested), so what is kept changes
  *  only the time: a plan of Example 1 without the build of its space, planner and checker.
- *  The kept planners hold their checkers (an sdf checker holds its grid) until the thread
- *  ends or clearPlanCache(); a scene with a mesh named only by its file (not loaded) is not
- *  kept, since the file may change. */
+ *  Each call frees its search's trees before it returns, so a kept planner holds its set-up
+ *  and its checker (an sdf checker holds its grid) until the thread ends or clearPlanCache();
+ *  a scene with a mesh named only by its file (not loaded) is not kept, since the file may
+ *  change. */
 PlanResult plan(const PlanProblem& problem, const PlanOptions& options = {});
 
 /** \brief Frees the planners plan() keeps on the calling thread, and the checkers they hold. */
