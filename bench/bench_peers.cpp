@@ -14,7 +14,10 @@
 //   ompl_safe       the same at a resolution at which no backbone point moves more than
 //                   --safe-point-step mm between two checked states (safeResolution below).
 //   ccplan_rrtconnect  plan() with planner "rrtconnect" (certified motions).
-//   ccplan_irrt     plan() with its defaults: the reference (ratio 1).
+//   ccplan_irrt     plan() with its defaults: the reference (ratio 1). plan() keeps the planner
+//                   of each set-up (checker and options) per thread, so after a part's first
+//                   call it solves on a kept planner, as plain OMPL reuses its SpaceInformation.
+//   ccplan_planner  a Planner built once per part and solved on (what plan() keeps).
 // The three RRTConnect families run at their default range and at every --ranges value; the
 // table shows the default and the best (most solved, then lowest median) range per suite part.
 //
@@ -431,9 +434,9 @@ int main(int argc, char** argv) {
 
   std::printf("ccplan %s peer benchmark: time limit %.3g s per plan, dense re-check <= %.3g mm per sample\n",
               CCPLAN_VERSION, timeLimit, recheckStep);
-  std::printf("time = the call that turns (start, goal) into a path: plan() for ccplan (it builds its space,\n"
-              "planner and metrics each call); for plain OMPL a new ProblemDefinition + RRTConnect + setup + solve\n"
-              "on a SpaceInformation built once per part. Thread CPU time ranks and compares (wall time beside it\n"
+  std::printf("time = the call that turns (start, goal) into a path: plan() for ccplan (after its first call\n"
+              "with a part's checker and options, on the planner it keeps for them); for plain OMPL a new\n"
+              "ProblemDefinition + RRTConnect + setup + solve on a SpaceInformation built once per part. Thread CPU time ranks and compares (wall time beside it\n"
               "also counts preemption on a shared machine). Medians over all runs (failures at their time).\n\n");
 
   std::size_t ccplanUnsafe = 0;

@@ -287,6 +287,23 @@ TEST(PlannerObject, AKeptPlannerTakesEachCallsLimitAndInterruptAndForgetsThem) {
   const PlanResult r = plan(p, bad);
   EXPECT_EQ(r.status, PlanStatus::InvalidInput);
   EXPECT_NE(r.message.find("time limit"), std::string::npos) << r.message;
+  // A plan() from inside a kept solve (its interrupt callback) builds its own planner and
+  // leaves the outer one alone; clearPlanCache() there does nothing.
+  PlanResult inner;
+  bool nested = false;
+  PlanOptions planning;
+  planning.interrupt = [&] {
+    if (!nested) {
+      nested = true;
+      inner = plan(p);
+      clearPlanCache();
+    }
+    return false;
+  };
+  const PlanResult outer = plan(p, planning);
+  ASSERT_TRUE(nested);
+  expectSameRun(inner, builtAnew(p, {}), "plan() inside a kept solve");
+  expectSameRun(outer, builtAnew(p, {}), "the kept solve around it");
   // clearPlanCache frees the kept planners and the checkers they hold.
   PlanProblem own = p;
   own.checker = std::make_shared<AnnulusChecker>(BodyModel(Robot::prototype()), *Scene::defaultScene().cavity);

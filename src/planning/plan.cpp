@@ -100,6 +100,11 @@ std::vector<KeptPlanner>& keptPlanners() {
   return kept;
 }
 
+/** \brief Set while the calling thread solves on a kept planner: a plan() called from inside
+ *  that solve (an interrupt callback that plans) builds its own, so that the list the outer
+ *  call solves from does not change under it. */
+thread_local bool tSolvingKept = false;
+
 }  // namespace
 
 PlanResult plan(const PlanProblem& problem, const PlanOptions& options) {
@@ -114,7 +119,8 @@ PlanResult plan(const PlanProblem& problem, const PlanOptions& options) {
   // The time limit is no part of the key, so a kept planner has not checked this one.
   if (std::string limit = detail::timeLimitError(options.timeLimit); !limit.empty()) return refused(std::move(limit));
   std::vector<KeptPlanner>& kept = keptPlanners();
-  auto it = std::find_if(kept.begin(), kept.end(), [&](const KeptPlanner& k) { return k.fits(problem, options); });
+  auto it = tSolvingKept ? kept.end()
+                         : std::find_if(kept.begin(), kept.end(), [&](const KeptPlanner& k) { return k.fits(problem, options); });
   if (it == kept.end()) {
     std::optional<Planner> planner;
     try {
@@ -122,7 +128,7 @@ PlanResult plan(const PlanProblem& problem, const PlanOptions& options) {
     } catch (const std::exception& e) {
       return refused(e.what());
     }
-    if (!keyable(problem)) return planner->solveFor(problem, options);
+    if (tSolvingKept || !keyable(problem)) return planner->solveFor(problem, options);
     PlanOptions key = options;
     key.interrupt = nullptr;  // it may refer to the caller's stack
     if (kept.size() == kPlanCacheSize) kept.pop_back();
@@ -133,10 +139,16 @@ PlanResult plan(const PlanProblem& problem, const PlanOptions& options) {
     std::rotate(kept.begin(), it, it + 1);  // most recently used first
     it = kept.begin();
   }
+  struct Solving {
+    Solving() { tSolvingKept = true; }
+    ~Solving() { tSolvingKept = false; }
+  } solving;
   return it->planner.solveFor(problem, options);
 }
 
-void clearPlanCache() { keptPlanners().clear(); }
+void clearPlanCache() {
+  if (!tSolvingKept) keptPlanners().clear();  // from inside a kept solve: nothing to free safely
+}
 
 Trajectory makeTrajectory(const PlanResult& result, const TrajectoryLimits& limits, const TrajectoryOptions& options) {
   if (!result.solved() || !result.robot || !result.collisionChecker)

@@ -54,7 +54,9 @@ struct PlanProblem {
   std::optional<Eigen::Vector3d> goalPosition;  ///< tool position (mm; solved by IK2, every branch tried)
 };
 
-/** \brief How to plan (plain struct, defaulted). */
+/** \brief How to plan (plain struct, defaulted). plan() keys the planners it keeps on every
+ *  field but seed, timeLimit and interrupt (samePlannerSetup in src/planning/plan.cpp): a new
+ *  field must join that comparison. */
 struct PlanOptions {
   std::string planner = "irrt";   ///< "irrt", "rrtconnect", or an OMPL geometric planner name (e.g. "RRT", "PRM", "BITstar")
   std::uint32_t seed = 0;         ///< same seed, same path (also across threads), except reproducible() == false
@@ -197,7 +199,9 @@ inline constexpr std::size_t kPlanCacheSize = 8;
  *  change. */
 PlanResult plan(const PlanProblem& problem, const PlanOptions& options = {});
 
-/** \brief Frees the planners plan() keeps on the calling thread, and the checkers they hold. */
+/** \brief Frees the planners plan() keeps on the calling thread, and the checkers they hold.
+ *  Called from inside a plan() on that thread (an interrupt callback), it does nothing, and a
+ *  plan() called there builds a planner of its own for that call. */
 void clearPlanCache();
 
 }  // namespace ccplan
