@@ -124,10 +124,11 @@ struct Planner::Impl {
                    std::uint32_t seed);
 
   /** \brief Frees the last search's trees and solution while the caches are warm (plan()'s
-   *  kept planners: a kept planner then holds its set-up, not a search; preparePlanner clears
-   *  an empty planner at the next solve). */
+   *  kept planners: a kept planner then holds its set-up, not a search). preparePlanner at
+   *  the next solve clears the empty planner again, or makes one anew where clear() does not
+   *  return it to a new planner's state: here clear() only frees. */
   void releaseSearch() {
-    if (plannerSetUp && hooks && hooks->reusable()) planner->clear();
+    if (plannerSetUp) planner->clear();
     pdef->clearSolutionPaths();
   }
 };
