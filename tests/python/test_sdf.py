@@ -13,6 +13,9 @@ INSULATORS = str(REPO / "scenes" / "gis550_insulators.json")
 @pytest.fixture(autouse=True)
 def cache_dir(tmp_path, monkeypatch):
     monkeypatch.setenv("CCPLAN_CACHE_DIR", str(tmp_path / "cache"))
+    # The planners ccplan.plan kept from earlier tests hold their checkers, and so their grids
+    # (then shared in memory, without a file): these tests see where a grid comes from.
+    ccplan.clear_plan_cache()
     return tmp_path / "cache"
 
 
