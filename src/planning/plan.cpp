@@ -73,16 +73,15 @@ bool samePlannerSetup(const PlanOptions& a, const PlanOptions& b) {
 /** \brief A planner plan() keeps, with what it was built from: the problem's ready checker
  *  (the same object), robot and scene (equal values; a scene's meshes compare by their
  *  triangles; a scene beside a checker is refused when the planner is built, so it is part
- *  of the key too) and the options (samePlannerSetup). */
+ *  of the key too) and the options the planner holds (samePlannerSetup). */
 struct KeptPlanner {
   CheckerPtr checker;
   std::optional<Robot> robot;
   std::optional<Scene> scene;
-  PlanOptions options;
-  Planner planner;
+  Planner planner;  // its options() are the rest of the key
 
   bool fits(const PlanProblem& p, const PlanOptions& o) const {
-    return checker == p.checker && robot == p.robot && scene == p.scene && samePlannerSetup(options, o);
+    return checker == p.checker && robot == p.robot && scene == p.scene && samePlannerSetup(planner.options(), o);
   }
 };
 
@@ -129,11 +128,8 @@ PlanResult plan(const PlanProblem& problem, const PlanOptions& options) {
       return refused(e.what());
     }
     if (tSolvingKept || !keyable(problem)) return planner->solveFor(problem, options);
-    PlanOptions key = options;
-    key.interrupt = nullptr;  // it may refer to the caller's stack
     if (kept.size() == kPlanCacheSize) kept.pop_back();
-    kept.insert(kept.begin(),
-                KeptPlanner{problem.checker, problem.robot, problem.scene, std::move(key), std::move(*planner)});
+    kept.insert(kept.begin(), KeptPlanner{problem.checker, problem.robot, problem.scene, std::move(*planner)});
     it = kept.begin();
   } else if (it != kept.begin()) {
     std::rotate(kept.begin(), it, it + 1);  // most recently used first

@@ -321,8 +321,7 @@ PlanResult Planner::solveFor(const PlanProblem& problem, const PlanOptions& opti
     std::function<bool()>& interrupt;
     ~Forget() { interrupt = nullptr; }
   } forget{impl_->options.interrupt};
-  PlanResult r = impl_->solve(problem.start, problem.goal ? &*problem.goal : nullptr,
-                              problem.goalPosition ? &*problem.goalPosition : nullptr, options.seed);
+  PlanResult r = solve(problem.start, problem.goal, problem.goalPosition, options.seed);
   impl_->releaseSearch();
   return r;
 }

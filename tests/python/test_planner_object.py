@@ -51,8 +51,7 @@ def test_plan_keeps_planners_that_plan_as_new_ones(checker):
         for k, kwargs in enumerate(calls):
             seed = (round_ + k) % 4
             got = ccplan.plan(EXAMPLE1_START, EXAMPLE1_GOAL, seed=seed, **kwargs)
-            built = {key: kwargs[key] for key in ("planner", "checker", "prune") if key in kwargs}
-            expected = ccplan.Planner(**built).solve(EXAMPLE1_START, EXAMPLE1_GOAL, seed=seed)
+            expected = ccplan.Planner(**kwargs).solve(EXAMPLE1_START, EXAMPLE1_GOAL, seed=seed)
             assert got.status == "solved", got.message
             assert_same_run(got, expected)
 
