@@ -1,10 +1,11 @@
 // Peer benchmark: ccplan against plain OMPL as a user writes it, on the fixed problem suite
 // (problem_suite.hpp: the paper's Examples 1 and 2 and random pairs in the default scene,
 // random pairs in the 3-D insulator scene, that part once with its default checker sdf and
-// once with fcl). Every competitor runs the same problems and seeds in one process,
-// interleaved seed by seed (the order rotating), so machine noise falls on all alike and the
-// ratios to ccplan's default planner are measured in the same run (on thread CPU time, which
-// preemption by other processes does not inflate; wall time is printed beside it).
+// once with fcl). Every competitor runs the same problems and seeds in one run, interleaved
+// seed by seed (the order rotating; with --isolate, below, round by round, each competitor in
+// processes of its own), so machine noise falls on all alike and the ratios to ccplan's
+// default planner are measured in the same run (on thread CPU time, which preemption by other
+// processes does not inflate; wall time is printed beside it).
 //
 // Competitors:
 //   ompl            RealVectorStateSpace with the joint bounds (phi an ordinary real in
@@ -30,12 +31,23 @@
 //   build/bench/bench_peers --runs 100 --pairs 60 --ompl-log peers_
 //   build/bench/bench_peers --parts example1,random_default --ranges 0.5,1,3
 //
+// --isolate plans each competitor (a family at one range) in processes of its own (fork, after
+// the suite is built; the parent plans nothing): the problems in --rounds rounds of
+// consecutive ones, each round every competitor in a process of its own (their order rotating
+// by round), which first plans one problem untimed, as a program that plans only with it has
+// planned before; what the processes send back fills the same tables. In one process ccplan's
+// kept planners and plain OMPL's allocations share the caches and the heap, and one
+// competitor's memory slowed another's plans by up to a third (docs/benchmarks.md); isolated,
+// each plans as a program using only it would, and the rounds spread the machine's drift
+// over all.
+//
 // --ompl-log PREFIX writes one OMPL benchmark log per suite part (PREFIX<part>.log), in the
 // format of ompl::tools::Benchmark::saveResultsToFile (written by that very function), which
 // ompl_benchmark_statistics.py and Planner Arena load; ccplan's planners are sections of it.
 //
 // smoke-args: --runs 2 --pairs 2 --ranges 1 --time-limit 0.2 --parts example1,example2,random_default
 // smoke-args: --runs 1 --pairs 1 --ranges 1 --time-limit 0.2 --recheck-step 0.5 --parts example1_3d,random_3d --families ompl,ccplan_irrt
+// smoke-args: --runs 3 --pairs 2 --ranges 1 --time-limit 0.2 --parts example1,random_default --isolate --rounds 2
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -47,6 +59,9 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 
@@ -317,6 +332,147 @@ struct Part {
   std::vector<std::uint32_t> seeds;
 };
 
+/** One run, as the tables and the log need it (plain data: an isolated competitor's process sends
+ *  it to the parent through a pipe). */
+struct Record {
+  std::size_t cell = 0, problem = 0;
+  bool solved = false, ends = false, unsafe = false;
+  int status = 0;
+  double wallMs = 0.0, cpuMs = 0.0, length = 0.0, rangeUsed = 0.0;
+  std::size_t segments = 0, graphStates = 0;
+};
+
+/** What one part's runs are planned and re-checked with. */
+struct PartRun {
+  const Part& part;
+  PlainOmpl& ompl;
+  PlainOmpl& omplSafe;
+  Planner& reused;
+  double timeLimit, recheckStep;
+};
+
+/** Plans problem k with competitor `cell`'s planner (timed), then re-checks the path densely
+ *  (not timed). */
+Record runOne(const PartRun& p, std::size_t cell, const Competitor& c, std::size_t k) {
+  const auto& [start, goal] = p.part.problems[k];
+  const std::uint32_t seed = p.part.seeds[k];
+  Outcome o;
+  const bench::Interpolation interpolation =
+      c.family == Family::Ompl || c.family == Family::OmplSafe ? bench::Interpolation::Linear
+                                                               : bench::Interpolation::ShorterArc;
+  if (c.family == Family::Ompl)
+    o = p.ompl.solve(start, goal, c.range, seed, p.timeLimit);
+  else if (c.family == Family::OmplSafe)
+    o = p.omplSafe.solve(start, goal, c.range, seed, p.timeLimit);
+  else if (c.family == Family::CcplanPlanner)
+    o = runCcplan(p.part.checker, start, goal, c, seed, p.timeLimit, &p.reused);
+  else
+    o = runCcplan(p.part.checker, start, goal, c, seed, p.timeLimit);
+  Record r;
+  r.cell = cell;
+  r.problem = k;
+  r.solved = o.solved;
+  r.status = static_cast<int>(o.status);
+  r.wallMs = o.wallMs;
+  r.cpuMs = o.cpuMs;
+  r.length = o.length;
+  r.rangeUsed = o.rangeUsed;
+  r.graphStates = o.graphStates;
+  if (o.solved) {
+    r.segments = o.path.size() - 1;
+    r.ends = (o.path.front() - start).norm() < 1e-9 && configDistance(o.path.back(), goal) < 1e-6;
+    r.unsafe = !r.ends || !bench::densePathFree(*p.part.recheck, o.path, p.recheckStep, interpolation);
+  }
+  return r;
+}
+
+/** Enters one run into its cell and the cell's OMPL log. */
+void enter(Cell& cell, const Record& r, std::uint32_t seed) {
+  ++cell.runs;
+  cell.wallMs.push_back(r.wallMs);
+  cell.cpuMs.push_back(r.cpuMs);
+  cell.rangeUsed = r.rangeUsed;
+  if (r.solved) {
+    ++cell.solved;
+    cell.lengths.push_back(r.length);
+    if (r.unsafe) {
+      ++cell.unsafe;
+      if (cell.firstUnsafe.empty())
+        cell.firstUnsafe = "seed " + std::to_string(seed) + (r.ends ? ": collision" : ": wrong end points");
+    }
+  }
+  ompl::tools::Benchmark::RunProperties run;
+  run["time REAL"] = std::to_string(r.wallMs * 1e-3);
+  run["cpu time REAL"] = std::to_string(r.cpuMs * 1e-3);
+  run["solved BOOLEAN"] = r.solved ? "1" : "0";
+  run["status ENUM"] = std::to_string(r.status);
+  run["unsafe BOOLEAN"] = r.unsafe ? "1" : "0";
+  run["seed INTEGER"] = std::to_string(seed);
+  run["problem INTEGER"] = std::to_string(r.problem);
+  run["graph states INTEGER"] = std::to_string(r.graphStates);
+  if (r.solved) {
+    run["solution length REAL"] = std::to_string(r.length);
+    run["solution segments INTEGER"] = std::to_string(r.segments);
+  }
+  cell.log.runs.push_back(std::move(run));
+}
+
+/** --isolate: plans problems [first, last) with one competitor in a child process (fork; the
+ *  parent plans nothing, so the child holds no other competitor's kept planners or memory) and
+ *  enters the records it sends back. The child first plans the problem after the last, not
+ *  entered: a program that plans with only this competitor has planned before (its allocator
+ *  warm, plan()'s planner kept), and a forked process pays a page fault for every page it
+ *  first writes. Throws std::runtime_error when the child cannot be made or fails. */
+void runIsolated(const PartRun& p, std::vector<Cell>& cells, std::size_t cell, std::size_t first, std::size_t last) {
+  std::fflush(nullptr);  // the child must not write the parent's buffered output again
+  int fd[2];
+  if (pipe(fd) != 0) throw std::runtime_error("pipe failed");
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("fork failed");
+  if (pid == 0) {
+    close(fd[0]);
+    int code = 0;
+    try {
+      (void)runOne(p, cell, cells[cell].competitor, last % p.part.problems.size());
+      for (std::size_t k = first; k < last; ++k) {
+        const Record r = runOne(p, cell, cells[cell].competitor, k);
+        const char* b = reinterpret_cast<const char*>(&r);
+        for (std::size_t done = 0; done < sizeof r;) {
+          const ssize_t n = write(fd[1], b + done, sizeof r - done);
+          if (n <= 0) _exit(3);
+          done += static_cast<std::size_t>(n);
+        }
+      }
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "bench_peers (isolated run): %s\n", e.what());
+      code = 4;
+    }
+    close(fd[1]);
+    _exit(code);
+  }
+  close(fd[1]);
+  std::size_t received = 0;
+  Record r;
+  for (;;) {
+    std::size_t got = 0;
+    char* b = reinterpret_cast<char*>(&r);
+    while (got < sizeof r) {
+      const ssize_t n = read(fd[0], b + got, sizeof r - got);
+      if (n <= 0) break;
+      got += static_cast<std::size_t>(n);
+    }
+    if (got != sizeof r) break;
+    enter(cells[r.cell], r, p.part.seeds[r.problem]);
+    ++received;
+  }
+  close(fd[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || received != last - first)
+    throw std::runtime_error("the isolated runs of " + cells[cell].competitor.logName() + " failed (" +
+                             std::to_string(received) + " of " + std::to_string(last - first) + " reported)");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -341,6 +497,13 @@ int main(int argc, char** argv) {
                  "ompl_safe: largest backbone point move between two states its motion validator checks, mm")
       ->check(CLI::PositiveNumber);
   app.add_option("--ompl-log", logPrefix, "write OMPL benchmark logs, one per part: PREFIX<part>.log");
+  bool isolate = false;
+  std::size_t rounds = 10;
+  app.add_flag("--isolate", isolate,
+               "plan each competitor in processes of its own (no other competitor's kept planners or memory in "
+               "the caches), in rounds of consecutive problems");
+  app.add_option("--rounds", rounds, "--isolate: rounds per part (each competitor in one process per round)")
+      ->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
 
@@ -464,55 +627,26 @@ int main(int argc, char** argv) {
     for (std::size_t c = 0; c < competitors.size(); ++c) cells[c].competitor = competitors[c];
     const auto partStart = ompl::time::now();
     const auto wallStart = std::chrono::steady_clock::now();
-    for (std::size_t k = 0; k < part.problems.size(); ++k) {
-      const auto& [start, goal] = part.problems[k];
-      for (std::size_t i = 0; i < competitors.size(); ++i) {
-        // Rotating the order per seed: no competitor always runs first (cold caches) or last.
-        Cell& cell = cells[(i + k) % competitors.size()];
-        const Competitor& c = cell.competitor;
-        Outcome o;
-        const bench::Interpolation interpolation =
-            c.family == Family::Ompl || c.family == Family::OmplSafe ? bench::Interpolation::Linear
-                                                                     : bench::Interpolation::ShorterArc;
-        if (c.family == Family::Ompl)
-          o = ompl.solve(start, goal, c.range, part.seeds[k], timeLimit);
-        else if (c.family == Family::OmplSafe)
-          o = omplSafe.solve(start, goal, c.range, part.seeds[k], timeLimit);
-        else if (c.family == Family::CcplanPlanner)
-          o = runCcplan(part.checker, start, goal, c, part.seeds[k], timeLimit, &reused);
-        else
-          o = runCcplan(part.checker, start, goal, c, part.seeds[k], timeLimit);
-        ++cell.runs;
-        cell.wallMs.push_back(o.wallMs);
-        cell.cpuMs.push_back(o.cpuMs);
-        cell.rangeUsed = o.rangeUsed;
-        bool unsafe = false;
-        if (o.solved) {
-          ++cell.solved;
-          cell.lengths.push_back(o.length);
-          const bool ends = (o.path.front() - start).norm() < 1e-9 && configDistance(o.path.back(), goal) < 1e-6;
-          unsafe = !ends || !bench::densePathFree(*part.recheck, o.path, recheckStep, interpolation);
-          if (unsafe) {
-            ++cell.unsafe;
-            if (cell.firstUnsafe.empty())
-              cell.firstUnsafe = "seed " + std::to_string(part.seeds[k]) + (ends ? ": collision" : ": wrong end points");
+    const PartRun run{part, ompl, omplSafe, reused, timeLimit, recheckStep};
+    try {
+      if (isolate) {
+        // Rounds of consecutive problems; in each, every competitor in a process of its own,
+        // their order rotating by round.
+        const std::size_t n = part.problems.size(), numRounds = std::min(rounds, n);
+        for (std::size_t r = 0; r < numRounds; ++r)
+          for (std::size_t i = 0; i < cells.size(); ++i)
+            runIsolated(run, cells, (i + r) % cells.size(), n * r / numRounds, n * (r + 1) / numRounds);
+      } else {
+        for (std::size_t k = 0; k < part.problems.size(); ++k)
+          for (std::size_t i = 0; i < competitors.size(); ++i) {
+            // Rotating the order per seed: no competitor always runs first (cold caches) or last.
+            const std::size_t c = (i + k) % competitors.size();
+            enter(cells[c], runOne(run, c, cells[c].competitor, k), part.seeds[k]);
           }
-        }
-        ompl::tools::Benchmark::RunProperties run;
-        run["time REAL"] = std::to_string(o.wallMs * 1e-3);
-        run["cpu time REAL"] = std::to_string(o.cpuMs * 1e-3);
-        run["solved BOOLEAN"] = o.solved ? "1" : "0";
-        run["status ENUM"] = std::to_string(static_cast<int>(o.status));
-        run["unsafe BOOLEAN"] = unsafe ? "1" : "0";
-        run["seed INTEGER"] = std::to_string(part.seeds[k]);
-        run["problem INTEGER"] = std::to_string(k);
-        run["graph states INTEGER"] = std::to_string(o.graphStates);
-        if (o.solved) {
-          run["solution length REAL"] = std::to_string(o.length);
-          run["solution segments INTEGER"] = std::to_string(o.path.size() - 1);
-        }
-        cell.log.runs.push_back(std::move(run));
       }
+    } catch (const std::exception& e) {
+      std::cerr << "bench_peers: " << e.what() << "\n";
+      return 2;
     }
     const double totalS = std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
 

@@ -4,7 +4,11 @@ the structure OMPL's ompl_benchmark_statistics.py reads (the text format of
 ompl::tools::Benchmark::saveResultsToFile): the header lines in order, one section per
 competitor, "N runs" matching the rows that follow and the runs asked for, every row with one
 value per declared property, values of the declared types, and each section's solved count
-equal to the one bench_peers printed in its table. Standard library only.
+equal to the one bench_peers printed in its table. Then runs it again with --isolate (each
+competitor in processes of its own, in rounds) and checks that every competitor planned every
+seed to the same result: solved, unsafe, path length, segments and tree size run by run (the
+planners are seeded, so where a run is planned must not change what it finds). Standard
+library only.
 
     check_ompl_log.py --bench build/bench_peers --out build/peers_log_test
 """
@@ -15,7 +19,7 @@ import subprocess
 import sys
 
 TYPES = {"REAL", "INTEGER", "BOOLEAN", "ENUM", "STRING"}
-RUNS, PAIRS = 2, 2
+RUNS, PAIRS = 3, 2
 RANGES = ["1"]
 PARTS = ["example1", "random_default"]
 FAMILIES = ["ompl", "ompl_safe", "ccplan_rrtconnect", "ccplan_irrt", "ccplan_planner"]
@@ -146,6 +150,40 @@ def parse(path):
     return planners
 
 
+def run_bench(bench, prefix, extra):
+    """Runs bench_peers writing logs with this prefix; its standard output."""
+    for part in PARTS:
+        if os.path.exists(prefix + part + ".log"):
+            os.remove(prefix + part + ".log")
+    cmd = [bench, "--runs", str(RUNS), "--pairs", str(PAIRS), "--ranges", ",".join(RANGES), "--time-limit", "0.2",
+           "--parts", ",".join(PARTS), "--families", ",".join(FAMILIES), "--ompl-log", prefix] + extra
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, universal_newlines=True)
+    if p.returncode != 0:
+        print(p.stdout)
+        raise LogError("%s exited with %d" % (" ".join(cmd), p.returncode))
+    return p.stdout
+
+
+# What a seeded run finds, whichever process planned it.
+OUTCOME = ("seed", "solved", "unsafe", "solution length", "solution segments", "graph states")
+
+
+def check_isolated(bench, prefix, planners_by_part):
+    """--isolate plans every seed to the same outcome as one process does."""
+    run_bench(bench, prefix, ["--isolate", "--rounds", "2"])
+    for part in PARTS:
+        isolated = parse(prefix + part + ".log")
+        one = planners_by_part[part]
+        if set(isolated) != set(one):
+            raise LogError("%s --isolate: planners %s, expected %s" % (part, sorted(isolated), sorted(one)))
+        for name in one:
+            a = [tuple(x.get(k, "") for k in OUTCOME) for x in one[name]["runs"]]
+            b = [tuple(x.get(k, "") for k in OUTCOME) for x in isolated[name]["runs"]]
+            if a != b:
+                raise LogError("%s %s: one process planned %s, --isolate %s (fields %s)" % (part, name, a, b, OUTCOME))
+        print("%s: --isolate planned every run as one process did" % part)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--bench", required=True)
@@ -153,18 +191,11 @@ def main():
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     prefix = os.path.join(a.out, "peers_")
-    for part in PARTS:
-        if os.path.exists(prefix + part + ".log"):
-            os.remove(prefix + part + ".log")
-    cmd = [a.bench, "--runs", str(RUNS), "--pairs", str(PAIRS), "--ranges", ",".join(RANGES), "--time-limit", "0.2",
-           "--parts", ",".join(PARTS), "--families", ",".join(FAMILIES), "--ompl-log", prefix]
-    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, universal_newlines=True)
-    if p.returncode != 0:
-        print(p.stdout)
-        raise LogError("bench_peers exited with %d" % p.returncode)
+    stdout = run_bench(a.bench, prefix, [])
+    planners_by_part = {}
     # The table's rows: "| label | range | median | ratio | CPU median | solved/runs | unsafe | length |".
     tables = {}
-    for block in p.stdout.split("## ")[1:]:
+    for block in stdout.split("## ")[1:]:
         tables[block.split()[0]] = block
     expected_names = set()
     for f in FAMILIES:
@@ -174,6 +205,7 @@ def main():
             expected_names.update("%s_range_%s" % (f, r) for r in ["default"] + RANGES)
     for part in PARTS:
         planners = parse(prefix + part + ".log")
+        planners_by_part[part] = planners
         if set(planners) != expected_names:
             raise LogError("%s: planners %s, expected %s" % (part, sorted(planners), sorted(expected_names)))
         runs = RUNS if part.startswith("example") else PAIRS
@@ -196,6 +228,7 @@ def main():
             raise LogError("%s: log says %d/%d solved, %d unsafe; table says %s" % (part, solved, runs, unsafe,
                                                                                      m.group(0)))
         print("%s: %d planners x %d runs, structure ok" % (part, len(planners), runs))
+    check_isolated(a.bench, os.path.join(a.out, "peers_isolated_"), planners_by_part)
     return 0
 
 
