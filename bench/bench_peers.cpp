@@ -1,11 +1,11 @@
 // Peer benchmark: ccplan against plain OMPL as a user writes it, on the fixed problem suite
 // (problem_suite.hpp: the paper's Examples 1 and 2 and random pairs in the default scene,
 // random pairs in the 3-D insulator scene, that part once with its default checker sdf and
-// once with fcl). Every competitor runs the same problems and seeds in one run, interleaved
-// seed by seed (the order rotating; with --isolate, below, round by round, each competitor in
-// processes of its own), so machine noise falls on all alike and the ratios to ccplan's
-// default planner are measured in the same run (on thread CPU time, which preemption by other
-// processes does not inflate; wall time is printed beside it).
+// once with fcl). Every competitor runs the same problems and seeds in one run, each in
+// processes of its own round by round (below; with --one-process all in this one, interleaved
+// seed by seed, the order rotating), so machine noise falls on all alike and the ratios to
+// ccplan's default planner are measured in the same run (on thread CPU time, which preemption
+// by other processes does not inflate; wall time is printed beside it).
 //
 // Competitors:
 //   ompl            RealVectorStateSpace with the joint bounds (phi an ordinary real in
@@ -31,15 +31,15 @@
 //   build/bench/bench_peers --runs 100 --pairs 60 --ompl-log peers_
 //   build/bench/bench_peers --parts example1,random_default --ranges 0.5,1,3
 //
-// --isolate plans each competitor (a family at one range) in processes of its own (fork, after
-// the suite is built; the parent plans nothing): the problems in --rounds rounds of
+// Each competitor (a family at one range) plans in processes of its own (fork, after the
+// suite is built; the parent plans nothing): the problems in --rounds rounds of
 // consecutive ones, each round every competitor in a process of its own (their order rotating
 // by round), which first plans one problem untimed, as a program that plans only with it has
 // planned before; what the processes send back fills the same tables. In one process ccplan's
 // kept planners and plain OMPL's allocations share the caches and the heap, and one
 // competitor's memory slowed another's plans by up to a third (docs/benchmarks.md); isolated,
 // each plans as a program using only it would, and the rounds spread the machine's drift
-// over all.
+// over all. --one-process plans every competitor in this process instead, seed by seed.
 //
 // --ompl-log PREFIX writes one OMPL benchmark log per suite part (PREFIX<part>.log), in the
 // format of ompl::tools::Benchmark::saveResultsToFile (written by that very function), which
@@ -47,7 +47,7 @@
 //
 // smoke-args: --runs 2 --pairs 2 --ranges 1 --time-limit 0.2 --parts example1,example2,random_default
 // smoke-args: --runs 1 --pairs 1 --ranges 1 --time-limit 0.2 --recheck-step 0.5 --parts example1_3d,random_3d --families ompl,ccplan_irrt
-// smoke-args: --runs 3 --pairs 2 --ranges 1 --time-limit 0.2 --parts example1,random_default --isolate --rounds 2
+// smoke-args: --runs 3 --pairs 2 --ranges 1 --time-limit 0.2 --parts example1,random_default --one-process
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -417,7 +417,7 @@ void enter(Cell& cell, const Record& r, std::uint32_t seed) {
   cell.log.runs.push_back(std::move(run));
 }
 
-/** --isolate: plans problems [first, last) with one competitor in a child process (fork; the
+/** Plans problems [first, last) with one competitor in a child process (fork; the
  *  parent plans nothing, so the child holds no other competitor's kept planners or memory) and
  *  enters the records it sends back. The child first plans the problem after the last, not
  *  entered: a program that plans with only this competitor has planned before (its allocator
@@ -497,12 +497,12 @@ int main(int argc, char** argv) {
                  "ompl_safe: largest backbone point move between two states its motion validator checks, mm")
       ->check(CLI::PositiveNumber);
   app.add_option("--ompl-log", logPrefix, "write OMPL benchmark logs, one per part: PREFIX<part>.log");
-  bool isolate = false;
+  bool oneProcess = false;
   std::size_t rounds = 10;
-  app.add_flag("--isolate", isolate,
-               "plan each competitor in processes of its own (no other competitor's kept planners or memory in "
-               "the caches), in rounds of consecutive problems");
-  app.add_option("--rounds", rounds, "--isolate: rounds per part (each competitor in one process per round)")
+  app.add_flag("--one-process", oneProcess,
+               "plan every competitor in this process, seed by seed (default: each in processes of its own, so "
+               "that no other competitor's kept planners or memory are in its caches)");
+  app.add_option("--rounds", rounds, "rounds of consecutive problems per part (each competitor in one process per round)")
       ->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
@@ -600,7 +600,13 @@ int main(int argc, char** argv) {
   std::printf("time = the call that turns (start, goal) into a path: plan() for ccplan (after its first call\n"
               "with a part's checker and options, on the planner it keeps for them); for plain OMPL a new\n"
               "ProblemDefinition + RRTConnect + setup + solve on a SpaceInformation built once per part. Thread CPU time ranks and compares (wall time beside it\n"
-              "also counts preemption on a shared machine). Medians over all runs (failures at their time).\n\n");
+              "also counts preemption on a shared machine). Medians over all runs (failures at their time).\n");
+  if (oneProcess)
+    std::printf("every competitor in this process, seed by seed (--one-process)\n\n");
+  else
+    std::printf("each competitor in processes of its own: %zu rounds of consecutive problems per part (fewer when a part\n"
+                "has fewer problems), one process per competitor and round, which first plans one problem untimed\n\n",
+                rounds);
 
   std::size_t ccplanUnsafe = 0;
   struct SummaryCell {
@@ -629,7 +635,7 @@ int main(int argc, char** argv) {
     const auto wallStart = std::chrono::steady_clock::now();
     const PartRun run{part, ompl, omplSafe, reused, timeLimit, recheckStep};
     try {
-      if (isolate) {
+      if (!oneProcess) {
         // Rounds of consecutive problems; in each, every competitor in a process of its own,
         // their order rotating by round.
         const std::size_t n = part.problems.size(), numRounds = std::min(rounds, n);

@@ -35,11 +35,11 @@ PY
   --json "$OUT/table2_3d_fcl.json"
 
 # The peer benchmark (docs/benchmarks.md, "Against plain OMPL"), each competitor in processes of
-# its own (--isolate): the default scene's parts, then the 3-D scene with its default checker
+# its own: the default scene's parts, then the 3-D scene with its default checker
 # sdf and with fcl; OMPL benchmark logs in $OUT.
 "$BUILD_DIR/bench/bench_peers" --runs "$RUNS" --pairs 60 --ranges 0.25,0.5,1,3,10 --parts example1,example2,random_default \
-  --isolate --ompl-log "$OUT/peers_" | tee "$OUT/peers_default.md"
+  --ompl-log "$OUT/peers_" | tee "$OUT/peers_default.md"
 "$BUILD_DIR/bench/bench_peers" --runs "$RUNS" --pairs 20 --ranges 0.5,1,3,10 --recheck-step 0.5 --parts example1_3d,random_3d \
-  --isolate --ompl-log "$OUT/peers_" | tee "$OUT/peers_3d_sdf.md"
+  --ompl-log "$OUT/peers_" | tee "$OUT/peers_3d_sdf.md"
 "$BUILD_DIR/bench/bench_peers" --pairs 20 --ranges 0.5,1,3 --recheck-step 0.5 --parts random_3d_fcl \
-  --families ompl,ccplan_rrtconnect,ccplan_irrt --isolate --ompl-log "$OUT/peers_" | tee "$OUT/peers_3d_fcl.md"
+  --families ompl,ccplan_rrtconnect,ccplan_irrt --ompl-log "$OUT/peers_" | tee "$OUT/peers_3d_fcl.md"

@@ -4,8 +4,8 @@ the structure OMPL's ompl_benchmark_statistics.py reads (the text format of
 ompl::tools::Benchmark::saveResultsToFile): the header lines in order, one section per
 competitor, "N runs" matching the rows that follow and the runs asked for, every row with one
 value per declared property, values of the declared types, and each section's solved count
-equal to the one bench_peers printed in its table. Then runs it again with --isolate (each
-competitor in processes of its own, in rounds) and checks that every competitor planned every
+equal to the one bench_peers printed in its table. The run is --one-process; then it runs
+again in its default mode (each competitor in processes of its own, in rounds) and checks that every competitor planned every
 seed to the same result: solved, unsafe, path length, segments and tree size run by run (the
 planners are seeded, so where a run is planned must not change what it finds). Standard
 library only.
@@ -169,19 +169,19 @@ OUTCOME = ("seed", "solved", "unsafe", "solution length", "solution segments", "
 
 
 def check_isolated(bench, prefix, planners_by_part):
-    """--isolate plans every seed to the same outcome as one process does."""
-    run_bench(bench, prefix, ["--isolate", "--rounds", "2"])
+    """The default, isolated mode plans every seed to the same outcome as one process does."""
+    run_bench(bench, prefix, ["--rounds", "2"])
     for part in PARTS:
         isolated = parse(prefix + part + ".log")
         one = planners_by_part[part]
         if set(isolated) != set(one):
-            raise LogError("%s --isolate: planners %s, expected %s" % (part, sorted(isolated), sorted(one)))
+            raise LogError("%s isolated: planners %s, expected %s" % (part, sorted(isolated), sorted(one)))
         for name in one:
             a = [tuple(x.get(k, "") for k in OUTCOME) for x in one[name]["runs"]]
             b = [tuple(x.get(k, "") for k in OUTCOME) for x in isolated[name]["runs"]]
             if a != b:
-                raise LogError("%s %s: one process planned %s, --isolate %s (fields %s)" % (part, name, a, b, OUTCOME))
-        print("%s: --isolate planned every run as one process did" % part)
+                raise LogError("%s %s: one process planned %s, isolated %s (fields %s)" % (part, name, a, b, OUTCOME))
+        print("%s: the isolated processes planned every run as one process did" % part)
 
 
 def main():
@@ -191,7 +191,7 @@ def main():
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     prefix = os.path.join(a.out, "peers_")
-    stdout = run_bench(a.bench, prefix, [])
+    stdout = run_bench(a.bench, prefix, ["--one-process"])
     planners_by_part = {}
     # The table's rows: "| label | range | median | ratio | CPU median | solved/runs | unsafe | length |".
     tables = {}
