@@ -4,11 +4,11 @@ the structure OMPL's ompl_benchmark_statistics.py reads (the text format of
 ompl::tools::Benchmark::saveResultsToFile): the header lines in order, one section per
 competitor, "N runs" matching the rows that follow and the runs asked for, every row with one
 value per declared property, values of the declared types, and each section's solved count
-equal to the one bench_peers printed in its table. The run is --one-process; then it runs
-again in its default mode (each competitor in processes of its own, in rounds) and checks that every competitor planned every
-seed to the same result: solved, unsafe, path length, segments and tree size run by run (the
-planners are seeded, so where a run is planned must not change what it finds). Standard
-library only.
+equal to the one bench_peers printed in its table. That run is --one-process; then it runs
+again in its default mode (each competitor in processes of its own, in rounds) and checks
+that every competitor planned every seed to the same result: solved, unsafe, path length,
+segments and tree size run by run (the planners are seeded, so where a run is planned must
+not change what it finds). Standard library only.
 
     check_ompl_log.py --bench build/bench_peers --out build/peers_log_test
 """
