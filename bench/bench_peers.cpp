@@ -351,9 +351,9 @@ struct PartRun {
   double timeLimit, recheckStep;
 };
 
-/** Plans problem k with competitor `cell`'s planner (timed), then re-checks the path densely
- *  (not timed). */
-Record runOne(const PartRun& p, std::size_t cell, const Competitor& c, std::size_t k) {
+/** Plans problem k with competitor `cell`'s planner (timed), then, unless `recheck` is false
+ *  (an untimed warm-up plan), re-checks the path densely (not timed). */
+Record runOne(const PartRun& p, std::size_t cell, const Competitor& c, std::size_t k, bool recheck = true) {
   const auto& [start, goal] = p.part.problems[k];
   const std::uint32_t seed = p.part.seeds[k];
   Outcome o;
@@ -378,8 +378,8 @@ Record runOne(const PartRun& p, std::size_t cell, const Competitor& c, std::size
   r.length = o.length;
   r.rangeUsed = o.rangeUsed;
   r.graphStates = o.graphStates;
-  if (o.solved) {
-    r.segments = o.path.size() - 1;
+  if (o.solved) r.segments = o.path.size() - 1;
+  if (o.solved && recheck) {
     r.ends = (o.path.front() - start).norm() < 1e-9 && configDistance(o.path.back(), goal) < 1e-6;
     r.unsafe = !r.ends || !bench::densePathFree(*p.part.recheck, o.path, p.recheckStep, interpolation);
   }
@@ -433,7 +433,7 @@ void runIsolated(const PartRun& p, std::vector<Cell>& cells, std::size_t cell, s
     close(fd[0]);
     int code = 0;
     try {
-      (void)runOne(p, cell, cells[cell].competitor, last % p.part.problems.size());
+      (void)runOne(p, cell, cells[cell].competitor, last % p.part.problems.size(), /*recheck=*/false);
       for (std::size_t k = first; k < last; ++k) {
         const Record r = runOne(p, cell, cells[cell].competitor, k);
         const char* b = reinterpret_cast<const char*>(&r);
@@ -503,7 +503,8 @@ int main(int argc, char** argv) {
                "plan every competitor in this process, seed by seed (default: each in processes of its own, so "
                "that no other competitor's kept planners or memory are in its caches)");
   app.add_option("--rounds", rounds, "rounds of consecutive problems per part (each competitor in one process per round)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::PositiveNumber)
+      ->excludes("--one-process");
   CLI11_PARSE(app, argc, argv);
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
 
