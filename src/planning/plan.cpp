@@ -64,10 +64,13 @@ namespace {
  *  time limit and the interrupt, which plan() hands to each solve. A new PlanOptions field
  *  that shapes the planner or its checker must join this comparison. */
 bool samePlannerSetup(const PlanOptions& a, const PlanOptions& b) {
-  return a.planner == b.planner && a.simplify == b.simplify && a.irrt == b.irrt && a.range == b.range &&
-         a.plannerParams == b.plannerParams && a.checkerName == b.checkerName &&
-         a.ignoreObstacles == b.ignoreObstacles && a.sphereSpacing == b.sphereSpacing &&
-         a.bodyMargin == b.bodyMargin && a.clearanceFloor == b.clearanceFloor;
+  // The bindings must name every member of PlanOptions, in order: a new field stops the build
+  // here until it is compared below (or named per solve, as seed, timeLimit and interrupt are).
+  [[maybe_unused]] const auto& [planner, seed, timeLimit, simplify, irrt, range, plannerParams, checkerName,
+                                ignoreObstacles, sphereSpacing, bodyMargin, clearanceFloor, interrupt] = a;
+  return planner == b.planner && simplify == b.simplify && irrt == b.irrt && range == b.range &&
+         plannerParams == b.plannerParams && checkerName == b.checkerName && ignoreObstacles == b.ignoreObstacles &&
+         sphereSpacing == b.sphereSpacing && bodyMargin == b.bodyMargin && clearanceFloor == b.clearanceFloor;
 }
 
 /** \brief A planner plan() keeps, with what it was built from: the problem's ready checker

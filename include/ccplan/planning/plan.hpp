@@ -56,7 +56,8 @@ struct PlanProblem {
 
 /** \brief How to plan (plain struct, defaulted). plan() keys the planners it keeps on every
  *  field but seed, timeLimit and interrupt (samePlannerSetup in src/planning/plan.cpp): a new
- *  field must join that comparison. */
+ *  field must join that comparison (its structured binding of every member stops the build
+ *  until it does). */
 struct PlanOptions {
   std::string planner = "irrt";   ///< "irrt", "rrtconnect", or an OMPL geometric planner name (e.g. "RRT", "PRM", "BITstar")
   std::uint32_t seed = 0;         ///< same seed, same path (also across threads), except reproducible() == false
