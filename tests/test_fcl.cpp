@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "ccplan/collision/make_checker.hpp"
+#include "ccplan/collision/point_mesh_tree.hpp"
 #include "support/exhaustive_oracle.hpp"
 #include "support/test_util.hpp"
 
@@ -430,6 +431,110 @@ TEST(FclChecker, EdgeCasesAndBadInput) {
   Scene badCavity = Scene::defaultScene();
   badCavity.cavity->conductorRadius = 300;
   EXPECT_THROW(FclChecker(body, badCavity), SceneError);
+}
+
+// The point-mesh tree (the mesh term of fcl's clearance and of the sdf checker's samples and
+// exact queries) against the case-by-case closest point of every triangle (Ericson, Real-Time
+// Collision Detection, 5.1.5), brute force: the repository's meshes under a pose, and a soup
+// of random, flat (collinear corners), pointlike, sliver and all but vanishing triangles;
+// points near the surfaces (vertices, edges, faces, a hair off them) and far from them. Count
+// scaled by CCPLAN_TEST_SCALE.
+TEST(PointMeshTree, MatchesTheClosestPointOfEveryTriangle) {
+  const auto segmentSq = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& p) {
+    const double len = (b - a).squaredNorm();
+    const double u = len > 0.0 ? std::clamp((p - a).dot(b - a) / len, 0.0, 1.0) : 0.0;
+    return (p - a - u * (b - a)).squaredNorm();
+  };
+  const auto closestSq = [&segmentSq](const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                                      const Eigen::Vector3d& p) {
+    const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+    // Ericson's case split divides by the area: a triangle of (almost) none is its edges.
+    if (ab.cross(ac).squaredNorm() <= 1e-12 * ab.squaredNorm() * ac.squaredNorm())
+      return std::min({segmentSq(a, b, p), segmentSq(a, c, p), segmentSq(b, c, p)});
+    const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+    if (d1 <= 0.0 && d2 <= 0.0) return ap.squaredNorm();
+    const Eigen::Vector3d bp = p - b;
+    const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+    if (d3 >= 0.0 && d4 <= d3) return bp.squaredNorm();
+    const double vc = d1 * d4 - d3 * d2;
+    if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) return (ap - d1 / (d1 - d3) * ab).squaredNorm();
+    const Eigen::Vector3d cp = p - c;
+    const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+    if (d6 >= 0.0 && d5 <= d6) return cp.squaredNorm();
+    const double vb = d5 * d2 - d1 * d6;
+    if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) return (ap - d2 / (d2 - d6) * ac).squaredNorm();
+    const double va = d3 * d6 - d5 * d4;
+    if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0)
+      return (bp - (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b)).squaredNorm();
+    const double denom = 1.0 / (va + vb + vc);
+    return (ap - ab * (vb * denom) - ac * (vc * denom)).squaredNorm();
+  };
+  std::mt19937 rng(314);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const auto rnd = [&](double s) { return Eigen::Vector3d(s * u(rng), s * u(rng), s * u(rng)); };
+  Mesh soup;
+  for (int t = 0; t < 300; ++t) {
+    Eigen::Vector3d a = rnd(100.0);
+    Eigen::Vector3d b = a + rnd(20.0), c = a + rnd(20.0);
+    switch (t % 6) {
+      case 0: c = a + 0.5 * (b - a); break;         // flat: collinear corners
+      case 1: b = c = a; break;                     // a point
+      case 2: c = b; break;                         // a segment
+      case 3: c = b + 1e-9 * rnd(1.0); break;       // a sliver
+      case 4:                                       // edges below 1e-154 mm, at the origin
+        if (t % 12 == 4) {
+          b = 1e-160 * rnd(1.0);
+          c = 1e-161 * rnd(1.0);
+          a = Eigen::Vector3d::Zero();
+        }
+        break;
+      default: break;
+    }
+    const int k = static_cast<int>(soup.vertices.size());
+    soup.vertices.insert(soup.vertices.end(), {a, b, c});
+    soup.triangles.push_back({k, k + 1, k + 2});
+  }
+  std::vector<Mesh> meshes{*loadMesh(test::sourcePath("scenes/meshes/basin_segment.obj")),
+                           *loadMesh(test::sourcePath("scenes/meshes/post.stl")), soup};
+  const int samples = test::randomCount(4000);
+  for (const Mesh& mesh : meshes) {
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.linear() = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1.0, 2.0, 3.0).normalized()).toRotationMatrix();
+    pose.translation() = Eigen::Vector3d(-150.0, 20.0, 250.0);
+    const PointMeshTree tree(mesh, pose);
+    std::vector<Eigen::Vector3d> world;
+    for (const Eigen::Vector3d& v : mesh.vertices) world.push_back(pose * v);
+    for (int k = 0; k < samples; ++k) {
+      const auto& t = mesh.triangles[static_cast<std::size_t>(k) % mesh.triangles.size()];
+      const Eigen::Vector3d& a = world[static_cast<std::size_t>(t[0])];
+      const Eigen::Vector3d& b = world[static_cast<std::size_t>(t[1])];
+      const Eigen::Vector3d& c = world[static_cast<std::size_t>(t[2])];
+      const double w0 = 0.5 * (u(rng) + 1.0), w1 = 0.5 * (u(rng) + 1.0) * (1.0 - w0);
+      Eigen::Vector3d p;
+      switch (k % 5) {
+        case 0: p = a + rnd(1e-6); break;                                // at a vertex
+        case 1: p = a + w0 * (b - a) + rnd(1e-3); break;                 // near an edge
+        case 2: p = a + w0 * (b - a) + w1 * (c - a) + rnd(2.0); break;   // near a face
+        case 3: p = a + w0 * (b - a) + w1 * (c - a) + rnd(30.0); break;  // within a few triangles
+        default: p = pose * Eigen::Vector3d::Zero() + rnd(400.0); break; // anywhere about it
+      }
+      double brute = std::numeric_limits<double>::infinity();
+      for (const auto& s : mesh.triangles)
+        brute = std::min(brute, closestSq(world[static_cast<std::size_t>(s[0])], world[static_cast<std::size_t>(s[1])],
+                                          world[static_cast<std::size_t>(s[2])], p));
+      brute = std::sqrt(brute);
+      double d = -1.0;
+      ASSERT_TRUE(tree.distance(p, std::numeric_limits<double>::infinity(), &d)) << "point " << k;
+      ASSERT_NEAR(d, brute, 1e-9 * (1.0 + brute)) << "point " << k << " of a mesh of " << mesh.triangles.size();
+      // Below a limit a little above the distance it is found; with one a little below it, not.
+      double e = -1.0;
+      EXPECT_TRUE(tree.distance(p, brute * (1.0 + 1e-6) + 1e-6, &e)) << "point " << k;
+      EXPECT_NEAR(e, brute, 1e-9 * (1.0 + brute));
+      if (brute > 1e-5) {
+        EXPECT_FALSE(tree.distance(p, brute * (1.0 - 1e-6) - 1e-9, &e)) << "point " << k;
+      }
+    }
+  }
 }
 
 TEST(CheckerFactory, BuildsByNameAndRejectsTheRest) {

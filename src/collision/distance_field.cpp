@@ -26,9 +26,11 @@ namespace ccplan {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-/** \brief Cache file magic and format version (a new layout gets a new version). */
+/** \brief Cache file magic and format version (a new layout, or samples computed differently,
+ *  get a new version). 3: PointMeshTree's triangle distance no longer skips a triangle of no
+ *  area (a version 2 file of a mesh with such triangles may hold samples above the distance). */
 constexpr char kMagic[8] = {'C', 'C', 'P', 'L', 'S', 'D', 'F', '\n'};
-constexpr std::uint32_t kVersion = 2;
+constexpr std::uint32_t kVersion = 3;
 
 /** \brief A 64-bit word hash (FNV-1a's offset and prime over 8-byte words, with a final
  *  avalanche): fast enough to checksum tens of MB in a few ms; not cryptographic (it guards

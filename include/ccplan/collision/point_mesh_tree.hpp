@@ -29,18 +29,30 @@ class PointMeshTree {
  public:
   PointMeshTree(const Mesh& mesh, const Eigen::Isometry3d& pose) : toLocal_(pose.inverse()) {
     const std::size_t n = mesh.triangles.size();
-    tris_.reserve(n);
+    std::vector<Triangle> tris;
+    tris.reserve(n);
     for (const auto& t : mesh.triangles)
-      tris_.push_back({mesh.vertices[static_cast<std::size_t>(t[0])], mesh.vertices[static_cast<std::size_t>(t[1])],
+      tris.push_back({mesh.vertices[static_cast<std::size_t>(t[0])], mesh.vertices[static_cast<std::size_t>(t[1])],
                        mesh.vertices[static_cast<std::size_t>(t[2])]});
     std::vector<int> order(n);
     for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<int>(i);
     nodes_.reserve(2 * n);
-    build(order, 0, static_cast<int>(n), 0);
-    std::vector<Triangle> sorted;
-    sorted.reserve(n);
-    for (int i : order) sorted.push_back(tris_[static_cast<std::size_t>(i)]);
-    tris_ = std::move(sorted);
+    build(tris, order, 0, static_cast<int>(n), 0);
+    // A leaf's triangles become blocks of kLeaf lanes (one block unless the depth bound cut
+    // the splits short); a block of fewer repeats its last triangle (the same distance), so a
+    // block is one branch-free evaluation.
+    for (Node& node : nodes_) {
+      if (node.count == 0) continue;
+      const int first = static_cast<int>(leaves_.size());
+      for (int k = 0; k < node.count; k += kLeaf) {
+        Leaf leaf;
+        for (int l = 0; l < kLeaf; ++l)
+          leaf.set(l, tris[static_cast<std::size_t>(order[static_cast<std::size_t>(node.first + std::min(k + l, node.count - 1))])]);
+        leaves_.push_back(leaf);
+      }
+      node.first = first;
+      node.count = static_cast<int>(leaves_.size()) - first;
+    }
   }
 
   /** \brief The world point p's distance to the mesh, if below `limit` (then true and *d is
@@ -57,8 +69,8 @@ class PointMeshTree {
       const Node& node = nodes_[static_cast<std::size_t>(stack[--top])];
       if (boxSq(node, p) >= bestSq) continue;
       if (node.count > 0) {
-        for (int i = node.first; i < node.first + node.count; ++i) {
-          const double sq = triangleSq(tris_[static_cast<std::size_t>(i)], p);
+        for (int k = node.first; k < node.first + node.count; ++k) {
+          const double sq = leaves_[static_cast<std::size_t>(k)].distanceSq(p);
           if (sq < bestSq) {
             bestSq = sq;
             found = true;
@@ -88,8 +100,8 @@ class PointMeshTree {
   };
   struct Node {
     Eigen::Vector3d lo, hi;
-    int first = 0;  // leaf: first triangle; inner: first of its two adjacent children
-    int count = 0;  // leaf: triangles (> 0); inner: 0
+    int first = 0;  // leaf: first block of leaves_ (first triangle while building); inner: first of its two adjacent children
+    int count = 0;  // leaf: blocks (triangles while building, > 0); inner: 0
   };
   /** \brief Stack bound: the tree splits at the median, so its depth is about log2(n / kLeaf),
    *  and the stack holds at most one pending sibling per level. */
@@ -100,49 +112,86 @@ class PointMeshTree {
     return (n.lo - p).cwiseMax(p - n.hi).cwiseMax(0.0).squaredNorm();
   }
 
-  /** \brief Squared distance of p to the triangle (Ericson, Real-Time Collision Detection,
-   *  5.1.5, ClosestPtPointTriangle). */
-  static double triangleSq(const Triangle& t, const Eigen::Vector3d& p) {
-    const Eigen::Vector3d ab = t.b - t.a, ac = t.c - t.a, ap = p - t.a;
-    const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-    if (d1 <= 0.0 && d2 <= 0.0) return ap.squaredNorm();
-    const Eigen::Vector3d bp = p - t.b;
-    const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-    if (d3 >= 0.0 && d4 <= d3) return bp.squaredNorm();
-    const double vc = d1 * d4 - d3 * d2;
-    if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
-      const double v = d1 / (d1 - d3);
-      return (ap - v * ab).squaredNorm();
-    }
-    const Eigen::Vector3d cp = p - t.c;
-    const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-    if (d6 >= 0.0 && d5 <= d6) return cp.squaredNorm();
-    const double vb = d5 * d2 - d1 * d6;
-    if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
-      const double w = d2 / (d2 - d6);
-      return (ap - w * ac).squaredNorm();
-    }
-    const double va = d3 * d6 - d5 * d4;
-    if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {
-      const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-      return (bp - w * (t.c - t.b)).squaredNorm();
-    }
-    const double denom = 1.0 / (va + vb + vc);
-    const double v = vb * denom, w = vc * denom;
-    return (ap - ab * v - ac * w).squaredNorm();
-  }
+  /** \brief kLeaf triangles, lane by lane, with what their point distance needs precomputed.
+   *  The squared distance of p to a triangle (a, b, c) is the least of its squared distances
+   *  to the three edges as segments (clamped projections) and, where p's projection onto the
+   *  plane falls inside (barycentric s, t >= 0, s + t <= 1, from the dual basis g0, g1 of the
+   *  edges e0 = b - a, e1 = c - a), to that projection a + s e0 + t e1. Every lane computes
+   *  both, no branch: the branches of the case-by-case form (Ericson, Real-Time Collision
+   *  Detection, 5.1.5) are unpredictable in a query's walk. The face term is measured to the
+   *  point a + s e0 + t e1 itself, not as the distance to the plane: a point of the triangle,
+   *  so a projection rounded to "inside" (a sliver's ill-conditioned s, t) can only give more
+   *  than the true distance, which the edges' terms then undercut. A triangle of no area has
+   *  g0 = g1 = 0 (its face term is its corner a); an edge of no length gives its end point. */
+  struct Leaf {
+    using A = Eigen::Array<double, kLeaf, 1>;
+    A ax, ay, az, e0x, e0y, e0z, e1x, e1y, e1z, e2x, e2y, e2z, g0x, g0y, g0z, g1x, g1y, g1z, inv0, inv1, inv2;
 
-  /** \brief Builds the node of order[first, last) at nodes_[index] (index == nodes_.size()
+    void set(int l, const Triangle& t) {
+      const Eigen::Vector3d e0 = t.b - t.a, e1 = t.c - t.a, e2 = t.c - t.b;
+      const double g00 = e0.squaredNorm(), g01 = e0.dot(e1), g11 = e1.squaredNorm(), det = g00 * g11 - g01 * g01;
+      const bool flat = !(det > 0.0);
+      const Eigen::Vector3d g0 = flat ? Eigen::Vector3d::Zero() : Eigen::Vector3d((g11 * e0 - g01 * e1) / det);
+      const Eigen::Vector3d g1 = flat ? Eigen::Vector3d::Zero() : Eigen::Vector3d((g00 * e1 - g01 * e0) / det);
+      const auto put = [l](A& x, A& y, A& z, const Eigen::Vector3d& v) {
+        x[l] = v.x();
+        y[l] = v.y();
+        z[l] = v.z();
+      };
+      put(ax, ay, az, t.a);
+      put(e0x, e0y, e0z, e0);
+      put(e1x, e1y, e1z, e1);
+      put(e2x, e2y, e2z, e2);
+      put(g0x, g0y, g0z, g0);
+      put(g1x, g1y, g1z, g1);
+      // An edge shorter than sqrt of the least normal double (1e-154 mm) counts as its end
+      // point: its inverse would overflow, and inf times a zero dot product is NaN.
+      const auto inverse = [](double sq) { return sq >= std::numeric_limits<double>::min() ? 1.0 / sq : 0.0; };
+      inv0[l] = inverse(g00);
+      inv1[l] = inverse(g11);
+      inv2[l] = inverse(e2.squaredNorm());
+    }
+
+    /** \brief The least squared distance of p to the kLeaf triangles. */
+    double distanceSq(const Eigen::Vector3d& p) const {
+      const A vx = p.x() - ax, vy = p.y() - ay, vz = p.z() - az;
+      // Every helper returns an evaluated A: an Eigen expression returned by `auto` would
+      // refer to the helper's temporaries after it returns.
+      const auto dot = [](const A& x, const A& y, const A& z, const A& u, const A& v, const A& w) -> A {
+        return x * u + y * v + z * w;
+      };
+      // p - (the point at u along the edge e from the corner p - corner = (x, y, z)), squared.
+      const auto rest = [](const A& x, const A& y, const A& z, const A& u, const A& ex, const A& ey, const A& ez) -> A {
+        return (x - u * ex).square() + (y - u * ey).square() + (z - u * ez).square();
+      };
+      const auto segment = [&](const A& x, const A& y, const A& z, const A& ex, const A& ey, const A& ez,
+                               const A& inv) -> A {
+        return rest(x, y, z, (dot(x, y, z, ex, ey, ez) * inv).max(0.0).min(1.0), ex, ey, ez);
+      };
+      const A bx = vx - e0x, by = vy - e0y, bz = vz - e0z;  // p - b
+      const A edges = segment(vx, vy, vz, e0x, e0y, e0z, inv0)
+                          .min(segment(vx, vy, vz, e1x, e1y, e1z, inv1))
+                          .min(segment(bx, by, bz, e2x, e2y, e2z, inv2));
+      const A s = dot(vx, vy, vz, g0x, g0y, g0z), t = dot(vx, vy, vz, g1x, g1y, g1z);
+      const A fx = vx - s * e0x - t * e1x, fy = vy - s * e0y - t * e1y, fz = vz - s * e0z - t * e1z;
+      const A face = fx.square() + fy.square() + fz.square();
+      const auto in = (s >= 0.0) && (t >= 0.0) && (s + t <= 1.0);
+      return in.select(face.min(edges), edges).minCoeff();
+    }
+  };
+
+  /** \brief Builds the node of tris[order[first, last)] at nodes_[index] (index == nodes_.size()
    *  for the root; children are appended in pairs). */
-  void build(std::vector<int>& order, int first, int last, int depth) {
+  void build(const std::vector<Triangle>& tris, std::vector<int>& order, int first, int last, int depth) {
     if (nodes_.empty()) nodes_.emplace_back();
-    buildAt(order, 0, first, last, depth);
+    buildAt(tris, order, 0, first, last, depth);
   }
-  void buildAt(std::vector<int>& order, std::size_t index, int first, int last, int depth) {
+  void buildAt(const std::vector<Triangle>& tris, std::vector<int>& order, std::size_t index, int first, int last,
+               int depth) {
     Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = Eigen::Vector3d::Constant(-std::numeric_limits<double>::infinity());
     Eigen::Vector3d clo = lo, chi = hi;
     for (int i = first; i < last; ++i) {
-      const Triangle& t = tris_[static_cast<std::size_t>(order[static_cast<std::size_t>(i)])];
+      const Triangle& t = tris[static_cast<std::size_t>(order[static_cast<std::size_t>(i)])];
       lo = lo.cwiseMin(t.a).cwiseMin(t.b).cwiseMin(t.c);
       hi = hi.cwiseMax(t.a).cwiseMax(t.b).cwiseMax(t.c);
       const Eigen::Vector3d m = (t.a + t.b + t.c) / 3.0;
@@ -160,8 +209,8 @@ class PointMeshTree {
     (chi - clo).maxCoeff(&axis);
     const int mid = first + (last - first) / 2;
     std::nth_element(order.begin() + first, order.begin() + mid, order.begin() + last, [&](int x, int y) {
-      const Triangle& s = tris_[static_cast<std::size_t>(x)];
-      const Triangle& t = tris_[static_cast<std::size_t>(y)];
+      const Triangle& s = tris[static_cast<std::size_t>(x)];
+      const Triangle& t = tris[static_cast<std::size_t>(y)];
       return s.a[axis] + s.b[axis] + s.c[axis] < t.a[axis] + t.b[axis] + t.c[axis];
     });
     const std::size_t child = nodes_.size();
@@ -169,13 +218,13 @@ class PointMeshTree {
     nodes_.emplace_back();
     nodes_[index].first = static_cast<int>(child);
     nodes_[index].count = 0;
-    buildAt(order, child, first, mid, depth + 1);
-    buildAt(order, child + 1, mid, last, depth + 1);
+    buildAt(tris, order, child, first, mid, depth + 1);
+    buildAt(tris, order, child + 1, mid, last, depth + 1);
   }
 
   Eigen::Isometry3d toLocal_;
-  std::vector<Triangle> tris_;
   std::vector<Node> nodes_;
+  std::vector<Leaf, Eigen::aligned_allocator<Leaf>> leaves_;
 };
 
 }  // namespace ccplan
