@@ -49,6 +49,7 @@
 // smoke-args: --runs 1 --pairs 1 --ranges 1 --time-limit 0.2 --recheck-step 0.5 --parts example1_3d,random_3d --families ompl,ccplan_irrt
 // smoke-args: --runs 3 --pairs 2 --ranges 1 --time-limit 0.2 --parts example1,random_default --one-process
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <ctime>
 #include <cstdio>
@@ -439,6 +440,7 @@ void runIsolated(const PartRun& p, std::vector<Cell>& cells, std::size_t cell, s
         const char* b = reinterpret_cast<const char*>(&r);
         for (std::size_t done = 0; done < sizeof r;) {
           const ssize_t n = write(fd[1], b + done, sizeof r - done);
+          if (n < 0 && errno == EINTR) continue;  // a signal before any byte went: write again
           if (n <= 0) _exit(3);
           done += static_cast<std::size_t>(n);
         }
@@ -458,6 +460,7 @@ void runIsolated(const PartRun& p, std::vector<Cell>& cells, std::size_t cell, s
     char* b = reinterpret_cast<char*>(&r);
     while (got < sizeof r) {
       const ssize_t n = read(fd[0], b + got, sizeof r - got);
+      if (n < 0 && errno == EINTR) continue;  // a signal, not the end of the records
       if (n <= 0) break;
       got += static_cast<std::size_t>(n);
     }
@@ -467,7 +470,8 @@ void runIsolated(const PartRun& p, std::vector<Cell>& cells, std::size_t cell, s
   }
   close(fd[0]);
   int status = 0;
-  waitpid(pid, &status, 0);
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || received != last - first)
     throw std::runtime_error("the isolated runs of " + cells[cell].competitor.logName() + " failed (" +
                              std::to_string(received) + " of " + std::to_string(last - first) + " reported)");
